@@ -1,0 +1,137 @@
+//! The error type of batten's geometry kernels: every variant says what was wrong and where
+//! (which control point, which parameter), so that a caller can report it to a user.
+
+use core::fmt;
+
+/// Why a kernel refused its input.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A control polygon, point list or node list had no entries (or fewer than needed).
+    TooFewPoints {
+        /// What was being built, e.g. "Bezier control polygon".
+        what: &'static str,
+        /// The number given.
+        found: usize,
+        /// The least number accepted.
+        needed: usize,
+    },
+    /// A coordinate, weight or parameter was NaN or infinite.
+    NonFinite {
+        /// What held the value, e.g. "control point".
+        what: &'static str,
+        /// Its index in the input.
+        index: usize,
+    },
+    /// A rational weight was zero or negative.
+    NonPositiveWeight {
+        /// The index of the weight.
+        index: usize,
+        /// The weight given.
+        weight: f64,
+    },
+    /// A scalar parameter was outside its allowed range.
+    BadParameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What the value must satisfy.
+        expected: &'static str,
+    },
+    /// Two slices that must have the same length did not.
+    LengthMismatch {
+        /// What the slices hold.
+        what: &'static str,
+        /// The length expected.
+        expected: usize,
+        /// The length found.
+        found: usize,
+    },
+    /// Two interpolation nodes had the same parameter value.
+    DuplicateNode {
+        /// The first index.
+        first: usize,
+        /// The second index.
+        second: usize,
+        /// The shared parameter value.
+        t: f64,
+    },
+    /// A matrix given as a basis is singular (or too ill-conditioned to invert).
+    SingularBasis {
+        /// The smallest pivot met during elimination.
+        pivot: f64,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::TooFewPoints {
+                what,
+                found,
+                needed,
+            } => write!(f, "{what}: {found} points given, at least {needed} needed"),
+            Error::NonFinite { what, index } => {
+                write!(f, "{what} {index} is not finite (NaN or infinite)")
+            }
+            Error::NonPositiveWeight { index, weight } => {
+                write!(f, "weight {index} is {weight}: rational weights must be > 0")
+            }
+            Error::BadParameter {
+                name,
+                value,
+                expected,
+            } => write!(f, "parameter {name} = {value}: expected {expected}"),
+            Error::LengthMismatch {
+                what,
+                expected,
+                found,
+            } => write!(f, "{what}: expected length {expected}, found {found}"),
+            Error::DuplicateNode { first, second, t } => {
+                write!(f, "nodes {first} and {second} share the parameter t = {t}")
+            }
+            Error::SingularBasis { pivot } => write!(
+                f,
+                "basis matrix is singular or ill-conditioned (smallest pivot {pivot:e})"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// The result type of batten's kernels.
+pub type Result<T, E = Error> = core::result::Result<T, E>;
+
+/// Checks that a parameter is finite, naming it in the error.
+pub(crate) fn finite_param(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::BadParameter {
+            name,
+            value,
+            expected: "a finite number",
+        })
+    }
+}
+
+/// Checks that every point is finite and that there are at least `needed` of them.
+pub(crate) fn check_points<V: crate::Vector>(
+    what: &'static str,
+    points: &[V],
+    needed: usize,
+) -> Result<()> {
+    if points.len() < needed {
+        return Err(Error::TooFewPoints {
+            what,
+            found: points.len(),
+            needed,
+        });
+    }
+    match points.iter().position(|p| !p.is_finite_vec()) {
+        Some(index) => Err(Error::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}
