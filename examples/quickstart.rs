@@ -55,7 +55,9 @@ fn main() -> ExitCode {
         let bez = CubicBez {
             points: to_bezier.apply(&g),
         };
-        let p = bez.points.map(|p| format!("({:.6} {:.6} {:.6})", p.x, p.y, p.z));
+        let p = bez
+            .points
+            .map(|p| format!("({:.6} {:.6} {:.6})", p.x, p.y, p.z));
         println!("segment {i}: bezier {}", p.join(" "));
         segments.push(bez);
     }

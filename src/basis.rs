@@ -292,12 +292,14 @@ pub fn cardinal_matrix(s: Tension) -> Matrix4 {
 
 /// The inverse of [`cardinal_matrix`], in closed form.
 pub fn cardinal_matrix_inv(s: Tension) -> Matrix4 {
-    let r = 1.0 / s.0;
+    // One rounding per entry: (s - 1) is exact for the tensions that matter, and each
+    // quotient is correctly rounded.
+    let s = s.0;
     Matrix4([
-        [1.0, 1.0, 1.0 - r, 1.0],
+        [1.0, 1.0, (s - 1.0) / s, 1.0],
         [0.0, 0.0, 0.0, 1.0],
         [1.0, 1.0, 1.0, 1.0],
-        [3.0 * r, 2.0 * r, r, 1.0],
+        [3.0 / s, 2.0 / s, 1.0 / s, 1.0],
     ])
 }
 

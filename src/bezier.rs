@@ -65,14 +65,23 @@ pub fn blossom<V: Vector>(points: &[V], us: &[f64]) -> Option<V> {
 }
 
 /// The binomial coefficients `C(n, 0..=n)` as f64, by the recurrence
-/// `C(n, k+1) = C(n, k) (n - k) / (k + 1)`. Exact up to `n = 56` (every value below 2^53);
-/// finite up to `n = 1029`.
+/// `C(n, k+1) = C(n, k) (n - k) / (k + 1)`, no factorials. The recurrence runs in exact
+/// 128-bit integers while they hold the values (up to about `n = 125`), so every coefficient
+/// there is the correctly rounded f64 (exact up to `n = 56`, where all are below 2^53);
+/// beyond, in f64, finite up to `n = 1029`.
 pub fn binomials(n: usize) -> Vec<f64> {
     let mut c = Vec::with_capacity(n + 1);
-    let mut v = 1.0_f64;
+    let mut exact: Option<u128> = Some(1);
+    let mut approx = 1.0_f64;
     for k in 0..=n {
-        c.push(v);
-        v = (v * (n - k) as f64 / (k + 1) as f64).round();
+        c.push(exact.map_or(approx, |v| v as f64));
+        let (num, den) = ((n - k) as u128, (k + 1) as u128);
+        approx = match exact {
+            Some(v) => v as f64 * num as f64 / den as f64,
+            None => approx * num as f64 / den as f64,
+        };
+        // C(n, k) (n - k) is divisible by k + 1.
+        exact = exact.and_then(|v| v.checked_mul(num)).map(|v| v / den);
     }
     c
 }
@@ -679,7 +688,11 @@ impl<V: Homogeneous> RationalBezier<V> {
 
     /// The control points (projected from the homogeneous ones).
     pub fn points(&self) -> Vec<V> {
-        self.homogeneous.points.iter().map(|h| V::project(*h)).collect()
+        self.homogeneous
+            .points
+            .iter()
+            .map(|h| V::project(*h))
+            .collect()
     }
 
     /// The weights.

@@ -76,7 +76,10 @@ impl fmt::Display for Error {
                 write!(f, "{what} {index} is not finite (NaN or infinite)")
             }
             Error::NonPositiveWeight { index, weight } => {
-                write!(f, "weight {index} is {weight}: rational weights must be > 0")
+                write!(
+                    f,
+                    "weight {index} is {weight}: rational weights must be > 0"
+                )
             }
             Error::BadParameter {
                 name,
