@@ -17,6 +17,7 @@
 //! non-finite coordinates, which the caller can test with [`Vector::is_finite_vec`].
 
 use crate::basis::{Basis, Conversion};
+use crate::dd::Dd;
 use crate::error::{Error, Result, check_points, finite_param};
 use crate::vector::{Homogeneous, Vector};
 
@@ -379,35 +380,51 @@ impl<V: Vector> Bezier<V> {
 
     /// The monomial (power) coefficients `a_0, ..., a_n` with `P(t) = sum a_j t^j`, lowest
     /// power first: `a_j = C(n, j) Delta^j b_0`, by forward differences.
+    ///
+    /// The differences are taken in double-double arithmetic, so each coefficient is the
+    /// f64 nearest to its exact value (to within a few units in the last place); the error
+    /// left is the one the f64 monomial form itself imposes, which grows like `3^n eps`
+    /// relative to the control points (about 1e-10 at degree 15, 1e-3 at degree 30).
     pub fn to_monomial(&self) -> Vec<V> {
         let n = self.degree();
-        let mut e = self.points.clone();
-        for j in 1..=n {
-            for i in (j..=n).rev() {
-                e[i] = e[i] - e[i - 1];
-            }
-        }
         let c = binomials(n);
-        for (a, cj) in e.iter_mut().zip(&c) {
-            *a *= *cj;
-        }
-        e
+        per_axis(&self.points, |col| {
+            let mut e: Vec<Dd> = col.iter().map(|x| Dd::from(*x)).collect();
+            for j in 1..=n {
+                for i in (j..=n).rev() {
+                    e[i] = e[i].sub(e[i - 1]);
+                }
+            }
+            e.iter()
+                .zip(&c)
+                .map(|(d, cj)| d.mul_f64(*cj).to_f64())
+                .collect()
+        })
     }
 
-    /// The curve with monomial coefficients `a_0, ..., a_n` (lowest power first): the exact
+    /// The curve with monomial coefficients `a_0, ..., a_n` (lowest power first): the
     /// inverse of [`to_monomial`](Self::to_monomial), undoing the scaling and the forward
-    /// differences step by step. Fails on an empty or non-finite list.
+    /// differences step by step in double-double arithmetic, so that each control point is
+    /// within a few units in the last place of the exact image of the given coefficients.
+    /// Fails on an empty or non-finite list.
     pub fn from_monomial(coeffs: &[V]) -> Result<Self> {
         check_points("monomial coefficient", coeffs, 1)?;
         let n = coeffs.len() - 1;
         let c = binomials(n);
-        let mut e: Vec<V> = coeffs.iter().zip(&c).map(|(a, cj)| *a / *cj).collect();
-        for j in (1..=n).rev() {
-            for i in j..=n {
-                e[i] = e[i] + e[i - 1];
+        let points = per_axis(coeffs, |col| {
+            let mut e: Vec<Dd> = col
+                .iter()
+                .zip(&c)
+                .map(|(a, cj)| Dd::from(*a).div_f64(*cj))
+                .collect();
+            for j in (1..=n).rev() {
+                for i in j..=n {
+                    e[i] = e[i].add(e[i - 1]);
+                }
             }
-        }
-        Ok(Bezier { points: e })
+            e.iter().map(|d| d.to_f64()).collect()
+        });
+        Ok(Bezier { points })
     }
 
     /// The same curve traversed backwards: `Q(t) = P(1 - t)`.
@@ -445,6 +462,20 @@ impl<V: Vector> Bezier<V> {
     pub fn to_basis(&self, basis: &Basis) -> Result<[V; 4]> {
         Ok(CubicBez::try_from(&self.elevate_to(3))?.to_basis(basis))
     }
+}
+
+/// Applies a scalar kernel to each coordinate column of a list of points and reassembles
+/// the points from the columns it returns (each as long as the input).
+fn per_axis<V: Vector>(points: &[V], mut kernel: impl FnMut(&[f64]) -> Vec<f64>) -> Vec<V> {
+    let cols: Vec<Vec<f64>> = (0..V::DIM)
+        .map(|axis| {
+            let col: Vec<f64> = points.iter().map(|p| p.coord(axis)).collect();
+            kernel(&col)
+        })
+        .collect();
+    (0..points.len())
+        .map(|i| V::from_fn(|axis| cols[axis][i]))
+        .collect()
 }
 
 /// The box of a non-empty control polygon.

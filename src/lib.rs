@@ -44,6 +44,7 @@
 
 pub mod basis;
 pub mod bezier;
+mod dd;
 pub mod error;
 pub mod lagrange;
 pub mod vector;
