@@ -42,6 +42,8 @@
 //! - [`bezier`]: [`Bezier`] (any degree), [`CubicBez`], [`RationalBezier`];
 //! - [`lagrange`]: [`Lagrange`] interpolation.
 
+#![warn(missing_docs)]
+
 pub mod basis;
 pub mod bezier;
 mod dd;
@@ -54,3 +56,8 @@ pub use bezier::{Bezier, CubicBez, RationalBezier};
 pub use error::{Error, Result};
 pub use lagrange::Lagrange;
 pub use vector::{DVec2, DVec3, DVec4, Homogeneous, Vector};
+
+// The README's examples are compiled and run as doctests, so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
