@@ -200,7 +200,7 @@ impl<V: Vector> Bezier<V> {
     }
 
     /// Splits at several parameters, which must be finite and strictly increasing; returns
-    /// `ts.len() + 1` pieces covering [0, ts[0]], [ts[0], ts[1]], ..., [ts[last], 1].
+    /// `ts.len() + 1` pieces covering `[0, ts[0]]`, `[ts[0], ts[1]]`, ..., `[ts[last], 1]`.
     /// Parameters outside (0, 1) are allowed (the outer pieces then extrapolate).
     pub fn split_at(&self, ts: &[f64]) -> Result<Vec<Self>> {
         for (i, &t) in ts.iter().enumerate() {
