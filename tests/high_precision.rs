@@ -190,3 +190,33 @@ fn the_f64_floor_grows_like_three_to_the_n() {
     }
     assert!(floor_at_30 > 1e-9, "floor at degree 30: {floor_at_30:e}");
 }
+
+/// Prints the largest de Casteljau error met at degree 60 over 64 fixed curves and
+/// parameters (run with `--nocapture`), and holds it to the same bound as the property.
+#[test]
+fn de_casteljau_degree_60_worst_case_is_reported() {
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut worst: f64 = 0.0;
+    for _ in 0..64 {
+        let pts: Vec<DVec2> = (0..=60)
+            .map(|_| DVec2::new(next() * 2e6 - 1e6, next() * 2e6 - 1e6))
+            .collect();
+        let t = next();
+        let p = Bezier::new(pts.clone()).unwrap().eval(t);
+        for axis in 0..2 {
+            let exact = exact_de_casteljau(&coords(&pts, axis), t);
+            worst = worst.max(rel(&(rational(p.coord(axis)) - exact), size(&pts)));
+        }
+    }
+    println!(
+        "degree 60: worst relative error {worst:.2e} ({:.2} eps)",
+        worst / f64::EPSILON
+    );
+    assert!(worst <= 2.0 * 60.0 * f64::EPSILON);
+}
