@@ -6,6 +6,8 @@ use batten::{Basis, Conversion, CustomBasis, DVec2, Error, T_BH, T_CH, Tension};
 use num_rational::Rational64;
 use num_traits::{ToPrimitive, Zero};
 
+mod common;
+
 type Q = Rational64;
 type QMat = [[Q; 4]; 4];
 
@@ -193,7 +195,7 @@ fn cardinal_matrices_are_exact_for_several_tensions() {
 
 #[test]
 fn every_basis_factors_through_hermite() {
-    let all = all_bases();
+    let all = common::bases();
     for b in &all {
         let checks = [
             (
@@ -213,22 +215,16 @@ fn every_basis_factors_through_hermite() {
                 (b.matrix() * b.inverse_matrix()).max_abs_diff(&Matrix4::IDENTITY),
             ),
         ];
+        // Closed forms: a few ulps. A user matrix's inverse is computed by elimination, so
+        // its accuracy follows the matrix's condition number (about 1e3 for this one).
+        let bound = match b {
+            Basis::Custom(_) => 1e-12,
+            _ => 16.0 * f64::EPSILON,
+        };
         for (what, d) in checks {
-            assert!(d <= 16.0 * f64::EPSILON, "{}: {what} = {d:e}", b.name());
+            assert!(d <= bound, "{}: {what} = {d:e}", b.name());
         }
     }
-}
-
-fn all_bases() -> Vec<Basis> {
-    vec![
-        Basis::Monomial,
-        Basis::Hermite,
-        Basis::Bezier,
-        Basis::CatmullRom,
-        Basis::Cardinal(Tension::new(0.3).unwrap()),
-        Basis::BSpline,
-        Basis::Custom(CustomBasis::new(basis::BEZIER.transpose()).unwrap()),
-    ]
 }
 
 fn close(a: f64, b: f64) -> bool {

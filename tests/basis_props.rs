@@ -1,30 +1,15 @@
 //! Property tests of basis conversion: every ordered pair of bases round-trips, and the
 //! converted geometry describes the same curve. Coordinates up to 1e6, 256 cases each.
 
-use batten::basis::{self, Matrix4};
-use batten::{Basis, Conversion, CustomBasis, DVec2, DVec3, Error, Tension, Vector};
+use batten::basis::Matrix4;
+use batten::{Basis, Conversion, DVec2, DVec3, Error, Vector};
 use proptest::prelude::*;
+
+mod common;
+use common::bases;
 
 const COORD: f64 = 1e6;
 const REL: f64 = 1e-12;
-
-fn bases() -> Vec<Basis> {
-    // A user matrix with a numerically computed inverse: the Bezier matrix with its rows
-    // reversed and its columns mixed, still a valid (non-singular) basis.
-    let mut m = basis::BEZIER.transpose();
-    m.0.swap(0, 3);
-    let custom = CustomBasis::new(m * basis::HERMITE).unwrap();
-    vec![
-        Basis::Monomial,
-        Basis::Hermite,
-        Basis::Bezier,
-        Basis::CatmullRom,
-        Basis::Cardinal(Tension::new(0.3).unwrap()),
-        Basis::Cardinal(Tension::new(-1.25).unwrap()),
-        Basis::BSpline,
-        Basis::Custom(custom),
-    ]
-}
 
 fn coord() -> impl Strategy<Value = f64> {
     -COORD..=COORD

@@ -11,6 +11,8 @@ use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
 use proptest::prelude::*;
 
+mod common;
+
 /// `x = m * 2^e` exactly, with integer `m`.
 fn decompose(x: f64) -> (BigInt, i64) {
     if x == 0.0 {
@@ -164,13 +166,8 @@ fn round_trip_errors(points: &[DVec2]) -> (f64, f64) {
 /// coefficients can round-trip random degree-30 data to 1e-9.
 #[test]
 fn the_f64_floor_grows_like_three_to_the_n() {
-    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        ((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 1e6
-    };
+    let mut rng = common::Rng(0x2545_F491_4F6C_DD1D);
+    let mut next = || rng.range(-1e6, 1e6);
     let mut floor_at_30: f64 = 0.0;
     for n in [5usize, 10, 15, 20, 25, 30] {
         let (mut ours, mut floor) = (0.0f64, 0.0f64);
@@ -195,13 +192,8 @@ fn the_f64_floor_grows_like_three_to_the_n() {
 /// parameters (run with `--nocapture`), and holds it to the same bound as the property.
 #[test]
 fn de_casteljau_degree_60_worst_case_is_reported() {
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = common::Rng(0x9E37_79B9_7F4A_7C15);
+    let mut next = || rng.unit();
     let mut worst: f64 = 0.0;
     for _ in 0..64 {
         let pts: Vec<DVec2> = (0..=60)

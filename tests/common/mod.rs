@@ -1,0 +1,41 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use batten::basis;
+use batten::{Basis, CustomBasis, Tension};
+
+/// Every kind of basis, with two cardinal tensions and a user matrix whose inverse is
+/// computed numerically (the Bezier matrix transposed, rows swapped, times H).
+pub fn bases() -> Vec<Basis> {
+    let mut m = basis::BEZIER.transpose();
+    m.0.swap(0, 3);
+    let custom = CustomBasis::new(m * basis::HERMITE).unwrap();
+    vec![
+        Basis::Monomial,
+        Basis::Hermite,
+        Basis::Bezier,
+        Basis::CatmullRom,
+        Basis::Cardinal(Tension::new(0.3).unwrap()),
+        Basis::Cardinal(Tension::new(-1.25).unwrap()),
+        Basis::BSpline,
+        Basis::Custom(custom),
+    ]
+}
+
+/// A xorshift64 generator: deterministic data for tests that print measurements.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
