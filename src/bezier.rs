@@ -457,6 +457,15 @@ impl<V: Vector> Bezier<V> {
         }
     }
 
+    /// The curve with every control point mapped by `f` (an affine map keeps the curve's
+    /// image exact, Bezier curves being affine invariant). Non-finite results are the
+    /// caller's to check.
+    pub fn map_points(&self, f: impl FnMut(&V) -> V) -> Self {
+        Bezier {
+            points: self.points.iter().map(f).collect(),
+        }
+    }
+
     /// The four geometry rows of this curve in another cubic basis. Curves of degree below 3
     /// are elevated first; fails above degree 3.
     pub fn to_basis(&self, basis: &Basis) -> Result<[V; 4]> {
@@ -767,6 +776,27 @@ impl<V: Homogeneous> RationalBezier<V> {
     pub fn elevate(&self) -> Self {
         RationalBezier {
             homogeneous: self.homogeneous.elevate(),
+        }
+    }
+
+    /// The curve with every control point mapped by `f` and the weights kept: exact for
+    /// affine maps (rational Bezier curves are affine invariant).
+    pub fn map_points(&self, mut f: impl FnMut(&V) -> V) -> Self {
+        let h = self.homogeneous.points.iter().map(|h| {
+            let w = V::weight_of(*h);
+            f(&V::project(*h)).homogenize(w)
+        });
+        RationalBezier {
+            homogeneous: Bezier {
+                points: h.collect(),
+            },
+        }
+    }
+
+    /// The same curve traversed backwards.
+    pub fn reversed(&self) -> Self {
+        RationalBezier {
+            homogeneous: self.homogeneous.reversed(),
         }
     }
 

@@ -57,6 +57,16 @@ pub enum Error {
         /// The shared parameter value.
         t: f64,
     },
+    /// A conversion target cannot represent the source exactly at one joint.
+    NotRepresentable {
+        /// What the target is, e.g. "Catmull-Rom spline".
+        target: &'static str,
+        /// The index of the joint (control point of the target) where it fails.
+        joint: usize,
+        /// How far off the source is there, in units of length: the distance the
+        /// source's control point would have to move.
+        deviation: f64,
+    },
     /// A matrix given as a basis is singular (or too ill-conditioned to invert).
     SingularBasis {
         /// The smallest pivot met during elimination.
@@ -94,6 +104,14 @@ impl fmt::Display for Error {
             Error::DuplicateNode { first, second, t } => {
                 write!(f, "nodes {first} and {second} share the parameter t = {t}")
             }
+            Error::NotRepresentable {
+                target,
+                joint,
+                deviation,
+            } => write!(
+                f,
+                "not representable as a {target}: joint {joint} is off by {deviation:e}"
+            ),
             Error::SingularBasis { pivot } => write!(
                 f,
                 "basis matrix is singular or ill-conditioned (smallest pivot {pivot:e})"

@@ -1,5 +1,6 @@
 //! Layer 1: one small trait over glam's f64 vectors, so that every kernel in batten is
-//! written once and runs on 2D (`DVec2`), 3D (`DVec3`) and homogeneous (`DVec4`) points.
+//! written once and runs on 2D (`DVec2`), 3D (`DVec3`) and homogeneous (`DVec4`) points,
+//! and on plain `f64` for scalar polynomials.
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -8,7 +9,7 @@ pub use glam::{DVec2, DVec3, DVec4};
 
 /// A point or vector in an affine space of `DIM` dimensions, with f64 coordinates.
 ///
-/// Implemented for [`DVec2`], [`DVec3`] and [`DVec4`]. The arithmetic operators are the
+/// Implemented for [`DVec2`], [`DVec3`], [`DVec4`] and `f64` (one dimension). The arithmetic operators are the
 /// usual component-wise ones; the methods add what the curve kernels need beyond them.
 pub trait Vector:
     Copy
@@ -113,6 +114,33 @@ macro_rules! impl_vector {
 impl_vector!(DVec2, 2, [x, y]);
 impl_vector!(DVec3, 3, [x, y, z]);
 impl_vector!(DVec4, 4, [x, y, z, w]);
+
+/// Scalars are one-dimensional vectors: `Bezier<f64>` is a polynomial in Bernstein form.
+impl Vector for f64 {
+    const DIM: usize = 1;
+    const ZERO: Self = 0.0;
+
+    #[inline(always)]
+    fn coord(self, i: usize) -> f64 {
+        if i == 0 { self } else { f64::NAN }
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        f(0)
+    }
+    #[inline(always)]
+    fn dot(self, other: Self) -> f64 {
+        self * other
+    }
+    #[inline(always)]
+    fn min_by_coord(self, other: Self) -> Self {
+        self.min(other)
+    }
+    #[inline(always)]
+    fn max_by_coord(self, other: Self) -> Self {
+        self.max(other)
+    }
+}
 
 /// A point type with a homogeneous counterpart of one more dimension, used by rational
 /// curves: the point `p` with weight `w` is the homogeneous point `(w * p, w)`.

@@ -1,0 +1,379 @@
+//! Layer 4: the interchange model that every format reader produces and every writer takes.
+//!
+//! A [`Path`] is a named list of [`Subpath`]s; a subpath is a chain of [`Segment`]s, open
+//! or closed, with optional knot values at its joints (a global parameter or a time, as OBJ
+//! `parm` and glTF key times carry). The model is 3D (`DVec3`): 2D formats read with
+//! `z = 0` and write back exactly.
+
+use crate::bezier::{Bezier, RationalBezier};
+use crate::error::{Error, Result, check_points};
+use crate::vector::{DVec3, Vector};
+use glam::DAffine3;
+
+/// An elliptical arc in any plane, in centre parameterization:
+/// `P(t) = center + u cos(theta) + v sin(theta)`, `theta = start + sweep * t`, `t` in [0, 1].
+///
+/// `u` and `v` are conjugate semi-diameters (for an SVG arc: the rotated x and y radii).
+/// This form is exact under every affine transform, which maps `u` and `v` to conjugate
+/// semi-diameters of the image ellipse.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arc {
+    /// The centre of the ellipse.
+    pub center: DVec3,
+    /// The semi-diameter at `theta = 0`.
+    pub u: DVec3,
+    /// The semi-diameter at `theta = pi / 2`.
+    pub v: DVec3,
+    /// The start angle in radians.
+    pub start: f64,
+    /// The signed sweep in radians (positive: from `u` towards `v`).
+    pub sweep: f64,
+}
+
+impl Arc {
+    /// An arc in the XY plane from its centre, radii, x-axis rotation (radians), start angle
+    /// and sweep, the parameters SVG's implementation notes call `cx, cy, rx, ry, phi,
+    /// theta1, delta_theta`. Fails on non-finite values.
+    pub fn in_xy(
+        center: [f64; 2],
+        radii: [f64; 2],
+        rotation: f64,
+        start: f64,
+        sweep: f64,
+    ) -> Result<Arc> {
+        let values = [
+            center[0], center[1], radii[0], radii[1], rotation, start, sweep,
+        ];
+        if let Some(index) = values.iter().position(|x| !x.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "arc parameter",
+                index,
+            });
+        }
+        let (s, c) = rotation.sin_cos();
+        Ok(Arc {
+            center: DVec3::new(center[0], center[1], 0.0),
+            u: DVec3::new(c, s, 0.0) * radii[0],
+            v: DVec3::new(-s, c, 0.0) * radii[1],
+            start,
+            sweep,
+        })
+    }
+
+    fn angle(&self, t: f64) -> f64 {
+        self.start + self.sweep * t
+    }
+
+    /// The point at `t`.
+    pub fn eval(&self, t: f64) -> DVec3 {
+        let (s, c) = self.angle(t).sin_cos();
+        self.center + self.u * c + self.v * s
+    }
+
+    /// The derivative with respect to `t`.
+    pub fn eval_derivative(&self, t: f64) -> DVec3 {
+        let (s, c) = self.angle(t).sin_cos();
+        (self.v * c - self.u * s) * self.sweep
+    }
+
+    /// The second derivative with respect to `t`.
+    pub fn eval_second_derivative(&self, t: f64) -> DVec3 {
+        let (s, c) = self.angle(t).sin_cos();
+        (self.u * c + self.v * s) * (-self.sweep * self.sweep)
+    }
+}
+
+/// One piece of a subpath, parameterized over [0, 1].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Segment {
+    /// A straight line from the first point to the second.
+    Line([DVec3; 2]),
+    /// A Bezier curve of any degree.
+    Bezier(Bezier<DVec3>),
+    /// A rational Bezier curve (weights), e.g. an exact conic.
+    Rational(RationalBezier<DVec3>),
+    /// An elliptical arc.
+    Arc(Arc),
+}
+
+impl Segment {
+    /// A Bezier segment from control points (checked, see [`Bezier::new`]).
+    pub fn bezier(points: Vec<DVec3>) -> Result<Segment> {
+        Ok(Segment::Bezier(Bezier::new(points)?))
+    }
+
+    /// A line segment (checked for finite end points).
+    pub fn line(from: DVec3, to: DVec3) -> Result<Segment> {
+        check_points("line end point", &[from, to], 2)?;
+        Ok(Segment::Line([from, to]))
+    }
+
+    /// `P(0)`.
+    pub fn start(&self) -> DVec3 {
+        self.eval(0.0)
+    }
+
+    /// `P(1)`.
+    pub fn end(&self) -> DVec3 {
+        self.eval(1.0)
+    }
+
+    /// The point at `t` (exact end points for lines and Bezier curves).
+    pub fn eval(&self, t: f64) -> DVec3 {
+        match self {
+            Segment::Line([a, b]) => a.lerp_to(*b, t),
+            Segment::Bezier(b) => b.eval(t),
+            Segment::Rational(r) => r.eval(t),
+            Segment::Arc(a) => a.eval(t),
+        }
+    }
+
+    /// The first derivative with respect to the segment's own parameter.
+    pub fn eval_derivative(&self, t: f64) -> DVec3 {
+        match self {
+            Segment::Line([a, b]) => *b - *a,
+            Segment::Bezier(b) => b.eval_derivative(t),
+            Segment::Rational(r) => r.eval_derivative(t),
+            Segment::Arc(a) => a.eval_derivative(t),
+        }
+    }
+
+    /// The second derivative with respect to the segment's own parameter. For rational
+    /// curves it is a central difference of the exact first derivative (step 1e-5 inside
+    /// [0, 1]), accurate to about 1e-9 relative.
+    pub fn eval_second_derivative(&self, t: f64) -> DVec3 {
+        match self {
+            Segment::Line(_) => DVec3::ZERO,
+            Segment::Bezier(b) => b.derivative().eval_derivative(t),
+            Segment::Rational(r) => {
+                let h = 1e-5;
+                let (a, b) = ((t - h).max(0.0), (t + h).min(1.0));
+                (r.eval_derivative(b) - r.eval_derivative(a)) / (b - a)
+            }
+            Segment::Arc(a) => a.eval_second_derivative(t),
+        }
+    }
+
+    /// The control points of a polynomial or rational segment, or the end points of a line;
+    /// `None` for an arc.
+    pub fn control_points(&self) -> Option<Vec<DVec3>> {
+        match self {
+            Segment::Line(p) => Some(p.to_vec()),
+            Segment::Bezier(b) => Some(b.points().to_vec()),
+            Segment::Rational(r) => Some(r.points()),
+            Segment::Arc(_) => None,
+        }
+    }
+
+    /// The unit tangent direction at the start (`at_end = false`) or the end, pointing
+    /// along the direction of travel. Where the derivative vanishes (a handle on its end
+    /// point), the direction to the first control point that differs from the end point is
+    /// used, as for the limit of the tangent. `None` for a segment that is a single point.
+    pub fn tangent_direction(&self, at_end: bool, tol: f64) -> Option<DVec3> {
+        let t = if at_end { 1.0 } else { 0.0 };
+        let d = self.eval_derivative(t);
+        if d.length() > tol {
+            return Some(d.normalize());
+        }
+        let pts = self.control_points()?;
+        let (end, others): (DVec3, Box<dyn Iterator<Item = &DVec3>>) = if at_end {
+            (pts[pts.len() - 1], Box::new(pts.iter().rev().skip(1)))
+        } else {
+            (pts[0], Box::new(pts.iter().skip(1)))
+        };
+        others
+            .map(|p| *p - end)
+            .find(|d| d.length() > tol)
+            .map(|d| if at_end { -d.normalize() } else { d.normalize() })
+    }
+
+    /// The segment traversed backwards.
+    pub fn reversed(&self) -> Segment {
+        match self {
+            Segment::Line([a, b]) => Segment::Line([*b, *a]),
+            Segment::Bezier(b) => Segment::Bezier(b.reversed()),
+            Segment::Rational(r) => Segment::Rational(r.reversed()),
+            Segment::Arc(a) => Segment::Arc(Arc {
+                start: a.start + a.sweep,
+                sweep: -a.sweep,
+                ..*a
+            }),
+        }
+    }
+
+    /// The segment under an affine transform (exact for every kind: Bezier and rational
+    /// curves are affine invariant, arcs keep conjugate semi-diameters).
+    pub fn transformed(&self, m: &DAffine3) -> Segment {
+        let p = |v: &DVec3| m.transform_point3(*v);
+        match self {
+            Segment::Line([a, b]) => Segment::Line([p(a), p(b)]),
+            Segment::Bezier(b) => Segment::Bezier(b.map_points(p)),
+            Segment::Rational(r) => Segment::Rational(r.map_points(p)),
+            Segment::Arc(a) => Segment::Arc(Arc {
+                center: p(&a.center),
+                u: m.transform_vector3(a.u),
+                v: m.transform_vector3(a.v),
+                ..*a
+            }),
+        }
+    }
+}
+
+/// A chain of segments, open or closed, with optional knots at the joints.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Subpath {
+    /// The segments, each starting where the previous one ends (within the drawing's
+    /// tolerance: [`crate::continuity`] measures the gaps).
+    pub segments: Vec<Segment>,
+    /// True when the end of the last segment joins the start of the first. Readers add an
+    /// explicit closing line where a format closes with a straight gap (SVG `Z`).
+    pub closed: bool,
+    /// Knot values: `segments.len() + 1` strictly increasing numbers, segment `i` running
+    /// over `[knots[i], knots[i + 1]]` of a global parameter or time. `None`: one unit of
+    /// parameter per segment.
+    knots: Option<Vec<f64>>,
+}
+
+impl Subpath {
+    /// A subpath with one unit of parameter per segment.
+    pub fn new(segments: Vec<Segment>, closed: bool) -> Subpath {
+        Subpath {
+            segments,
+            closed,
+            knots: None,
+        }
+    }
+
+    /// A subpath with knot values; fails unless there are `segments.len() + 1` finite,
+    /// strictly increasing knots.
+    pub fn with_knots(segments: Vec<Segment>, closed: bool, knots: Vec<f64>) -> Result<Subpath> {
+        check_knots(&knots, segments.len() + 1)?;
+        Ok(Subpath {
+            segments,
+            closed,
+            knots: Some(knots),
+        })
+    }
+
+    /// The knots, if any were given.
+    pub fn knots(&self) -> Option<&[f64]> {
+        self.knots.as_deref()
+    }
+
+    /// Replaces the knots (checked as in [`Subpath::with_knots`]); `None` removes them.
+    pub fn set_knots(&mut self, knots: Option<Vec<f64>>) -> Result<()> {
+        if let Some(k) = &knots {
+            check_knots(k, self.segments.len() + 1)?;
+        }
+        self.knots = knots;
+        Ok(())
+    }
+
+    /// The parameter length of segment `i`: `knots[i + 1] - knots[i]`, or 1 without knots.
+    pub fn knot_interval(&self, i: usize) -> f64 {
+        match &self.knots {
+            Some(k) if i + 1 < k.len() => k[i + 1] - k[i],
+            _ => 1.0,
+        }
+    }
+
+    /// The joints as pairs `(incoming segment, outgoing segment)`: `(i, i + 1)` between
+    /// neighbours, and for a closed subpath the closing joint `(n - 1, 0)` last.
+    pub fn joints(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let n = self.segments.len();
+        let closing = (self.closed && n > 0).then_some((n - 1, 0));
+        (0..n.saturating_sub(1)).map(|i| (i, i + 1)).chain(closing)
+    }
+
+    /// The subpath traversed backwards (segments reversed and in reverse order; knots
+    /// mirrored so that intervals keep their lengths).
+    pub fn reversed(&self) -> Subpath {
+        let segments = self.segments.iter().rev().map(Segment::reversed).collect();
+        let knots = self.knots.as_ref().map(|k| {
+            let (a, b) = (k[0], k[k.len() - 1]);
+            k.iter().rev().map(|x| a + b - x).collect()
+        });
+        Subpath {
+            segments,
+            closed: self.closed,
+            knots,
+        }
+    }
+
+    /// The subpath under an affine transform.
+    pub fn transformed(&self, m: &DAffine3) -> Subpath {
+        Subpath {
+            segments: self.segments.iter().map(|s| s.transformed(m)).collect(),
+            closed: self.closed,
+            knots: self.knots.clone(),
+        }
+    }
+}
+
+fn check_knots(knots: &[f64], expected: usize) -> Result<()> {
+    if knots.len() != expected {
+        return Err(Error::LengthMismatch {
+            what: "knots",
+            expected,
+            found: knots.len(),
+        });
+    }
+    if let Some(index) = knots.iter().position(|k| !k.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "knot",
+            index,
+        });
+    }
+    if let Some(i) = knots.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(Error::BadParameter {
+            name: "knot",
+            value: knots[i + 1],
+            expected: "knots in strictly increasing order",
+        });
+    }
+    Ok(())
+}
+
+/// A named curve with its subpaths and free-form metadata, as read from a file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Path {
+    /// The name: an SVG id, an OBJ object or group name, a glTF node name.
+    pub name: Option<String>,
+    /// The subpaths.
+    pub subpaths: Vec<Subpath>,
+    /// Free-form key/value pairs that writers may keep (e.g. an OBJ group, an SVG class).
+    pub metadata: Vec<(String, String)>,
+}
+
+impl Path {
+    /// An unnamed path with the given subpaths.
+    pub fn new(subpaths: Vec<Subpath>) -> Path {
+        Path {
+            subpaths,
+            ..Path::default()
+        }
+    }
+
+    /// Every segment of every subpath, in order.
+    pub fn segments(&self) -> impl Iterator<Item = &Segment> {
+        self.subpaths.iter().flat_map(|s| s.segments.iter())
+    }
+
+    /// The path under an affine transform.
+    pub fn transformed(&self, m: &DAffine3) -> Path {
+        Path {
+            name: self.name.clone(),
+            subpaths: self.subpaths.iter().map(|s| s.transformed(m)).collect(),
+            metadata: self.metadata.clone(),
+        }
+    }
+
+    /// The path traversed backwards: subpaths in reverse order, each reversed.
+    pub fn reversed(&self) -> Path {
+        Path {
+            name: self.name.clone(),
+            subpaths: self.subpaths.iter().rev().map(Subpath::reversed).collect(),
+            metadata: self.metadata.clone(),
+        }
+    }
+}
