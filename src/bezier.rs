@@ -131,6 +131,11 @@ impl<V: Vector> Bezier<V> {
         &self.points
     }
 
+    /// The control points, for editing inside the crate (callers keep them finite).
+    pub(crate) fn points_mut(&mut self) -> &mut [V] {
+        &mut self.points
+    }
+
     /// The control points, by value.
     pub fn into_points(self) -> Vec<V> {
         self.points

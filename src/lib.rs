@@ -46,6 +46,7 @@
 
 pub mod basis;
 pub mod bezier;
+pub mod continuity;
 mod dd;
 pub mod error;
 pub mod lagrange;

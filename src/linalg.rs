@@ -7,7 +7,12 @@ use crate::vector::Vector;
 /// Solves `sub[i] x[i-1] + diag[i] x[i] + sup[i] x[i+1] = rhs[i]` in place (`sub[0]` and
 /// `sup[n-1]` are ignored). For diagonally dominant or symmetric positive definite systems,
 /// where elimination without pivoting is stable. Returns false on a zero pivot.
-pub(crate) fn tridiagonal<V: Vector>(sub: &[f64], diag: &[f64], sup: &[f64], rhs: &mut [V]) -> bool {
+pub(crate) fn tridiagonal<V: Vector>(
+    sub: &[f64],
+    diag: &[f64],
+    sup: &[f64],
+    rhs: &mut [V],
+) -> bool {
     let n = rhs.len();
     if n == 0 {
         return true;
@@ -151,7 +156,9 @@ mod tests {
         let sub: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * i as f64).collect();
         let sup: Vec<f64> = (0..n).map(|i| 0.5 + 0.2 * i as f64).collect();
         let diag: Vec<f64> = (0..n).map(|i| 4.0 + i as f64).collect();
-        let b: Vec<DVec2> = (0..n).map(|i| DVec2::new(i as f64, 1.0 - i as f64)).collect();
+        let b: Vec<DVec2> = (0..n)
+            .map(|i| DVec2::new(i as f64, 1.0 - i as f64))
+            .collect();
         let mut x = b.clone();
         assert!(tridiagonal(&sub, &diag, &sup, &mut x));
         let a = |i: usize, j: usize| {
@@ -193,8 +200,16 @@ mod tests {
                 _ => 0.0,
             }
         };
-        let band: Vec<Vec<f64>> = (0..n).map(|i| (0..=w).map(|k| if i + k < n { a(i, i + k) } else { 0.0 }).collect()).collect();
-        let b: Vec<DVec2> = (0..n).map(|i| DVec2::new(i as f64, (i * i) as f64)).collect();
+        let band: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..=w)
+                    .map(|k| if i + k < n { a(i, i + k) } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        let b: Vec<DVec2> = (0..n)
+            .map(|i| DVec2::new(i as f64, (i * i) as f64))
+            .collect();
         let mut x = b.clone();
         assert!(banded_spd(&band, w, &mut x));
         assert!(residual(&a, &x, &b) < 1e-12);

@@ -184,7 +184,13 @@ impl Segment {
         others
             .map(|p| *p - end)
             .find(|d| d.length() > tol)
-            .map(|d| if at_end { -d.normalize() } else { d.normalize() })
+            .map(|d| {
+                if at_end {
+                    -d.normalize()
+                } else {
+                    d.normalize()
+                }
+            })
     }
 
     /// The segment traversed backwards.

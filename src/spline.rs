@@ -229,14 +229,10 @@ impl<V: Vector> BezierSpline<V> {
 }
 
 impl BezierSpline<DVec3> {
-    /// The spline as a subpath of cubic Bezier segments with its knots; closed when the
-    /// last control point equals the first.
-    pub fn to_subpath(&self) -> Subpath {
-        let segments = self
-            .segments()
-            .map(|c| Segment::Bezier(c.into()))
-            .collect();
-        let closed = self.points[0] == self.points[self.points.len() - 1];
+    /// The spline as a subpath of cubic Bezier segments with its knots, marked closed or
+    /// open as the caller says (a closed spline's last control point equals its first).
+    pub fn to_subpath(&self, closed: bool) -> Subpath {
+        let segments = self.segments().map(|c| Segment::Bezier(c.into())).collect();
         Subpath::with_knots(segments, closed, self.knots.clone())
             .unwrap_or_else(|_| unreachable!("knots checked at construction"))
     }
@@ -255,10 +251,18 @@ pub struct HermiteSpline<V> {
 impl<V: Vector> HermiteSpline<V> {
     /// A spline from values, incoming and outgoing tangents and knots, all of length
     /// `n >= 2` (the first incoming and last outgoing tangent are kept but unused).
-    pub fn new(values: Vec<V>, tangents_in: Vec<V>, tangents_out: Vec<V>, knots: Vec<f64>) -> Result<Self> {
+    pub fn new(
+        values: Vec<V>,
+        tangents_in: Vec<V>,
+        tangents_out: Vec<V>,
+        knots: Vec<f64>,
+    ) -> Result<Self> {
         check_points("Hermite value", &values, 2)?;
         let n = values.len();
-        for (what, t) in [("incoming tangent", &tangents_in), ("outgoing tangent", &tangents_out)] {
+        for (what, t) in [
+            ("incoming tangent", &tangents_in),
+            ("outgoing tangent", &tangents_out),
+        ] {
             if t.len() != n {
                 return Err(Error::LengthMismatch {
                     what,
@@ -482,7 +486,8 @@ impl<V: Vector> CatmullRom<V> {
         let h = |i: usize| kt[i + 1] - kt[i];
         // C1 at every interior joint, and the Catmull-Rom tangent there.
         for j in 1..k {
-            let jump = (herm.tangents_in[j] - herm.tangents_out[j]).length() * h(j - 1).min(h(j)) / 3.0;
+            let jump =
+                (herm.tangents_in[j] - herm.tangents_out[j]).length() * h(j - 1).min(h(j)) / 3.0;
             let want = catmull_rom_tangent(v[j - 1], v[j], v[j + 1], h(j - 1), h(j));
             let off = (herm.tangents_out[j] - want).length() * h(j - 1).min(h(j)) / 3.0;
             let deviation = jump.max(off);
@@ -587,7 +592,11 @@ impl<V: Vector> CatmullRom<V> {
 /// Open with [`Ends::Exclude`] it is exactly [`CatmullRom::to_bezier`] (n - 3 segments);
 /// with [`Ends::Reflect`] it passes through every point; closed it has `n` segments and
 /// its last control point equals its first.
-pub fn catmull_rom<V: Vector>(points: &[V], param: Parameterization, shape: Shape) -> Result<BezierSpline<V>> {
+pub fn catmull_rom<V: Vector>(
+    points: &[V],
+    param: Parameterization,
+    shape: Shape,
+) -> Result<BezierSpline<V>> {
     let (ext, _) = extend(points, shape)?;
     let knots = param.knots(&ext)?;
     Ok(CatmullRom { points: ext, knots }.to_bezier())
@@ -598,7 +607,9 @@ pub fn catmull_rom<V: Vector>(points: &[V], param: Parameterization, shape: Shap
 pub fn cardinal<V: Vector>(points: &[V], s: Tension, shape: Shape) -> Result<BezierSpline<V>> {
     let (ext, _) = extend(points, shape)?;
     let n = ext.len();
-    let tangents: Vec<V> = (1..n - 1).map(|i| (ext[i + 1] - ext[i - 1]) * s.value()).collect();
+    let tangents: Vec<V> = (1..n - 1)
+        .map(|i| (ext[i + 1] - ext[i - 1]) * s.value())
+        .collect();
     let knots: Vec<f64> = (0..n - 2).map(|i| i as f64).collect();
     let h = HermiteSpline {
         values: ext[1..n - 1].to_vec(),
@@ -625,7 +636,11 @@ pub struct Tcb {
 /// tension, continuity, and bias control", SIGGRAPH 1984) on uniform knots. `tcb` gives the
 /// parameters per point of `points`, or one entry for all. With continuity non-zero the
 /// incoming and outgoing tangents differ: the spline is then only C0 there, on purpose.
-pub fn kochanek_bartels<V: Vector>(points: &[V], tcb: &[Tcb], shape: Shape) -> Result<BezierSpline<V>> {
+pub fn kochanek_bartels<V: Vector>(
+    points: &[V],
+    tcb: &[Tcb],
+    shape: Shape,
+) -> Result<BezierSpline<V>> {
     if tcb.len() != 1 && tcb.len() != points.len() {
         return Err(Error::LengthMismatch {
             what: "Kochanek-Bartels parameters",
@@ -660,8 +675,14 @@ pub fn kochanek_bartels<V: Vector>(points: &[V], tcb: &[Tcb], shape: Shape) -> R
             bias: b,
         } = param_of(i);
         let (a, d) = (ext[i] - ext[i - 1], ext[i + 1] - ext[i]);
-        tout.push(a * ((1.0 - t) * (1.0 + b) * (1.0 + c) / 2.0) + d * ((1.0 - t) * (1.0 - b) * (1.0 - c) / 2.0));
-        tin.push(a * ((1.0 - t) * (1.0 + b) * (1.0 - c) / 2.0) + d * ((1.0 - t) * (1.0 - b) * (1.0 + c) / 2.0));
+        tout.push(
+            a * ((1.0 - t) * (1.0 + b) * (1.0 + c) / 2.0)
+                + d * ((1.0 - t) * (1.0 - b) * (1.0 - c) / 2.0),
+        );
+        tin.push(
+            a * ((1.0 - t) * (1.0 + b) * (1.0 - c) / 2.0)
+                + d * ((1.0 - t) * (1.0 - b) * (1.0 + c) / 2.0),
+        );
     }
     let h = HermiteSpline {
         values: ext[1..n - 1].to_vec(),
@@ -674,7 +695,11 @@ pub fn kochanek_bartels<V: Vector>(points: &[V], tcb: &[Tcb], shape: Shape) -> R
 
 /// The Hermite spline through `points` with the given tangents (derivatives with respect to
 /// the knots), as a Bezier spline. Knots default to `0, 1, 2, ...`.
-pub fn hermite<V: Vector>(points: &[V], tangents: &[V], knots: Option<&[f64]>) -> Result<BezierSpline<V>> {
+pub fn hermite<V: Vector>(
+    points: &[V],
+    tangents: &[V],
+    knots: Option<&[f64]>,
+) -> Result<BezierSpline<V>> {
     let knots = match knots {
         Some(k) => k.to_vec(),
         None => (0..points.len()).map(|i| i as f64).collect(),
@@ -686,7 +711,11 @@ pub fn hermite<V: Vector>(points: &[V], tangents: &[V], knots: Option<&[f64]>) -
 /// The natural cubic spline: C2 through every point, with zero second derivative at the
 /// ends (open) or periodic (closed), knots from `param`. Solves one tridiagonal system
 /// (cyclic when closed) for the tangents, `O(n)`.
-pub fn natural_cubic<V: Vector>(points: &[V], param: Parameterization, closed: bool) -> Result<BezierSpline<V>> {
+pub fn natural_cubic<V: Vector>(
+    points: &[V],
+    param: Parameterization,
+    closed: bool,
+) -> Result<BezierSpline<V>> {
     check_points("spline point", points, if closed { 3 } else { 2 })?;
     let n = points.len();
     let h = param.intervals(points, closed)?;
@@ -704,8 +733,18 @@ pub fn natural_cubic<V: Vector>(points: &[V], param: Parameterization, closed: b
     let mut rhs = vec![V::ZERO; count];
     for i in 0..count {
         // Intervals left (into point i) and right (out of it).
-        let left = if i > 0 { Some(i - 1) } else if closed { Some(n - 1) } else { None };
-        let right = if i < m - 1 && (closed || i < count - 1) { Some(i) } else { None };
+        let left = if i > 0 {
+            Some(i - 1)
+        } else if closed {
+            Some(n - 1)
+        } else {
+            None
+        };
+        let right = if i < m - 1 && (closed || i < count - 1) {
+            Some(i)
+        } else {
+            None
+        };
         if let Some(l) = left {
             sub[i] = 1.0 / h[l];
             diag[i] += 2.0 / h[l];
@@ -796,7 +835,10 @@ impl<V: Vector> UniformBSpline<V> {
             }
         }
         let to_bs = Conversion::new(&Basis::Bezier, &Basis::BSpline);
-        let first = spline.segment(0).map(|s| to_bs.apply(&s.points)).unwrap_or([V::ZERO; 4]);
+        let first = spline
+            .segment(0)
+            .map(|s| to_bs.apply(&s.points))
+            .unwrap_or([V::ZERO; 4]);
         let mut d = first.to_vec();
         let from_bs = Conversion::new(&Basis::BSpline, &Basis::Bezier);
         for (i, seg) in spline.segments().enumerate().skip(1) {

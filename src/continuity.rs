@@ -1,0 +1,499 @@
+//! Layer 4: continuity at the joints between segments: classification (C0, G1, C1, G2, C2)
+//! from evaluated end points and derivatives with respect to the global parameter, and
+//! enforcement of C0, G1 and C1 that keeps intentional corners.
+//!
+//! The classes follow OpenCASCADE's `GeomAbs_Shape` order. Each class here includes the
+//! ones below it: a joint is reported `G2` only when it is also C1, and `C1` only when it is
+//! also G1. The individual tests are in [`JointReport`] too, for a G2 joint that is not C1,
+//! or a C1 joint whose derivatives vanish and whose directions differ (a cusp).
+
+use crate::bezier::Bezier;
+use crate::error::{Error, Result};
+use crate::path::{Segment, Subpath};
+use crate::vector::DVec3;
+
+/// Continuity at a joint, ordered by strength.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Continuity {
+    /// The ends do not meet.
+    None,
+    /// Positional: the ends meet.
+    C0,
+    /// Tangent directions agree.
+    G1,
+    /// First derivatives agree (with respect to the global parameter).
+    C1,
+    /// C1 and the curvature vectors agree.
+    G2,
+    /// Second derivatives agree too.
+    C2,
+}
+
+impl Continuity {
+    /// The name used in reports and on the command line: `none`, `C0`, `G1`, `C1`, `G2`, `C2`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Continuity::None => "none",
+            Continuity::C0 => "C0",
+            Continuity::G1 => "G1",
+            Continuity::C1 => "C1",
+            Continuity::G2 => "G2",
+            Continuity::C2 => "C2",
+        }
+    }
+}
+
+/// The tolerances that classify a joint, as in CAD kernels: a linear one for distances and
+/// an angular one (radians) for directions. The angular tolerance also serves as the
+/// relative tolerance for comparing derivative magnitudes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// Largest gap between ends that still counts as meeting, in units of length.
+    pub linear: f64,
+    /// Largest angle between tangents (radians) that still counts as smooth; also the
+    /// relative tolerance on derivative and curvature magnitudes.
+    pub angular: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            linear: 1e-9,
+            angular: 1e-9,
+        }
+    }
+}
+
+impl Tolerances {
+    /// The defaults for a drawing of the given size (e.g. the diagonal of its bounds):
+    /// linear `1e-9 * size` (at least `1e-12`), angular `1e-9` rad.
+    pub fn for_size(size: f64) -> Tolerances {
+        Tolerances {
+            linear: (1e-9 * size).max(1e-12),
+            angular: 1e-9,
+        }
+    }
+}
+
+/// What [`analyze`] finds at one joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointReport {
+    /// The joint's index in [`Subpath::joints`] order (the closing joint of a closed
+    /// subpath last).
+    pub index: usize,
+    /// The incoming segment.
+    pub incoming: usize,
+    /// The outgoing segment.
+    pub outgoing: usize,
+    /// The midpoint of the two ends.
+    pub position: DVec3,
+    /// The distance between the two ends.
+    pub gap: f64,
+    /// The angle between the tangent directions, in degrees (0 when smooth); NaN when a
+    /// side has no direction (a segment that is a single point).
+    pub angle_deg: f64,
+    /// `|D_out| / |D_in|`, the ratio of the speeds with respect to the global parameter
+    /// (1 when C1); NaN when the incoming speed is zero.
+    pub speed_ratio: f64,
+    /// `|K_in - K_out|`, the difference of the curvature vectors; NaN where a derivative
+    /// vanishes.
+    pub curvature_difference: f64,
+    /// The class.
+    pub continuity: Continuity,
+    /// The ends meet and the first derivatives agree. Where both derivatives vanish this
+    /// holds while the tangent directions may still differ (a cusp): such a joint is C1
+    /// as a parametric curve but classed C0, since it is not G1.
+    pub c1: bool,
+    /// Tangents and curvature vectors agree, whatever the derivative magnitudes.
+    pub g2: bool,
+    /// Second derivatives agree.
+    pub c2: bool,
+}
+
+/// The angle between two unit vectors, accurate for small angles.
+fn angle_between(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+fn curvature_vector(d: DVec3, a: DVec3) -> DVec3 {
+    let s2 = d.length_squared();
+    if s2 == 0.0 {
+        return DVec3::NAN;
+    }
+    let t = d / s2.sqrt();
+    (a - t * a.dot(t)) / s2
+}
+
+/// Classifies the joint where segment `a` (knot interval `ha`) ends and `b` (interval `hb`)
+/// begins.
+pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) -> JointReport {
+    let (pa, pb) = (a.end(), b.start());
+    let gap = pa.distance(pb);
+    let (da_local, db_local) = (a.eval_derivative(1.0), b.eval_derivative(0.0));
+    let (da, db) = (da_local / ha, db_local / hb);
+    let (aa, ab) = (
+        a.eval_second_derivative(1.0) / (ha * ha),
+        b.eval_second_derivative(0.0) / (hb * hb),
+    );
+    let angle = match (
+        a.tangent_direction(true, 0.0),
+        b.tangent_direction(false, 0.0),
+    ) {
+        (Some(u), Some(v)) => angle_between(u, v),
+        _ => f64::NAN,
+    };
+    let c0 = gap <= tol.linear;
+    let g1 = c0 && angle <= tol.angular;
+    let (sa, sb) = (da.length(), db.length());
+    let c1 = c0 && (da - db).length() <= tol.angular * sa.max(sb);
+    let (ka, kb) = (curvature_vector(da, aa), curvature_vector(db, ab));
+    let kdiff = (ka - kb).length();
+    // Absolute floor: a curvature difference whose sagitta over the local segment length is
+    // within the linear tolerance.
+    let local = da_local.length().min(db_local.length());
+    let k_floor = if local > 0.0 {
+        8.0 * tol.linear / (local * local)
+    } else {
+        0.0
+    };
+    let g2 = g1 && kdiff <= tol.angular * ka.length().max(kb.length()) + k_floor;
+    let h = ha.min(hb);
+    let a_floor = 2.0 * tol.linear / (h * h);
+    let c2 = c1 && (aa - ab).length() <= tol.angular * aa.length().max(ab.length()) + a_floor;
+    let continuity = if g1 && c1 && g2 && c2 {
+        Continuity::C2
+    } else if g1 && c1 && g2 {
+        Continuity::G2
+    } else if g1 && c1 {
+        Continuity::C1
+    } else if g1 {
+        Continuity::G1
+    } else if c0 {
+        Continuity::C0
+    } else {
+        Continuity::None
+    };
+    JointReport {
+        index: 0,
+        incoming: 0,
+        outgoing: 0,
+        position: (pa + pb) * 0.5,
+        gap,
+        angle_deg: angle.to_degrees(),
+        speed_ratio: sb / sa,
+        curvature_difference: kdiff,
+        continuity,
+        c1,
+        g2,
+        c2,
+    }
+}
+
+/// Classifies every joint of a subpath, the closing joint of a closed one included, with
+/// derivatives taken with respect to the global parameter (the knots).
+pub fn analyze(sub: &Subpath, tol: &Tolerances) -> Vec<JointReport> {
+    sub.joints()
+        .enumerate()
+        .map(|(index, (i, j))| {
+            let r = classify(
+                &sub.segments[i],
+                sub.knot_interval(i),
+                &sub.segments[j],
+                sub.knot_interval(j),
+                tol,
+            );
+            JointReport {
+                index,
+                incoming: i,
+                outgoing: j,
+                ..r
+            }
+        })
+        .collect()
+}
+
+/// Settings for [`enforce`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnforceOptions {
+    /// Joints whose tangents turn by more than this many degrees are intentional corners:
+    /// they are made C0 but otherwise left as they are. Default 10.
+    pub corner_angle_deg: f64,
+    /// The tolerances that decide whether a joint already meets the level.
+    pub tolerances: Tolerances,
+}
+
+impl Default for EnforceOptions {
+    fn default() -> Self {
+        EnforceOptions {
+            corner_angle_deg: 10.0,
+            tolerances: Tolerances::default(),
+        }
+    }
+}
+
+/// What [`enforce`] did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EnforceReport {
+    /// Joints (indices in [`Subpath::joints`] order) that were changed.
+    pub changed: Vec<usize>,
+    /// Joints kept as intentional corners.
+    pub corners: Vec<usize>,
+    /// Joints that could not be brought to the level because neither side can move: two
+    /// lines, arcs or rational segments, or a segment that is a single point.
+    pub unenforceable: Vec<usize>,
+    /// The largest distance any control point moved.
+    pub max_displacement: f64,
+}
+
+/// Whether a segment end has a handle that may move (the control point next to the end of
+/// a polynomial Bezier of degree >= 3, after quadratics are elevated).
+fn flexible(s: &Segment) -> bool {
+    matches!(s, Segment::Bezier(b) if b.degree() >= 3)
+}
+
+/// The handle next to an end and the "effective" handle used for directions: for a
+/// degenerate handle (on its end point), the point a third of the way towards the first
+/// control point that differs from the end.
+fn effective_handle(b: &Bezier<DVec3>, at_end: bool) -> Option<DVec3> {
+    let p = b.points();
+    let (end, handle) = if at_end {
+        (p[p.len() - 1], p[p.len() - 2])
+    } else {
+        (p[0], p[1])
+    };
+    if handle != end {
+        return Some(handle);
+    }
+    let far = if at_end {
+        p.iter().rev().find(|q| **q != end)
+    } else {
+        p.iter().find(|q| **q != end)
+    }?;
+    Some(end + (*far - end) / 3.0)
+}
+
+fn set_handle(s: &mut Segment, at_end: bool, to: DVec3) -> f64 {
+    let Segment::Bezier(b) = s else {
+        return 0.0;
+    };
+    let pts = b.points_mut();
+    let i = if at_end { pts.len() - 2 } else { 1 };
+    let moved = pts[i].distance(to);
+    pts[i] = to;
+    moved
+}
+
+/// Moves an end point (and its handle with it, keeping the tangent) to `to`.
+fn move_end(s: &mut Segment, at_end: bool, to: DVec3) -> Option<f64> {
+    match s {
+        Segment::Line(p) => {
+            let i = if at_end { 1 } else { 0 };
+            let moved = p[i].distance(to);
+            p[i] = to;
+            Some(moved)
+        }
+        Segment::Bezier(b) => {
+            let pts = b.points_mut();
+            let n = pts.len();
+            let (e, h) = if at_end {
+                (n - 1, n.saturating_sub(2))
+            } else {
+                (0, 1.min(n - 1))
+            };
+            let delta = to - pts[e];
+            pts[e] = to;
+            if h != e && n > 2 {
+                pts[h] += delta;
+            }
+            Some(delta.length())
+        }
+        Segment::Rational(_) | Segment::Arc(_) => None,
+    }
+}
+
+/// Brings every joint of `sub` to `level` (C0, G1 or C1), keeping corners that bend more
+/// than `opts.corner_angle_deg`.
+///
+/// - C0: the two ends move to their midpoint, each carrying its handle along, or the
+///   movable side moves onto a fixed one (arcs and rational segments do not move).
+/// - G1: both handles turn onto the bisector of the two tangents, keeping their lengths;
+///   against a side that cannot turn (a line, an arc), the other aligns with it.
+/// - C1: the common derivative `D` that moves the two handles least in total, with the
+///   knot intervals respected (`D = (u (P - b_in) + w (b_out - P)) / (u^2 + w^2)`, with
+///   `u = h_in / n_in`, `w = h_out / n_out`).
+///
+/// Points the curve passes through do not move, except by C0 snapping. Quadratic
+/// segments next to a joint that changes are elevated to cubics (exactly) so that each
+/// joint has handles of its own. Joints that already meet the level are left untouched, so
+/// enforcing twice changes nothing. Fails for levels above C1.
+pub fn enforce(
+    sub: &mut Subpath,
+    level: Continuity,
+    opts: &EnforceOptions,
+) -> Result<EnforceReport> {
+    if level > Continuity::C1 {
+        return Err(Error::BadParameter {
+            name: "continuity level",
+            value: level as u8 as f64,
+            expected: "C0, G1 or C1 (G2 and C2 are reported, not enforced)",
+        });
+    }
+    if opts.corner_angle_deg.is_nan() || opts.corner_angle_deg < 0.0 {
+        return Err(Error::BadParameter {
+            name: "corner angle",
+            value: opts.corner_angle_deg,
+            expected: "an angle in degrees >= 0",
+        });
+    }
+    let tol = &opts.tolerances;
+    let mut report = EnforceReport::default();
+    let joints: Vec<(usize, usize)> = sub.joints().collect();
+    for (index, &(i, j)) in joints.iter().enumerate() {
+        let before = classify(
+            &sub.segments[i],
+            sub.knot_interval(i),
+            &sub.segments[j],
+            sub.knot_interval(j),
+            tol,
+        );
+        if before.continuity >= level {
+            continue;
+        }
+        let mut moved = 0.0_f64;
+        let mut changed = false;
+        // C0.
+        if before.gap > tol.linear {
+            let (pa, pb) = (sub.segments[i].end(), sub.segments[j].start());
+            let target = match (movable_end(&sub.segments[i]), movable_end(&sub.segments[j])) {
+                (true, true) => Some((pa + pb) * 0.5),
+                (false, true) => Some(pa),
+                (true, false) => Some(pb),
+                (false, false) => None,
+            };
+            let Some(m) = target else {
+                report.unenforceable.push(index);
+                continue;
+            };
+            if i == j {
+                // A single closed segment: both ends belong to it.
+                moved = moved.max(move_end(&mut sub.segments[i], true, m).unwrap_or(0.0));
+                moved = moved.max(move_end(&mut sub.segments[i], false, m).unwrap_or(0.0));
+            } else {
+                moved = moved.max(move_end(&mut sub.segments[i], true, m).unwrap_or(0.0));
+                moved = moved.max(move_end(&mut sub.segments[j], false, m).unwrap_or(0.0));
+            }
+            changed = true;
+        }
+        if level >= Continuity::G1 {
+            let bends = before.angle_deg;
+            if bends > opts.corner_angle_deg || bends.is_nan() {
+                report.corners.push(index);
+            } else {
+                match smooth(sub, i, j, level) {
+                    Some(m) => {
+                        moved = moved.max(m);
+                        changed = true;
+                    }
+                    None => {
+                        let now = classify(
+                            &sub.segments[i],
+                            sub.knot_interval(i),
+                            &sub.segments[j],
+                            sub.knot_interval(j),
+                            tol,
+                        );
+                        if now.continuity < level {
+                            report.unenforceable.push(index);
+                        }
+                    }
+                }
+            }
+        }
+        if changed {
+            report.changed.push(index);
+            report.max_displacement = report.max_displacement.max(moved);
+        }
+    }
+    Ok(report)
+}
+
+fn movable_end(s: &Segment) -> bool {
+    matches!(s, Segment::Line(_) | Segment::Bezier(_))
+}
+
+/// Aligns (G1) or equalizes (C1) the handles at joint (i, j). Returns the largest handle
+/// displacement, or `None` when neither side can move or no direction is defined.
+fn smooth(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> Option<f64> {
+    for k in [i, j] {
+        if let Segment::Bezier(b) = &sub.segments[k] {
+            if b.degree() == 2 {
+                sub.segments[k] = Segment::Bezier(b.elevate());
+            }
+        }
+    }
+    let (ha, hb) = (sub.knot_interval(i), sub.knot_interval(j));
+    let a = &sub.segments[i];
+    let b = &sub.segments[j];
+    let p = a.end();
+    let (fa, fb) = (flexible(a), flexible(b));
+    let hand_a = match a {
+        Segment::Bezier(bz) if fa => effective_handle(bz, true),
+        _ => None,
+    };
+    let hand_b = match b {
+        Segment::Bezier(bz) if fb => effective_handle(bz, false),
+        _ => None,
+    };
+    let na = match a {
+        Segment::Bezier(bz) => bz.degree() as f64,
+        _ => 1.0,
+    };
+    let nb = match b {
+        Segment::Bezier(bz) => bz.degree() as f64,
+        _ => 1.0,
+    };
+    let (u, w) = (ha / na, hb / nb);
+    let (new_a, new_b) = match (hand_a, hand_b) {
+        (Some(qa), Some(qb)) => {
+            if level >= Continuity::C1 {
+                let d = ((p - qa) * u + (qb - p) * w) / (u * u + w * w);
+                if d.length() == 0.0 {
+                    return None;
+                }
+                (Some(p - d * u), Some(p + d * w))
+            } else {
+                let (la, lb) = ((p - qa).length(), (qb - p).length());
+                let dir = ((p - qa) / la + (qb - p) / lb).try_normalize()?;
+                (Some(p - dir * la), Some(p + dir * lb))
+            }
+        }
+        (None, Some(qb)) => {
+            // Align with the fixed incoming side.
+            let da = a.eval_derivative(1.0) / ha;
+            let dir = a.tangent_direction(true, 0.0)?;
+            if level >= Continuity::C1 {
+                (None, Some(p + da * w))
+            } else {
+                (None, Some(p + dir * (qb - p).length()))
+            }
+        }
+        (Some(qa), None) => {
+            let db = b.eval_derivative(0.0) / hb;
+            let dir = b.tangent_direction(false, 0.0)?;
+            if level >= Continuity::C1 {
+                (Some(p - db * u), None)
+            } else {
+                (Some(p - dir * (p - qa).length()), None)
+            }
+        }
+        (None, None) => return None,
+    };
+    let mut moved = 0.0_f64;
+    if let Some(q) = new_a {
+        moved = moved.max(set_handle(&mut sub.segments[i], true, q));
+    }
+    if let Some(q) = new_b {
+        moved = moved.max(set_handle(&mut sub.segments[j], false, q));
+    }
+    Some(moved)
+}
