@@ -68,9 +68,9 @@ fn the_lectures_catmull_rom_claims() {
     let conv = Conversion::new(&Basis::CatmullRom, &Basis::Bezier);
     for (i, seg) in bez.segments().enumerate() {
         let want = conv.apply(&[points[i], points[i + 1], points[i + 2], points[i + 3]]);
-        for k in 0..4 {
+        for (got, want) in seg.points.iter().zip(&want) {
             assert!(
-                (seg.points[k] - want[k]).length() <= 1e-14 * size(&points),
+                (*got - *want).length() <= 1e-14 * size(&points),
                 "segment {i}"
             );
         }
