@@ -272,25 +272,21 @@ fn effective_handle(b: &Bezier<DVec3>, at_end: bool) -> Option<DVec3> {
     Some(end + (*far - end) / 3.0)
 }
 
-fn set_handle(s: &mut Segment, at_end: bool, to: DVec3) -> f64 {
-    let Segment::Bezier(b) = s else {
-        return 0.0;
-    };
-    let pts = b.points_mut();
-    let i = if at_end { pts.len() - 2 } else { 1 };
-    let moved = pts[i].distance(to);
-    pts[i] = to;
-    moved
+fn set_handle(s: &mut Segment, at_end: bool, to: DVec3) {
+    if let Segment::Bezier(b) = s {
+        let pts = b.points_mut();
+        let i = if at_end { pts.len() - 2 } else { 1 };
+        pts[i] = to;
+    }
 }
 
-/// Moves an end point (and its handle with it, keeping the tangent) to `to`.
-fn move_end(s: &mut Segment, at_end: bool, to: DVec3) -> Option<f64> {
+/// Moves an end point (and its handle with it, keeping the tangent) to `to`; arcs and
+/// rational segments do not move.
+fn move_end(s: &mut Segment, at_end: bool, to: DVec3) {
     match s {
         Segment::Line(p) => {
             let i = if at_end { 1 } else { 0 };
-            let moved = p[i].distance(to);
             p[i] = to;
-            Some(moved)
         }
         Segment::Bezier(b) => {
             let pts = b.points_mut();
@@ -305,9 +301,8 @@ fn move_end(s: &mut Segment, at_end: bool, to: DVec3) -> Option<f64> {
             if h != e && n > 2 {
                 pts[h] += delta;
             }
-            Some(delta.length())
         }
-        Segment::Rational(_) | Segment::Arc(_) => None,
+        Segment::Rational(_) | Segment::Arc(_) => {}
     }
 }
 
@@ -322,10 +317,13 @@ fn move_end(s: &mut Segment, at_end: bool, to: DVec3) -> Option<f64> {
 ///   knot intervals respected (`D = (u (P - b_in) + w (b_out - P)) / (u^2 + w^2)`, with
 ///   `u = h_in / n_in`, `w = h_out / n_out`).
 ///
-/// Points the curve passes through do not move, except by C0 snapping. Quadratic
-/// segments next to a joint that changes are elevated to cubics (exactly) so that each
-/// joint has handles of its own. Joints that already meet the level are left untouched, so
-/// enforcing twice changes nothing. Fails for levels above C1.
+/// Points the curve passes through do not move, except by C0 snapping. Segments next to a
+/// smooth joint that needs work are first prepared so that each joint has handles of its
+/// own: quadratics are elevated to cubics (exactly), and a handle lying on its end point
+/// moves a third of the way towards the control point that gives its direction (the
+/// tangent direction is kept). Joints that meet the level and whose segments needed no
+/// preparation are left untouched, so enforcing twice changes nothing. Fails for levels
+/// above C1.
 pub fn enforce(
     sub: &mut Subpath,
     level: Continuity,
@@ -348,19 +346,41 @@ pub fn enforce(
     let tol = &opts.tolerances;
     let mut report = EnforceReport::default();
     let joints: Vec<(usize, usize)> = sub.joints().collect();
-    for (index, &(i, j)) in joints.iter().enumerate() {
-        let before = classify(
+    let classify_at = |sub: &Subpath, i: usize, j: usize| {
+        classify(
             &sub.segments[i],
             sub.knot_interval(i),
             &sub.segments[j],
             sub.knot_interval(j),
             tol,
-        );
+        )
+    };
+    // Prepare the segments next to every smooth joint that needs work, so that each handle
+    // belongs to one joint: quadratics become cubics, and handles lying on their end points
+    // move a third of the way towards the point that gives their direction (the tangent
+    // directions stay as they were). Without this, moving a segment's far handle would turn
+    // the tangent at its other end.
+    let original = sub.segments.clone();
+    let mut prepared = vec![false; sub.segments.len()];
+    if level >= Continuity::G1 {
+        for &(i, j) in &joints {
+            let r = classify_at(sub, i, j);
+            if r.continuity < level && r.angle_deg <= opts.corner_angle_deg {
+                for k in [i, j] {
+                    prepared[k] |= prepare(&mut sub.segments[k]);
+                }
+            }
+        }
+    }
+    for (index, &(i, j)) in joints.iter().enumerate() {
+        let before = classify_at(sub, i, j);
+        let mut changed = prepared[i] || prepared[j];
         if before.continuity >= level {
+            if changed {
+                report.changed.push(index);
+            }
             continue;
         }
-        let mut moved = 0.0_f64;
-        let mut changed = false;
         // C0.
         if before.gap > tol.linear {
             let (pa, pb) = (sub.segments[i].end(), sub.segments[j].start());
@@ -374,14 +394,8 @@ pub fn enforce(
                 report.unenforceable.push(index);
                 continue;
             };
-            if i == j {
-                // A single closed segment: both ends belong to it.
-                moved = moved.max(move_end(&mut sub.segments[i], true, m).unwrap_or(0.0));
-                moved = moved.max(move_end(&mut sub.segments[i], false, m).unwrap_or(0.0));
-            } else {
-                moved = moved.max(move_end(&mut sub.segments[i], true, m).unwrap_or(0.0));
-                moved = moved.max(move_end(&mut sub.segments[j], false, m).unwrap_or(0.0));
-            }
+            move_end(&mut sub.segments[i], true, m);
+            move_end(&mut sub.segments[j], false, m);
             changed = true;
         }
         if level >= Continuity::G1 {
@@ -389,48 +403,77 @@ pub fn enforce(
             if bends > opts.corner_angle_deg || bends.is_nan() {
                 report.corners.push(index);
             } else {
-                match smooth(sub, i, j, level) {
-                    Some(m) => {
-                        moved = moved.max(m);
-                        changed = true;
-                    }
-                    None => {
-                        let now = classify(
-                            &sub.segments[i],
-                            sub.knot_interval(i),
-                            &sub.segments[j],
-                            sub.knot_interval(j),
-                            tol,
-                        );
-                        if now.continuity < level {
-                            report.unenforceable.push(index);
-                        }
-                    }
+                if smooth(sub, i, j, level) {
+                    changed = true;
+                } else if classify_at(sub, i, j).continuity < level {
+                    report.unenforceable.push(index);
                 }
             }
         }
         if changed {
             report.changed.push(index);
-            report.max_displacement = report.max_displacement.max(moved);
         }
     }
+    report.max_displacement = max_displacement(&original, &sub.segments);
     Ok(report)
+}
+
+/// The largest distance between corresponding control points of two versions of the same
+/// segments (a quadratic compared in its elevated form where it became a cubic).
+fn max_displacement(before: &[Segment], after: &[Segment]) -> f64 {
+    let mut d = 0.0_f64;
+    for (a, b) in before.iter().zip(after) {
+        let a = match (a, b) {
+            (Segment::Bezier(x), Segment::Bezier(y)) if x.degree() < y.degree() => {
+                Segment::Bezier(x.elevate_to(y.degree()))
+            }
+            _ => a.clone(),
+        };
+        if let (Some(p), Some(q)) = (a.control_points(), b.control_points()) {
+            for (x, y) in p.iter().zip(&q) {
+                d = d.max(x.distance(*y));
+            }
+        }
+    }
+    d
+}
+
+/// Elevates a quadratic to a cubic and moves degenerate end handles off their end points
+/// (see [`enforce`]); returns whether anything changed.
+fn prepare(s: &mut Segment) -> bool {
+    let Segment::Bezier(b) = s else {
+        return false;
+    };
+    let mut changed = false;
+    if b.degree() == 2 {
+        *b = b.elevate();
+        changed = true;
+    }
+    if b.degree() < 3 {
+        return changed;
+    }
+    for at_end in [false, true] {
+        if let Some(h) = effective_handle(b, at_end) {
+            let pts = b.points_mut();
+            let i = if at_end { pts.len() - 2 } else { 1 };
+            changed |= pts[i] != h;
+            pts[i] = h;
+        }
+    }
+    changed
 }
 
 fn movable_end(s: &Segment) -> bool {
     matches!(s, Segment::Line(_) | Segment::Bezier(_))
 }
 
-/// Aligns (G1) or equalizes (C1) the handles at joint (i, j). Returns the largest handle
-/// displacement, or `None` when neither side can move or no direction is defined.
-fn smooth(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> Option<f64> {
-    for k in [i, j] {
-        if let Segment::Bezier(b) = &sub.segments[k] {
-            if b.degree() == 2 {
-                sub.segments[k] = Segment::Bezier(b.elevate());
-            }
-        }
-    }
+/// Aligns (G1) or equalizes (C1) the handles at joint (i, j).
+/// Returns false when neither side can move or no direction is defined.
+fn smooth(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> bool {
+    smooth_handles(sub, i, j, level).is_some()
+}
+
+fn smooth_handles(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> Option<()> {
     let (ha, hb) = (sub.knot_interval(i), sub.knot_interval(j));
     let a = &sub.segments[i];
     let b = &sub.segments[j];
@@ -488,12 +531,11 @@ fn smooth(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> Option<f6
         }
         (None, None) => return None,
     };
-    let mut moved = 0.0_f64;
     if let Some(q) = new_a {
-        moved = moved.max(set_handle(&mut sub.segments[i], true, q));
+        set_handle(&mut sub.segments[i], true, q);
     }
     if let Some(q) = new_b {
-        moved = moved.max(set_handle(&mut sub.segments[j], false, q));
+        set_handle(&mut sub.segments[j], false, q);
     }
-    Some(moved)
+    Some(())
 }
