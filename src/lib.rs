@@ -51,6 +51,7 @@ mod dd;
 pub mod error;
 pub mod lagrange;
 mod linalg;
+pub mod measure;
 pub mod path;
 pub mod spline;
 pub mod vector;

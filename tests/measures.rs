@@ -1,0 +1,236 @@
+//! Arc length, nearest point, bounds and flattening, against dense sampling; and the path
+//! model's transforms and reversal.
+
+use batten::measure::{arc_length, bounds, flatten, flatten_bezier, nearest, parameter_at_length};
+use batten::{Arc, Bezier, DVec2, DVec3, RationalBezier, Segment, Subpath, Vector};
+use glam::DAffine3;
+use proptest::prelude::*;
+
+mod common;
+use common::Rng;
+
+fn distance_to_polyline<V: Vector>(p: V, poly: &[V]) -> f64 {
+    poly.windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let l2 = d.length_squared();
+            let t = if l2 > 0.0 {
+                ((p - w[0]).dot(d) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            p.distance(w[0].lerp_to(w[1], t))
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn flattening_never_exceeds_its_tolerance_on_2000_random_cubics() {
+    let mut rng = Rng(0xD1B5_4A32_D192_ED03);
+    let mut segments = 0usize;
+    let mut worst_ratio: f64 = 0.0;
+    for _ in 0..2000 {
+        let p: Vec<DVec2> = (0..4)
+            .map(|_| DVec2::new(rng.range(-100.0, 100.0), rng.range(-100.0, 100.0)))
+            .collect();
+        let tol = 200.0 * 10f64.powf(-rng.range(1.0, 3.5));
+        let mut poly = vec![p[0]];
+        flatten_bezier(&p, tol, &mut poly);
+        segments += poly.len() - 1;
+        assert_eq!(*poly.last().unwrap(), p[3]);
+        let c = Bezier::from_slice(&p).unwrap();
+        for k in 0..=400 {
+            let q = c.eval(k as f64 / 400.0);
+            let d = distance_to_polyline(q, &poly);
+            worst_ratio = worst_ratio.max(d / tol);
+            assert!(
+                d <= tol * (1.0 + 1e-9),
+                "deviation {d} > tolerance {tol} for {p:?}"
+            );
+        }
+    }
+    println!("2000 cubics: {segments} segments, worst deviation {worst_ratio:.3} x tolerance");
+}
+
+#[test]
+fn flattening_3d_rational_and_arcs_stays_within_tolerance() {
+    let mut rng = Rng(42);
+    for _ in 0..200 {
+        let p: Vec<DVec3> = (0..5)
+            .map(|_| {
+                DVec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                )
+            })
+            .collect();
+        let w: Vec<f64> = (0..5).map(|_| rng.range(0.2, 3.0)).collect();
+        let tol = 10f64.powf(-rng.range(1.0, 4.0));
+        let segs = [
+            Segment::bezier(p.clone()).unwrap(),
+            Segment::Rational(RationalBezier::new(&p, &w).unwrap()),
+            Segment::Arc(Arc {
+                center: p[0],
+                u: p[1],
+                v: p[2],
+                start: rng.range(-3.0, 3.0),
+                sweep: rng.range(-7.0, 7.0),
+            }),
+        ];
+        for s in &segs {
+            let mut poly = vec![s.start()];
+            flatten(s, tol, &mut poly);
+            for k in 0..=300 {
+                let q = s.eval(k as f64 / 300.0);
+                let d = distance_to_polyline(q, &poly);
+                assert!(d <= tol * (1.0 + 1e-9), "{s:?}: {d} > {tol}");
+            }
+        }
+    }
+}
+
+#[test]
+fn lengths_of_known_curves() {
+    let line = Segment::line(DVec3::ZERO, DVec3::new(3.0, 4.0, 0.0)).unwrap();
+    assert_eq!(arc_length(&line, 0.0, 1.0, 1e-12), 5.0);
+    let quarter = Segment::Rational(
+        RationalBezier::new(
+            &[DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y],
+            &[1.0, std::f64::consts::FRAC_1_SQRT_2, 1.0],
+        )
+        .unwrap(),
+    );
+    assert!((arc_length(&quarter, 0.0, 1.0, 1e-12) - std::f64::consts::FRAC_PI_2).abs() < 1e-11);
+    let arc =
+        Segment::Arc(Arc::in_xy([0.0, 0.0], [2.0, 2.0], 0.0, 0.0, std::f64::consts::PI).unwrap());
+    assert!((arc_length(&arc, 0.0, 1.0, 1e-12) - 2.0 * std::f64::consts::PI).abs() < 1e-11);
+    // A straight cubic with uneven handles: its length is the chord.
+    let straight = Segment::bezier(vec![
+        DVec3::ZERO,
+        DVec3::new(0.1, 0.0, 0.0),
+        DVec3::new(0.3, 0.0, 0.0),
+        DVec3::X,
+    ])
+    .unwrap();
+    assert!((arc_length(&straight, 0.0, 1.0, 1e-12) - 1.0).abs() < 1e-12);
+}
+
+fn reference_length(s: &Segment) -> f64 {
+    let n = 100_000;
+    let mut prev = s.eval(0.0);
+    let mut total = 0.0;
+    for k in 1..=n {
+        let p = s.eval(k as f64 / n as f64);
+        total += p.distance(prev);
+        prev = p;
+    }
+    total
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn arc_length_matches_a_dense_polyline(p in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64), 3..6), accuracy_exp in 4.0..9.0f64) {
+        let pts: Vec<DVec3> = p.iter().map(|(x, y, z)| DVec3::new(*x, *y, *z)).collect();
+        let s = Segment::bezier(pts).unwrap();
+        let accuracy = 10f64.powf(-accuracy_exp);
+        let ours = arc_length(&s, 0.0, 1.0, accuracy);
+        let reference = reference_length(&s);
+        // The polyline of 1e5 chords is short of the true length by about L (h k)^2 / 24,
+        // far below 1e-8 for these curves; allow that on top of the requested accuracy.
+        prop_assert!((ours - reference).abs() <= accuracy + 1e-8 * reference, "{ours} vs {reference}");
+        // And the inverse: the length up to t(s) is s.
+        let half = ours / 2.0;
+        let t = parameter_at_length(&s, half, 1e-9);
+        prop_assert!((arc_length(&s, 0.0, t, 1e-12) - half).abs() <= 1e-8);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn nearest_point_beats_dense_sampling(p in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64), 2..6), q in (-15.0..15.0f64, -15.0..15.0f64)) {
+        let pts: Vec<DVec3> = p.iter().map(|(x, y)| DVec3::new(*x, *y, 0.0)).collect();
+        let s = Segment::bezier(pts).unwrap();
+        let q = DVec3::new(q.0, q.1, 0.0);
+        let (t, d) = nearest(&s, q);
+        prop_assert!((0.0..=1.0).contains(&t));
+        prop_assert!((s.eval(t).distance(q) - d).abs() <= 1e-12);
+        let sampled = (0..=20_000).map(|k| s.eval(k as f64 / 20_000.0).distance(q)).fold(f64::INFINITY, f64::min);
+        prop_assert!(d <= sampled + 1e-9, "{d} vs sampled {sampled}");
+    }
+
+    #[test]
+    fn bounds_contain_and_touch_the_segment(c in (-5.0..5.0f64, -5.0..5.0f64), u in (-5.0..5.0f64, -5.0..5.0f64), v in (-5.0..5.0f64, -5.0..5.0f64), start in -7.0..7.0f64, sweep in -7.0..7.0f64) {
+        let s = Segment::Arc(Arc {
+            center: DVec3::new(c.0, c.1, 0.0),
+            u: DVec3::new(u.0, u.1, 1.0),
+            v: DVec3::new(v.0, v.1, -1.0),
+            start,
+            sweep,
+        });
+        let (lo, hi) = bounds(&s);
+        let (mut slo, mut shi) = (s.start(), s.start());
+        for k in 0..=4000 {
+            let p = s.eval(k as f64 / 4000.0);
+            prop_assert!(p.cmpge(lo - DVec3::splat(1e-12)).all() && p.cmple(hi + DVec3::splat(1e-12)).all());
+            slo = slo.min(p);
+            shi = shi.max(p);
+        }
+        prop_assert!((slo - lo).abs().max_element() <= 1e-5 && (shi - hi).abs().max_element() <= 1e-5);
+    }
+}
+
+#[test]
+fn transforms_and_reversal_keep_the_geometry() {
+    let segs = vec![
+        Segment::line(DVec3::ZERO, DVec3::X).unwrap(),
+        Segment::bezier(vec![
+            DVec3::X,
+            DVec3::new(2.0, 1.0, 0.0),
+            DVec3::new(3.0, 0.0, 1.0),
+            DVec3::new(4.0, 1.0, 0.0),
+        ])
+        .unwrap(),
+        Segment::Arc(Arc::in_xy([4.0, 2.0], [1.0, 0.5], 0.3, -1.2, 2.0).unwrap()),
+        Segment::Rational(
+            RationalBezier::new(&[DVec3::ZERO, DVec3::Y, DVec3::Z], &[1.0, 2.0, 0.5]).unwrap(),
+        ),
+    ];
+    let sub = Subpath::with_knots(segs, false, vec![0.0, 0.5, 2.0, 2.5, 4.0]).unwrap();
+    let m = DAffine3::from_scale_rotation_translation(
+        DVec3::new(2.0, 0.5, 1.5),
+        glam::DQuat::from_rotation_z(0.7),
+        DVec3::new(1.0, -2.0, 3.0),
+    ) * DAffine3::from_cols_array(&[
+        1.0, 0.2, 0.0, 0.0, 1.0, 0.3, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+    ]);
+    let moved = sub.transformed(&m);
+    for (a, b) in sub.segments.iter().zip(&moved.segments) {
+        for k in 0..=10 {
+            let t = k as f64 / 10.0;
+            assert!(
+                (m.transform_point3(a.eval(t)) - b.eval(t)).length() < 1e-12,
+                "{a:?}"
+            );
+        }
+    }
+    let back = sub.reversed();
+    assert_eq!(back.knots().unwrap(), &[0.0, 1.5, 2.0, 3.5, 4.0]);
+    let n = sub.segments.len();
+    for (i, s) in sub.segments.iter().enumerate() {
+        let r = &back.segments[n - 1 - i];
+        for k in 0..=10 {
+            let t = k as f64 / 10.0;
+            assert!((s.eval(t) - r.eval(1.0 - t)).length() < 1e-12);
+        }
+    }
+    assert_eq!(back.reversed(), sub);
+    assert!(Subpath::with_knots(vec![], false, vec![0.0, 1.0]).is_err());
+    assert!(
+        Subpath::with_knots(sub.segments.clone(), false, vec![0.0, 1.0, 1.0, 2.0, 3.0]).is_err()
+    );
+}
