@@ -122,3 +122,66 @@ fn three_js_cubic_points_and_tangents() {
         );
     }
 }
+
+/// svgpathtools' `ArcTest.test_point` arcs in centre form (oracles.md section C): each
+/// line gives the radii, centre, start angle and sweep in degrees, and the point at 0.5.
+#[test]
+fn svgpathtools_arcs_in_centre_form() {
+    use batten::Arc;
+    let Some(dir) = corpus() else {
+        eprintln!("BATTEN_CORPUS is not set or is not a directory: corpus oracle test skipped");
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("oracles.md")).expect("oracles.md");
+    let section = text
+        .split("## C.")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("section C in oracles.md");
+    let num = |s: &str| -> f64 {
+        s.trim()
+            .replace('−', "-")
+            .trim_end_matches('°')
+            .parse()
+            .unwrap()
+    };
+    let cplx = |s: &str| {
+        complex(&s.trim().replace('−', "-")).or_else(|| {
+            // Pure imaginary ("50j") or pure real ("100+0j" is handled above).
+            let t = s.trim().strip_suffix('j')?;
+            Some(DVec2::new(0.0, t.parse().ok()?))
+        })
+    };
+    let mut checked = 0;
+    for line in section.lines().filter(|l| l.starts_with("- Arc(")) {
+        let (args, rest) = line["- Arc(".len()..].split_once("):").unwrap();
+        let args: Vec<&str> = args.split(',').map(str::trim).collect();
+        let radii = cplx(args[1]).unwrap();
+        let start_pt = cplx(args[0]).unwrap_or(DVec2::ZERO);
+        let end_pt = cplx(args[5]).unwrap();
+        let fields: Vec<&str> = rest.split(';').collect();
+        let geo: Vec<&str> = fields[0].split(',').map(str::trim).collect();
+        let center = cplx(geo[0].trim_start_matches("center")).unwrap();
+        let theta = num(geo[1].trim_start_matches("theta"));
+        let delta = num(geo[2].trim_start_matches("delta"));
+        let point = cplx(fields[1].split('=').nth(1).unwrap()).unwrap();
+        let arc = Arc::in_xy(
+            [center.x, center.y],
+            [radii.x, radii.y],
+            num(args[2]).to_radians(),
+            theta.to_radians(),
+            delta.to_radians(),
+        )
+        .unwrap();
+        let at = |t: f64| {
+            let p = arc.eval(t);
+            DVec2::new(p.x, p.y)
+        };
+        assert!((at(0.5) - point).length() <= 1e-7, "{line}: {:?}", at(0.5));
+        assert!((at(0.0) - start_pt).length() <= 1e-9, "{line}: start");
+        assert!((at(1.0) - end_pt).length() <= 1e-9, "{line}: end");
+        assert_eq!(arc.eval(0.5).z, 0.0);
+        checked += 1;
+    }
+    assert_eq!(checked, 4, "four arcs in section C");
+}
