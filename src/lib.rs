@@ -40,7 +40,11 @@
 //! - [`vector`]: the [`Vector`] trait over glam's `DVec2`, `DVec3`, `DVec4`;
 //! - [`basis`]: 4x4 basis matrices, the lecture's `T_BH` and `T_CH`, and [`Conversion`];
 //! - [`bezier`]: [`Bezier`] (any degree), [`CubicBez`], [`RationalBezier`];
-//! - [`lagrange`]: [`Lagrange`] interpolation.
+//! - [`lagrange`]: [`Lagrange`] interpolation;
+//! - [`path`]: the interchange model, [`Path`], [`Subpath`], [`Segment`], [`Arc`];
+//! - [`spline`]: spline construction through points and conversion between spline forms;
+//! - [`continuity`]: joint analysis and enforcement;
+//! - [`measure`]: arc length, nearest point, bounds, flattening.
 
 #![warn(missing_docs)]
 

@@ -29,6 +29,10 @@ use crate::vector::{DVec3, Vector};
 
 /// How knots are spaced from the distances between consecutive points: interval
 /// `|P_(i+1) - P_i|^alpha`.
+///
+/// Only [`Parameterization::Uniform`] is affine invariant: chord-length and centripetal
+/// knots change when the points are scaled unevenly or sheared, and the curve's shape
+/// changes with them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Parameterization {
     /// `alpha = 0`: every interval 1 (affine invariant).
