@@ -726,6 +726,19 @@ impl<V: Homogeneous> RationalBezier<V> {
         })
     }
 
+    /// A curve from homogeneous control points `(w p, w)`. Fails when a value is not finite
+    /// or a weight is not positive.
+    pub fn from_homogeneous(h: Bezier<V::H>) -> Result<Self> {
+        check_points("homogeneous control point", &h.points, 1)?;
+        if let Some(index) = h.points.iter().position(|p| V::weight_of(*p) <= 0.0) {
+            return Err(Error::NonPositiveWeight {
+                index,
+                weight: V::weight_of(h.points[index]),
+            });
+        }
+        Ok(RationalBezier { homogeneous: h })
+    }
+
     /// The degree.
     pub fn degree(&self) -> usize {
         self.homogeneous.degree()

@@ -64,7 +64,7 @@ pub use basis::{Basis, Conversion, CustomBasis, Matrix4, T_BH, T_CH, Tension};
 pub use bezier::{Bezier, CubicBez, RationalBezier};
 pub use error::{Error, Result};
 pub use lagrange::Lagrange;
-pub use path::{Arc, Path, Segment, Subpath};
+pub use path::{Arc, CurveKind, CurveSource, Path, Segment, Subpath};
 pub use vector::{DVec2, DVec3, DVec4, Homogeneous, Vector};
 
 // The README's examples are compiled and run as doctests, so the README stays true.

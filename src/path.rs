@@ -60,6 +60,29 @@ impl Arc {
         })
     }
 
+    /// The same arc as exact rational quadratic Bezier pieces, each sweeping at most 90
+    /// degrees: end points on the arc, the middle control point where the end tangents meet,
+    /// with weight `cos(step / 2)`. Empty for a zero sweep.
+    pub fn to_rational(&self) -> Vec<RationalBezier<DVec3>> {
+        let n = (self.sweep.abs() / std::f64::consts::FRAC_PI_2).ceil().max(1.0) as usize;
+        if self.sweep == 0.0 || !self.sweep.is_finite() {
+            return Vec::new();
+        }
+        let step = self.sweep / n as f64;
+        let w = (step / 2.0).cos();
+        (0..n)
+            .filter_map(|k| {
+                let (t0, t1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
+                let mid = self.start + step * (k as f64 + 0.5);
+                let (s, c) = mid.sin_cos();
+                let apex = self.center + (self.u * c + self.v * s) / w;
+                let p0 = if k == 0 { self.eval(0.0) } else { self.eval(t0) };
+                let p2 = if k + 1 == n { self.eval(1.0) } else { self.eval(t1) };
+                RationalBezier::new(&[p0, apex, p2], &[1.0, w, 1.0]).ok()
+            })
+            .collect()
+    }
+
     fn angle(&self, t: f64) -> f64 {
         self.start + self.sweep * t
     }
@@ -340,6 +363,47 @@ fn check_knots(knots: &[f64], expected: usize) -> Result<()> {
     Ok(())
 }
 
+/// How a curve was represented where it came from, so that a writer can give it back in
+/// the same form. The geometry itself is always in the subpaths.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CurveKind {
+    /// Straight lines between points.
+    Polyline,
+    /// Bezier segments.
+    Bezier,
+    /// A Catmull-Rom (OBJ `cardinal`) control sequence.
+    CatmullRom,
+    /// Monomial (OBJ `taylor`) coefficients.
+    Taylor,
+    /// A basis matrix in OBJ layout (`(n + 1)^2` entries, row = control point, column =
+    /// power of `t` ascending) with its step.
+    BasisMatrix {
+        /// The matrix entries, column index fastest.
+        matrix: Vec<f64>,
+        /// How many control points each segment advances.
+        step: usize,
+    },
+    /// A B-spline with its knot vector.
+    BSpline {
+        /// The knots.
+        knots: Vec<f64>,
+    },
+    /// Hermite segments (values and tangents), as glTF CUBICSPLINE samplers carry them.
+    Hermite,
+}
+
+/// The original representation of a path's curve: its kind, degree and whether it was
+/// rational.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CurveSource {
+    /// The kind.
+    pub kind: CurveKind,
+    /// The polynomial degree.
+    pub degree: usize,
+    /// True for rational curves (weights).
+    pub rational: bool,
+}
+
 /// A named curve with its subpaths and free-form metadata, as read from a file.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Path {
@@ -349,6 +413,8 @@ pub struct Path {
     pub subpaths: Vec<Subpath>,
     /// Free-form key/value pairs that writers may keep (e.g. an OBJ group, an SVG class).
     pub metadata: Vec<(String, String)>,
+    /// How the curve was represented in its source file, when a reader knows.
+    pub source: Option<CurveSource>,
 }
 
 impl Path {
@@ -368,18 +434,16 @@ impl Path {
     /// The path under an affine transform.
     pub fn transformed(&self, m: &DAffine3) -> Path {
         Path {
-            name: self.name.clone(),
             subpaths: self.subpaths.iter().map(|s| s.transformed(m)).collect(),
-            metadata: self.metadata.clone(),
+            ..self.clone()
         }
     }
 
     /// The path traversed backwards: subpaths in reverse order, each reversed.
     pub fn reversed(&self) -> Path {
         Path {
-            name: self.name.clone(),
             subpaths: self.subpaths.iter().rev().map(Subpath::reversed).collect(),
-            metadata: self.metadata.clone(),
+            ..self.clone()
         }
     }
 }
