@@ -47,12 +47,15 @@
 //! - [`measure`]: arc length, nearest point, bounds, flattening.
 
 #![warn(missing_docs)]
+// `!(x > 0.0)` is deliberate where it appears: unlike `x <= 0.0` it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod basis;
 pub mod bezier;
 pub mod continuity;
 mod dd;
 pub mod error;
+pub mod io;
 pub mod lagrange;
 mod linalg;
 pub mod measure;

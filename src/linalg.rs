@@ -135,6 +135,45 @@ pub(crate) fn banded_spd<V: Vector>(band: &[Vec<f64>], w: usize, rhs: &mut [V]) 
     true
 }
 
+/// Solves the dense `n x n` system `A x = rhs` (A row-major) in place by Gaussian
+/// elimination with partial pivoting. Returns false when a pivot is zero or not finite.
+pub(crate) fn dense<V: Vector>(a: &[f64], n: usize, rhs: &mut [V]) -> bool {
+    let mut m = a.to_vec();
+    for col in 0..n {
+        let p = (col..n)
+            .max_by(|&x, &y| m[x * n + col].abs().total_cmp(&m[y * n + col].abs()))
+            .unwrap_or(col);
+        let pv = m[p * n + col];
+        if pv == 0.0 || !pv.is_finite() {
+            return false;
+        }
+        if p != col {
+            for j in 0..n {
+                m.swap(p * n + j, col * n + j);
+            }
+            rhs.swap(p, col);
+        }
+        for r in col + 1..n {
+            let f = m[r * n + col] / m[col * n + col];
+            if f != 0.0 {
+                for j in col..n {
+                    m[r * n + j] -= f * m[col * n + j];
+                }
+                let pr = rhs[col];
+                rhs[r] -= pr * f;
+            }
+        }
+    }
+    for r in (0..n).rev() {
+        let mut s = rhs[r];
+        for j in r + 1..n {
+            s -= rhs[j] * m[r * n + j];
+        }
+        rhs[r] = s / m[r * n + r];
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

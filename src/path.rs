@@ -64,7 +64,9 @@ impl Arc {
     /// degrees: end points on the arc, the middle control point where the end tangents meet,
     /// with weight `cos(step / 2)`. Empty for a zero sweep.
     pub fn to_rational(&self) -> Vec<RationalBezier<DVec3>> {
-        let n = (self.sweep.abs() / std::f64::consts::FRAC_PI_2).ceil().max(1.0) as usize;
+        let n = (self.sweep.abs() / std::f64::consts::FRAC_PI_2)
+            .ceil()
+            .max(1.0) as usize;
         if self.sweep == 0.0 || !self.sweep.is_finite() {
             return Vec::new();
         }
@@ -76,8 +78,16 @@ impl Arc {
                 let mid = self.start + step * (k as f64 + 0.5);
                 let (s, c) = mid.sin_cos();
                 let apex = self.center + (self.u * c + self.v * s) / w;
-                let p0 = if k == 0 { self.eval(0.0) } else { self.eval(t0) };
-                let p2 = if k + 1 == n { self.eval(1.0) } else { self.eval(t1) };
+                let p0 = if k == 0 {
+                    self.eval(0.0)
+                } else {
+                    self.eval(t0)
+                };
+                let p2 = if k + 1 == n {
+                    self.eval(1.0)
+                } else {
+                    self.eval(t1)
+                };
                 RationalBezier::new(&[p0, apex, p2], &[1.0, w, 1.0]).ok()
             })
             .collect()
