@@ -111,7 +111,9 @@ fn strip_comment(line: &str) -> &str {
 fn logical_lines(text: &str) -> Result<Vec<Logical<'_>>, Error> {
     let mut out = Vec::new();
     let mut pending: Option<Logical> = None;
-    for (i, raw) in text.split('\n').enumerate() {
+    // A final newline ends the last line; it does not start an empty one.
+    let body = text.strip_suffix('\n').unwrap_or(text);
+    for (i, raw) in body.split('\n').enumerate() {
         let line_no = i + 1;
         let body = strip_comment(raw);
         let trimmed = body.trim_end();
@@ -1219,11 +1221,17 @@ impl Writer {
             .flat_map(|(h, _, _)| h.points().iter().map(|p| p.max_abs()))
             .fold(1e-300, f64::max);
         let tol = tol * size;
-        // Runs of pieces that meet.
+        // Runs of pieces that meet, for the types whose segments share control points;
+        // Taylor and non-overlapping basis-matrix segments need not meet.
+        let shares = match ty {
+            CurveType::Taylor => false,
+            CurveType::BasisMatrix { step, .. } => *step < degree + 1,
+            _ => true,
+        };
         let mut start = 0;
         for i in 1..=pieces.len() {
             let breaks = i == pieces.len()
-                || V3::end(&pieces[i - 1].0).distance(V3::start(&pieces[i].0)) > tol;
+                || (shares && V3::end(&pieces[i - 1].0).distance(V3::start(&pieces[i].0)) > tol);
             if breaks {
                 let run: Vec<(Bezier<DVec4>, f64, f64)> = pieces[start..i]
                     .iter()
