@@ -450,9 +450,24 @@ proptest! {
         pts in prop::collection::vec((-1e3..1e3f64, -1e3..1e3f64, -1e3..1e3f64, 0.5..2.0f64), 30),
         noise in prop::collection::vec(-0.2..0.2f64, 36),
     ) {
-        // A well-conditioned basis matrix: identity plus small entries.
+        // A well-conditioned basis matrix: identity plus small entries. Rational curves
+        // take the Bernstein matrix in OBJ layout instead (row i: the coefficients of
+        // B_i^n in 1, t, t^2, ...), whose positive basis keeps the weights positive.
         let n1 = degree + 1;
-        let mat: Vec<f64> = (0..36).map(|k| if k < n1 * n1 && k % (n1 + 1) == 0 { 1.0 + noise[k] } else { noise[k] }).collect();
+        let mat: Vec<f64> = if rational {
+            let c = batten::bezier::binomials(degree);
+            (0..n1 * n1).map(|k| {
+                let (i, j) = (k / n1, k % n1);
+                // B_i^n(t) = C(n,i) t^i (1-t)^(n-i): coefficient of t^j for j >= i.
+                if j < i { 0.0 } else {
+                    let m = j - i;
+                    let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+                    c[i] * batten::bezier::binomials(degree - i)[m] * sign
+                }
+            }).chain(std::iter::repeat(0.0)).take(36).collect()
+        } else {
+            (0..36).map(|k| if k < n1 * n1 && k % (n1 + 1) == 0 { 1.0 + noise[k] } else { noise[k] }).collect()
+        };
         let text = curve_text(kind, degree, rational, &pts, segs, &mat);
         let first = read(&text);
         let written = obj::to_string(&first.paths, &WriteOptions { curve_type: CurveType::Source, ..WriteOptions::default() }).unwrap();
