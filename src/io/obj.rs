@@ -107,14 +107,29 @@ fn strip_comment(line: &str) -> &str {
     }
 }
 
-/// Splits the text into logical lines.
-fn logical_lines(text: &str) -> Result<Vec<Logical<'_>>, Error> {
-    let mut out = Vec::new();
-    let mut pending: Option<Logical> = None;
+/// The logical lines of a text: physical lines joined at trailing backslashes, comments
+/// removed. A `v` line without comment or continuation is parsed on the spot (the hot
+/// path of large files) and handed over as a vertex instead.
+enum Item<'a> {
+    Line(Logical<'a>),
+    Vertex(DVec4),
+}
+
+fn for_each_line<'a>(
+    text: &'a str,
+    mut f: impl FnMut(Item<'a>) -> Result<(), Error>,
+) -> Result<(), Error> {
     // A final newline ends the last line; it does not start an empty one.
     let body = text.strip_suffix('\n').unwrap_or(text);
+    let mut pending: Option<Logical> = None;
     for (i, raw) in body.split('\n').enumerate() {
         let line_no = i + 1;
+        if pending.is_none() && raw.starts_with("v ") && !raw.contains(['#', '\\']) {
+            if let Some(v) = fast_vertex(raw) {
+                f(Item::Vertex(v))?;
+                continue;
+            }
+        }
         let body = strip_comment(raw);
         let trimmed = body.trim_end();
         let (content, continues) = match trimmed.strip_suffix('\\') {
@@ -140,7 +155,7 @@ fn logical_lines(text: &str) -> Result<Vec<Logical<'_>>, Error> {
         if continues {
             pending = Some(joined);
         } else {
-            out.push(joined);
+            f(Item::Line(joined))?;
         }
     }
     if let Some(p) = pending {
@@ -151,7 +166,23 @@ fn logical_lines(text: &str) -> Result<Vec<Logical<'_>>, Error> {
             message: "a line continuation (trailing backslash) at the end of the file".into(),
         });
     }
-    Ok(out)
+    Ok(())
+}
+
+/// `v x y z [w]` with finite numbers, or `None` (the general path then reports the error).
+fn fast_vertex(line: &str) -> Option<DVec4> {
+    let mut it = line[2..].split_ascii_whitespace();
+    let mut c = [0.0, 0.0, 0.0, 1.0];
+    let mut n = 0;
+    for tok in it.by_ref().take(4) {
+        let x: f64 = tok.parse().ok()?;
+        if !x.is_finite() {
+            return None;
+        }
+        c[n] = x;
+        n += 1;
+    }
+    (n >= 3 && it.next().is_none()).then(|| DVec4::from_array(c))
 }
 
 /// Whitespace-separated tokens with their byte offsets.
@@ -209,9 +240,15 @@ type Tok<'a> = (usize, &'a str);
 
 impl Reader {
     fn run(mut self, text: &str) -> Result<Document, Error> {
-        for l in logical_lines(text)? {
-            self.statement(&l)?;
-        }
+        for_each_line(text, |item| match item {
+            Item::Vertex(v) => {
+                if self.in_surface.is_none() {
+                    self.v.push(v);
+                }
+                Ok(())
+            }
+            Item::Line(l) => self.statement(&l),
+        })?;
         if let Some(c) = &self.curve {
             return Err(Error::Syntax {
                 line: c.line,
