@@ -60,6 +60,94 @@ impl Arc {
         })
     }
 
+    /// The arc of an SVG `A` command from `from` to `to`, converted from endpoint to centre
+    /// parameterization as the SVG implementation notes prescribe (SVG 1.1 appendix F.6.5),
+    /// with out-of-range radii scaled up (F.6.6). `rotation` is in degrees. Returns `None`
+    /// when the arc is not drawn as an arc: equal end points (no segment at all) or a zero
+    /// radius (a straight line), or non-finite input.
+    pub fn from_svg_endpoint(
+        from: [f64; 2],
+        radii: [f64; 2],
+        rotation: f64,
+        large_arc: bool,
+        sweep: bool,
+        to: [f64; 2],
+    ) -> Option<Arc> {
+        let (mut rx, mut ry) = (radii[0].abs(), radii[1].abs());
+        let all = [from[0], from[1], to[0], to[1], rx, ry, rotation];
+        if from == to || rx == 0.0 || ry == 0.0 || all.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        let (sin, cos) = (rotation.rem_euclid(360.0)).to_radians().sin_cos();
+        let (hx, hy) = ((from[0] - to[0]) / 2.0, (from[1] - to[1]) / 2.0);
+        let x1 = cos * hx + sin * hy;
+        let y1 = -sin * hx + cos * hy;
+        let lambda = (x1 * x1) / (rx * rx) + (y1 * y1) / (ry * ry);
+        if lambda > 1.0 {
+            let s = lambda.sqrt();
+            rx *= s;
+            ry *= s;
+        }
+        let num = rx * rx * ry * ry - rx * rx * y1 * y1 - ry * ry * x1 * x1;
+        let den = rx * rx * y1 * y1 + ry * ry * x1 * x1;
+        let mut coef = (num / den).max(0.0).sqrt();
+        if large_arc == sweep {
+            coef = -coef;
+        }
+        let cx1 = coef * rx * y1 / ry;
+        let cy1 = -coef * ry * x1 / rx;
+        let cx = cos * cx1 - sin * cy1 + (from[0] + to[0]) / 2.0;
+        let cy = sin * cx1 + cos * cy1 + (from[1] + to[1]) / 2.0;
+        let angle =
+            |ux: f64, uy: f64, vx: f64, vy: f64| (ux * vy - uy * vx).atan2(ux * vx + uy * vy);
+        let (ux, uy) = ((x1 - cx1) / rx, (y1 - cy1) / ry);
+        let (vx, vy) = ((-x1 - cx1) / rx, (-y1 - cy1) / ry);
+        let start = angle(1.0, 0.0, ux, uy);
+        let mut delta = angle(ux, uy, vx, vy);
+        let tau = std::f64::consts::TAU;
+        if !sweep && delta > 0.0 {
+            delta -= tau;
+        } else if sweep && delta < 0.0 {
+            delta += tau;
+        }
+        Some(Arc {
+            center: DVec3::new(cx, cy, 0.0),
+            u: DVec3::new(cos, sin, 0.0) * rx,
+            v: DVec3::new(-sin, cos, 0.0) * ry,
+            start,
+            sweep: delta,
+        })
+    }
+
+    /// The arc in SVG endpoint form, for an arc in a plane parallel to XY: radii and x-axis
+    /// rotation (degrees) of its principal axes, and the large-arc and sweep flags. `None`
+    /// when the arc does not lie in such a plane or is degenerate.
+    pub fn to_svg_endpoint(&self) -> Option<([f64; 2], f64, bool, bool)> {
+        if self.u.z != 0.0 || self.v.z != 0.0 || self.center.z.is_nan() {
+            return None;
+        }
+        // Principal semi-axes of P = c + u cos t + v sin t: the singular values of [u v].
+        let (a, b, c) = (
+            self.u.length_squared(),
+            self.u.dot(self.v),
+            self.v.length_squared(),
+        );
+        let mean = (a + c) / 2.0;
+        let d = (((a - c) / 2.0).powi(2) + b * b).sqrt();
+        let (s1, s2) = ((mean + d).sqrt(), (mean - d).max(0.0).sqrt());
+        if !(s2 > 0.0) {
+            return None;
+        }
+        // Angle t0 at which |P - c| is largest: tan(2 t0) = 2b / (a - c).
+        let t0 = 0.5 * (2.0 * b).atan2(a - c);
+        let major = self.u * t0.cos() + self.v * t0.sin();
+        let rotation = major.y.atan2(major.x).to_degrees();
+        let orientation = self.u.x * self.v.y - self.u.y * self.v.x;
+        let sweep = (self.sweep > 0.0) == (orientation > 0.0);
+        let large = self.sweep.abs() > std::f64::consts::PI;
+        Some(([s1, s2], rotation, large, sweep))
+    }
+
     /// The same arc as exact rational quadratic Bezier pieces, each sweeping at most 90
     /// degrees: end points on the arc, the middle control point where the end tangents meet,
     /// with weight `cos(step / 2)`. Empty for a zero sweep.

@@ -2,6 +2,7 @@
 //! the model in [`crate::path`]; no geometry algorithm lives here.
 
 pub mod obj;
+pub mod svg;
 
 use crate::path::Path;
 use core::fmt;

@@ -1,0 +1,678 @@
+//! SVG: paths, basic shapes and transforms read exactly in f64 (arcs stay arcs), and paths
+//! written back as standalone documents.
+//!
+//! The library reads leniently by default: like an SVG renderer it keeps a path up to its
+//! last good segment and reports the problem as a [`Warning`]. With
+//! [`ReadOptions::strict`] the first problem is an [`Error::Syntax`] with the line and
+//! column of the attribute and the byte offset inside it.
+
+pub mod path_data;
+pub mod transform;
+
+use super::{Document, Error, Warning, fmt_f64};
+use crate::path::{Arc, CurveKind, CurveSource, Path, Segment, Subpath};
+use crate::vector::DVec3;
+use glam::{DAffine2, DAffine3, DMat3, DVec2};
+use path_data::{AbsSegment, PathError, absolutize, parse_raw};
+use std::collections::HashSet;
+
+/// How deep `<use>` references and element nesting may go before the reader stops with an
+/// error (a reference cycle is reported as soon as it closes).
+pub const MAX_DEPTH: usize = 64;
+
+/// Settings for [`read`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Stop at the first problem instead of keeping what precedes it.
+    pub strict: bool,
+}
+
+/// Reads an SVG document's paths and shapes, with transforms applied.
+pub fn read(text: &str, opts: &ReadOptions) -> Result<Document, Error> {
+    let xml = roxmltree::Document::parse(text).map_err(|e| {
+        let p = e.pos();
+        Error::Syntax {
+            line: p.row as usize,
+            column: p.col as usize,
+            message: format!("XML: {e}"),
+        }
+    })?;
+    let mut r = Reader {
+        xml: &xml,
+        opts: *opts,
+        doc: Document::default(),
+    };
+    let mut visiting = HashSet::new();
+    r.element(xml.root_element(), DAffine2::IDENTITY, 0, &mut visiting)?;
+    Ok(r.doc)
+}
+
+struct Reader<'a, 'i> {
+    xml: &'a roxmltree::Document<'i>,
+    opts: ReadOptions,
+    doc: Document,
+}
+
+impl<'a, 'i> Reader<'a, 'i> {
+    fn at(&self, pos: usize) -> (usize, usize) {
+        let p = self.xml.text_pos_at(pos);
+        (p.row as usize, p.col as usize)
+    }
+
+    /// A problem in an attribute: an error when strict, else a warning.
+    fn problem(
+        &mut self,
+        node: roxmltree::Node,
+        attr: &str,
+        e: Option<PathError>,
+        what: &str,
+    ) -> Result<(), Error> {
+        let Some(e) = e else { return Ok(()) };
+        // The place of the error itself: the value's start plus the offset inside it (exact
+        // when the value has no entity references before that point).
+        let range = node
+            .attribute_node(attr)
+            .map(|a| a.range_value())
+            .unwrap_or(node.range());
+        let (line, column) = self.at((range.start + e.offset).min(range.end));
+        let message = format!("<{}> {attr}: {e} ({what})", node.tag_name().name());
+        if self.opts.strict {
+            Err(Error::Syntax {
+                line,
+                column,
+                message,
+            })
+        } else {
+            self.doc.warnings.push(Warning {
+                line: Some(line),
+                message: format!("{message}; kept up to there"),
+            });
+            Ok(())
+        }
+    }
+
+    fn element(
+        &mut self,
+        node: roxmltree::Node<'a, 'i>,
+        parent: DAffine2,
+        depth: usize,
+        visiting: &mut HashSet<roxmltree::NodeId>,
+    ) -> Result<(), Error> {
+        if depth > MAX_DEPTH {
+            let (line, column) = self.at(node.range().start);
+            return Err(Error::Syntax {
+                line,
+                column,
+                message: format!("elements or <use> references nested deeper than {MAX_DEPTH}"),
+            });
+        }
+        let name = node.tag_name().name();
+        if name == "defs" || name == "symbol" {
+            return Ok(()); // not drawn directly (a <use> draws a symbol's children)
+        }
+        let own = match node.attribute("transform") {
+            Some(t) => match transform::parse_transform(t) {
+                Ok(m) => m,
+                Err(e) => {
+                    self.problem(node, "transform", Some(e), "transform list")?;
+                    return Ok(()); // an invalid transform disables the element
+                }
+            },
+            None => DAffine2::IDENTITY,
+        };
+        let m = parent * own;
+        match name {
+            "svg" | "g" | "a" | "switch" | "symbol" => {
+                for child in node.children().filter(|c| c.is_element()) {
+                    self.element(child, m, depth + 1, visiting)?;
+                }
+            }
+            "use" => self.use_element(node, m, depth, visiting)?,
+            "path" => {
+                let d = node.attribute("d").unwrap_or("");
+                let (raw, err) = parse_raw(d);
+                self.problem(node, "d", err, "path data")?;
+                let mut abs = absolutize(&raw);
+                // Relative coordinates can add up past the range of f64.
+                if let Some(i) = path_data::first_non_finite(&abs) {
+                    abs.truncate(i);
+                    let e = PathError {
+                        offset: d.len(),
+                        kind: path_data::PathErrorKind::NumberOutOfRange,
+                    };
+                    self.problem(
+                        node,
+                        "d",
+                        Some(e),
+                        "relative coordinates add up past the range of f64",
+                    )?;
+                }
+                let subpaths = subpaths_from(&abs);
+                self.push(node, subpaths, m, CurveKind::Bezier);
+            }
+            "rect" | "circle" | "ellipse" | "line" | "polyline" | "polygon" => {
+                if let Some(subpaths) = self.shape(node, name)? {
+                    self.push(node, subpaths, m, CurveKind::Bezier);
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn use_element(
+        &mut self,
+        node: roxmltree::Node<'a, 'i>,
+        m: DAffine2,
+        depth: usize,
+        visiting: &mut HashSet<roxmltree::NodeId>,
+    ) -> Result<(), Error> {
+        let href = node
+            .attribute("href")
+            .or_else(|| node.attribute(("http://www.w3.org/1999/xlink", "href")));
+        let Some(id) = href.and_then(|h| h.strip_prefix('#')) else {
+            return Ok(());
+        };
+        let Some(target) = self
+            .xml
+            .descendants()
+            .find(|n| n.attribute("id") == Some(id))
+        else {
+            self.doc.warnings.push(Warning {
+                line: Some(self.at(node.range().start).0),
+                message: format!("<use> of unknown id '{id}': skipped"),
+            });
+            return Ok(());
+        };
+        if !visiting.insert(target.id()) {
+            let (line, column) = self.at(node.range().start);
+            return Err(Error::Syntax {
+                line,
+                column,
+                message: format!("<use> reference cycle through '{id}'"),
+            });
+        }
+        let x = length(node.attribute("x")).unwrap_or(0.0);
+        let y = length(node.attribute("y")).unwrap_or(0.0);
+        let m = m * DAffine2::from_translation(DVec2::new(x, y));
+        let result = if target.tag_name().name() == "symbol" {
+            target
+                .children()
+                .filter(|c| c.is_element())
+                .try_for_each(|c| self.element(c, m, depth + 1, visiting))
+        } else {
+            self.element(target, m, depth + 1, visiting)
+        };
+        visiting.remove(&target.id());
+        result
+    }
+
+    fn push(
+        &mut self,
+        node: roxmltree::Node,
+        subpaths: Vec<Subpath>,
+        m: DAffine2,
+        kind: CurveKind,
+    ) {
+        if subpaths.is_empty() {
+            return;
+        }
+        let m3 = to_3d(m);
+        let identity = m == DAffine2::IDENTITY;
+        let subpaths = if identity {
+            subpaths
+        } else {
+            subpaths.iter().map(|s| s.transformed(&m3)).collect()
+        };
+        let mut metadata = vec![(
+            "svg:element".to_string(),
+            node.tag_name().name().to_string(),
+        )];
+        if let Some(c) = node.attribute("class") {
+            metadata.push(("class".into(), c.into()));
+        }
+        self.doc.paths.push(Path {
+            name: node.attribute("id").map(str::to_string),
+            subpaths,
+            metadata,
+            source: Some(CurveSource {
+                kind,
+                degree: 3,
+                rational: false,
+            }),
+        });
+    }
+
+    /// The basic shapes, by the SVG 2 rules. `None` when the shape is not rendered.
+    fn shape(&mut self, node: roxmltree::Node, name: &str) -> Result<Option<Vec<Subpath>>, Error> {
+        let num = |a: &str| length(node.attribute(a));
+        let v = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+        Ok(match name {
+            "rect" => {
+                let (x, y) = (num("x").unwrap_or(0.0), num("y").unwrap_or(0.0));
+                let (w, h) = (num("width").unwrap_or(0.0), num("height").unwrap_or(0.0));
+                if !(w > 0.0 && h > 0.0) {
+                    return Ok(None);
+                }
+                // rx/ry: "auto" takes the other; both clamp to half the size.
+                let (rx0, ry0) = (
+                    num("rx").filter(|r| *r >= 0.0),
+                    num("ry").filter(|r| *r >= 0.0),
+                );
+                let (rx, ry) = match (rx0, ry0) {
+                    (Some(a), Some(b)) => (a, b),
+                    (Some(a), None) => (a, a),
+                    (None, Some(b)) => (b, b),
+                    (None, None) => (0.0, 0.0),
+                };
+                let (rx, ry) = (rx.min(w / 2.0), ry.min(h / 2.0));
+                let mut segs = Vec::new();
+                if rx > 0.0 && ry > 0.0 {
+                    let quarter = |cx: f64, cy: f64, start: f64| {
+                        Segment::Arc(Arc {
+                            center: v(cx, cy),
+                            u: v(rx, 0.0),
+                            v: v(0.0, ry),
+                            start,
+                            sweep: std::f64::consts::FRAC_PI_2,
+                        })
+                    };
+                    use std::f64::consts::{FRAC_PI_2, PI};
+                    segs.push(Segment::Line([v(x + rx, y), v(x + w - rx, y)]));
+                    segs.push(quarter(x + w - rx, y + ry, -FRAC_PI_2));
+                    segs.push(Segment::Line([v(x + w, y + ry), v(x + w, y + h - ry)]));
+                    segs.push(quarter(x + w - rx, y + h - ry, 0.0));
+                    segs.push(Segment::Line([v(x + w - rx, y + h), v(x + rx, y + h)]));
+                    segs.push(quarter(x + rx, y + h - ry, FRAC_PI_2));
+                    segs.push(Segment::Line([v(x, y + h - ry), v(x, y + ry)]));
+                    segs.push(quarter(x + rx, y + ry, PI));
+                    segs.retain(|s| !matches!(s, Segment::Line([a, b]) if a == b));
+                } else {
+                    let c = [v(x, y), v(x + w, y), v(x + w, y + h), v(x, y + h), v(x, y)];
+                    segs.extend(c.windows(2).map(|p| Segment::Line([p[0], p[1]])));
+                }
+                Some(vec![Subpath::new(segs, true)])
+            }
+            "circle" | "ellipse" => {
+                let (cx, cy) = (num("cx").unwrap_or(0.0), num("cy").unwrap_or(0.0));
+                let (rx, ry) = if name == "circle" {
+                    let r = num("r").unwrap_or(0.0);
+                    (r, r)
+                } else {
+                    let (a, b) = (num("rx"), num("ry"));
+                    (a.or(b).unwrap_or(0.0), b.or(a).unwrap_or(0.0))
+                };
+                if !(rx > 0.0 && ry > 0.0) {
+                    return Ok(None);
+                }
+                let arc = Arc {
+                    center: v(cx, cy),
+                    u: v(rx, 0.0),
+                    v: v(0.0, ry),
+                    start: 0.0,
+                    sweep: std::f64::consts::TAU,
+                };
+                Some(vec![Subpath::new(vec![Segment::Arc(arc)], true)])
+            }
+            "line" => {
+                let (a, b) = (
+                    v(num("x1").unwrap_or(0.0), num("y1").unwrap_or(0.0)),
+                    v(num("x2").unwrap_or(0.0), num("y2").unwrap_or(0.0)),
+                );
+                Some(vec![Subpath::new(vec![Segment::Line([a, b])], false)])
+            }
+            _ => {
+                let (pts, err) = transform::parse_points(node.attribute("points").unwrap_or(""));
+                self.problem(node, "points", err, "points list")?;
+                if pts.len() < 2 {
+                    return Ok(None);
+                }
+                let mut p: Vec<DVec3> = pts.iter().map(|q| q.extend(0.0)).collect();
+                let closed = name == "polygon";
+                if closed {
+                    p.push(p[0]);
+                }
+                Some(vec![Subpath::new(
+                    p.windows(2).map(|w| Segment::Line([w[0], w[1]])).collect(),
+                    closed,
+                )])
+            }
+        })
+    }
+}
+
+fn to_3d(m: DAffine2) -> DAffine3 {
+    let a = m.matrix2;
+    DAffine3::from_mat3_translation(
+        DMat3::from_cols(a.x_axis.extend(0.0), a.y_axis.extend(0.0), glam::DVec3::Z),
+        m.translation.extend(0.0),
+    )
+}
+
+/// A length attribute: a number with an optional absolute unit (px, in, cm, mm, pt, pc;
+/// CSS: 1in = 96px). Percentages and font-relative units are not resolved: `None`.
+fn length(s: Option<&str>) -> Option<f64> {
+    let s = s?.trim();
+    let split = s
+        .find(|c: char| c.is_ascii_alphabetic() || c == '%')
+        .unwrap_or(s.len());
+    let (num, unit) = s.split_at(split);
+    let x: f64 = num.trim().parse().ok()?;
+    let k = match unit {
+        "" | "px" => 1.0,
+        "in" => 96.0,
+        "cm" => 96.0 / 2.54,
+        "mm" => 96.0 / 25.4,
+        "pt" => 4.0 / 3.0,
+        "pc" => 16.0,
+        _ => return None,
+    };
+    Some(x * k).filter(|x| x.is_finite())
+}
+
+/// The model's subpaths from absolute segments: lines, quadratic and cubic Bezier
+/// segments, elliptical arcs (straight lines for zero radii, nothing for equal end points),
+/// and a closing line where `Z` returns to a start the path is not at. Segments with
+/// non-finite coordinates are left out (the reader truncates at them and reports it).
+pub fn subpaths_from(segs: &[AbsSegment]) -> Vec<Subpath> {
+    let v = |p: [f64; 2]| DVec3::new(p[0], p[1], 0.0);
+    let mut out = Vec::new();
+    let mut cur: Vec<Segment> = Vec::new();
+    let (mut at, mut start) = ([0.0; 2], [0.0; 2]);
+    let flush = |cur: &mut Vec<Segment>, out: &mut Vec<Subpath>, closed: bool| {
+        if !cur.is_empty() {
+            out.push(Subpath::new(std::mem::take(cur), closed));
+        }
+    };
+    for s in segs {
+        match *s {
+            AbsSegment::MoveTo(p) => {
+                flush(&mut cur, &mut out, false);
+                at = p;
+                start = p;
+            }
+            AbsSegment::LineTo(p) => {
+                cur.push(Segment::Line([v(at), v(p)]));
+                at = p;
+            }
+            AbsSegment::CubicTo(c1, c2, p) => {
+                cur.extend(bez(vec![v(at), v(c1), v(c2), v(p)]));
+                at = p;
+            }
+            AbsSegment::QuadTo(c, p) => {
+                cur.extend(bez(vec![v(at), v(c), v(p)]));
+                at = p;
+            }
+            AbsSegment::ArcTo {
+                rx,
+                ry,
+                rotation,
+                large_arc,
+                sweep,
+                to,
+            } => {
+                if at != to {
+                    match Arc::from_svg_endpoint(at, [rx, ry], rotation, large_arc, sweep, to) {
+                        Some(a) => cur.push(Segment::Arc(a)),
+                        None => cur.push(Segment::Line([v(at), v(to)])),
+                    }
+                }
+                at = to;
+            }
+            AbsSegment::ClosePath => {
+                if at != start {
+                    cur.push(Segment::Line([v(at), v(start)]));
+                }
+                if cur.is_empty() {
+                    // "M x y Z": a closed subpath of one point, drawn as nothing.
+                    continue;
+                }
+                flush(&mut cur, &mut out, true);
+                at = start;
+            }
+        }
+    }
+    flush(&mut cur, &mut out, false);
+    out
+}
+
+fn bez(points: Vec<DVec3>) -> Option<Segment> {
+    Segment::bezier(points).ok()
+}
+
+/// Settings for [`write`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WriteOptions {
+    /// Significant digits for coordinates; `None` (the default) writes the shortest form
+    /// that reads back to the same f64.
+    pub precision: Option<usize>,
+    /// Relative commands (`l`, `c`, ...) instead of absolute ones. Relative coordinates
+    /// are differences, so they read back exactly only where those differences are exact.
+    pub relative: bool,
+}
+
+/// Writes a standalone SVG document: a `viewBox` from the bounds, one `<path>` per path
+/// with its name as `id`. Returns the warnings (3D curves projected to XY).
+pub fn write(
+    paths: &[Path],
+    opts: &WriteOptions,
+    out: &mut impl std::io::Write,
+) -> Result<Vec<Warning>, Error> {
+    let (text, warnings) = to_string(paths, opts)?;
+    out.write_all(text.as_bytes())?;
+    Ok(warnings)
+}
+
+/// [`write`] into a string.
+pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<(String, Vec<Warning>), Error> {
+    let mut warnings = Vec::new();
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for s in paths.iter().flat_map(|p| p.segments()) {
+        let (a, b) = crate::measure::bounds(s);
+        lo = lo.min(a.truncate());
+        hi = hi.max(b.truncate());
+    }
+    if !(lo.x <= hi.x) {
+        (lo, hi) = (DVec2::ZERO, DVec2::ONE);
+    }
+    let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+    let f = |x: f64| num(x, opts.precision);
+    let mut body = String::new();
+    for (pi, path) in paths.iter().enumerate() {
+        if path.segments().any(has_z) {
+            warnings.push(Warning {
+                line: None,
+                message: format!("path {pi}: 3D curve projected to XY (z dropped)"),
+            });
+        }
+        let d = path_data(path, opts)
+            .map_err(|message| Error::Unrepresentable { path: pi, message })?;
+        let id = path
+            .name
+            .as_ref()
+            .map(|n| format!(" id=\"{}\"", escape(n)))
+            .unwrap_or_default();
+        body.push_str(&format!("  <path{id} d=\"{d}\"/>\n"));
+    }
+    let text = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{} {} {} {}\" fill=\"none\" stroke=\"black\" stroke-width=\"{}\">\n{body}</svg>\n",
+        f(lo.x),
+        f(lo.y),
+        f(size.x),
+        f(size.y),
+        num(size.x.max(size.y) / 500.0, Some(3)),
+    );
+    Ok((text, warnings))
+}
+
+fn has_z(s: &Segment) -> bool {
+    match s {
+        Segment::Arc(a) => a.center.z != 0.0 || a.u.z != 0.0 || a.v.z != 0.0,
+        _ => s
+            .control_points()
+            .is_some_and(|p| p.iter().any(|q| q.z != 0.0)),
+    }
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+}
+
+fn num(x: f64, precision: Option<usize>) -> String {
+    let x = if x == 0.0 { 0.0 } else { x }; // no "-0"
+    match precision {
+        None => fmt_f64(x),
+        Some(p) => {
+            let p = p.clamp(1, 17);
+            let s = format!("{:.*e}", p - 1, x);
+            let back: f64 = s.parse().unwrap_or(x);
+            fmt_f64(back)
+        }
+    }
+}
+
+/// The `d` attribute of a path.
+fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
+    let mut d = String::new();
+    let mut last_cmd = 0u8;
+    let mut at = DVec2::ZERO;
+    let f = |x: f64| num(x, opts.precision);
+    let cmd = |d: &mut String, c: u8, args: &[f64], at: &mut DVec2, end: DVec2, last: &mut u8| {
+        let c = if opts.relative {
+            c.to_ascii_lowercase()
+        } else {
+            c
+        };
+        if *last != c || c.eq_ignore_ascii_case(&b'M') {
+            d.push(c as char);
+        } else {
+            d.push(' ');
+        }
+        for (k, a) in args.iter().enumerate() {
+            if k > 0 {
+                d.push(' ');
+            }
+            // Which coordinate an argument is (arc radii, angle and flags are neither).
+            let axis = match c.to_ascii_uppercase() {
+                b'H' => Some(0),
+                b'V' => Some(1),
+                b'A' => (k >= 5).then(|| k - 5),
+                _ => Some(k % 2),
+            };
+            let origin = match axis {
+                Some(i) if opts.relative => at[i],
+                _ => 0.0,
+            };
+            d.push_str(&f(a - origin));
+        }
+        *at = end;
+        *last = c;
+    };
+    for sub in &path.subpaths {
+        let Some(first) = sub.segments.first() else {
+            continue;
+        };
+        let s = first.start().truncate();
+        if !d.is_empty() {
+            d.push(' ');
+        }
+        cmd(&mut d, b'M', &[s.x, s.y], &mut at, s, &mut last_cmd);
+        let start = s;
+        let n = sub.segments.len();
+        for (k, seg) in sub.segments.iter().enumerate() {
+            let closing = sub.closed && k + 1 == n;
+            match seg {
+                Segment::Line([_, b]) => {
+                    let e = b.truncate();
+                    if closing && e == start {
+                        continue;
+                    }
+                    if e.y == at.y && e.x != at.x {
+                        cmd(&mut d, b'H', &[e.x], &mut at, e, &mut last_cmd);
+                    } else if e.x == at.x && e.y != at.y {
+                        cmd(&mut d, b'V', &[e.y], &mut at, e, &mut last_cmd);
+                    } else {
+                        cmd(&mut d, b'L', &[e.x, e.y], &mut at, e, &mut last_cmd);
+                    }
+                }
+                Segment::Bezier(b) => {
+                    let p: Vec<DVec2> = b.points().iter().map(|q| q.truncate()).collect();
+                    let e = p[p.len() - 1];
+                    match p.len() {
+                        2 => cmd(&mut d, b'L', &[e.x, e.y], &mut at, e, &mut last_cmd),
+                        3 => cmd(
+                            &mut d,
+                            b'Q',
+                            &[p[1].x, p[1].y, e.x, e.y],
+                            &mut at,
+                            e,
+                            &mut last_cmd,
+                        ),
+                        4 => cmd(
+                            &mut d,
+                            b'C',
+                            &[p[1].x, p[1].y, p[2].x, p[2].y, e.x, e.y],
+                            &mut at,
+                            e,
+                            &mut last_cmd,
+                        ),
+                        n => {
+                            return Err(format!(
+                                "a Bezier segment of degree {} has no SVG command (SVG stops at cubics)",
+                                n - 1
+                            ));
+                        }
+                    }
+                }
+                Segment::Arc(a) => {
+                    let Some((r, rot, large, sweep)) = a.to_svg_endpoint() else {
+                        return Err("an arc outside the XY plane has no SVG command".into());
+                    };
+                    let e = seg.end().truncate();
+                    if (a.sweep.abs() - std::f64::consts::TAU).abs() < 1e-12
+                        || a.sweep.abs() > std::f64::consts::TAU
+                    {
+                        // A full ellipse: two half arcs, since one A cannot end where it starts.
+                        let mid = a.eval(0.5).truncate();
+                        let fl = |b: bool| if b { 1.0 } else { 0.0 };
+                        cmd(
+                            &mut d,
+                            b'A',
+                            &[r[0], r[1], rot, 0.0, fl(sweep), mid.x, mid.y],
+                            &mut at,
+                            mid,
+                            &mut last_cmd,
+                        );
+                        cmd(
+                            &mut d,
+                            b'A',
+                            &[r[0], r[1], rot, 0.0, fl(sweep), e.x, e.y],
+                            &mut at,
+                            e,
+                            &mut last_cmd,
+                        );
+                    } else {
+                        let fl = |b: bool| if b { 1.0 } else { 0.0 };
+                        cmd(
+                            &mut d,
+                            b'A',
+                            &[r[0], r[1], rot, fl(large), fl(sweep), e.x, e.y],
+                            &mut at,
+                            e,
+                            &mut last_cmd,
+                        );
+                    }
+                }
+                Segment::Rational(_) => return Err("a rational segment has no SVG command".into()),
+            }
+        }
+        if sub.closed {
+            d.push('Z');
+            at = start;
+            last_cmd = b'Z';
+        }
+    }
+    Ok(d)
+}

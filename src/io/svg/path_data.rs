@@ -1,0 +1,537 @@
+//! SVG path data (`d` attributes) by the SVG 2 grammar: a byte scanner that builds each
+//! number as it goes and allocates nothing per number.
+//!
+//! The traps, all handled as the grammar says: numbers are greedy and may start with `.`
+//! (`M0.6.5` is `0.6, .5`), signs include `+`, exponents are `e`/`E` with optional sign
+//! (an `e` not followed by digits ends the number), arc flags are one character each
+//! (`a1 1 0 00.5.5`), extra coordinate pairs after `M` are line-tos (relative after `m`),
+//! a command after `Z` starts at the subpath's start point, `S` and `T` reflect the previous
+//! control point only after `C`/`S` (resp. `Q`/`T`), and an error keeps the path up to the
+//! last complete segment.
+
+use core::fmt;
+
+/// One path-data segment as written, relative or absolute.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(missing_docs)]
+pub enum RawSegment {
+    MoveTo {
+        abs: bool,
+        x: f64,
+        y: f64,
+    },
+    LineTo {
+        abs: bool,
+        x: f64,
+        y: f64,
+    },
+    HorizontalLineTo {
+        abs: bool,
+        x: f64,
+    },
+    VerticalLineTo {
+        abs: bool,
+        y: f64,
+    },
+    CurveTo {
+        abs: bool,
+        x1: f64,
+        y1: f64,
+        x2: f64,
+        y2: f64,
+        x: f64,
+        y: f64,
+    },
+    SmoothCurveTo {
+        abs: bool,
+        x2: f64,
+        y2: f64,
+        x: f64,
+        y: f64,
+    },
+    Quadratic {
+        abs: bool,
+        x1: f64,
+        y1: f64,
+        x: f64,
+        y: f64,
+    },
+    SmoothQuadratic {
+        abs: bool,
+        x: f64,
+        y: f64,
+    },
+    EllipticalArc {
+        abs: bool,
+        rx: f64,
+        ry: f64,
+        x_axis_rotation: f64,
+        large_arc: bool,
+        sweep: bool,
+        x: f64,
+        y: f64,
+    },
+    ClosePath {
+        abs: bool,
+    },
+}
+
+/// A segment in absolute coordinates with H/V turned into L and S/T expanded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(missing_docs)]
+pub enum AbsSegment {
+    MoveTo([f64; 2]),
+    LineTo([f64; 2]),
+    CubicTo([f64; 2], [f64; 2], [f64; 2]),
+    QuadTo([f64; 2], [f64; 2]),
+    /// `rx ry x-axis-rotation(degrees) large-arc sweep` and the end point.
+    ArcTo {
+        rx: f64,
+        ry: f64,
+        rotation: f64,
+        large_arc: bool,
+        sweep: bool,
+        to: [f64; 2],
+    },
+    ClosePath,
+}
+
+/// What is wrong in path data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PathErrorKind {
+    /// The data does not begin with a moveto.
+    ExpectedMoveTo,
+    /// A number was expected here.
+    ExpectedNumber,
+    /// An arc flag (`0` or `1`) was expected here.
+    ExpectedFlag,
+    /// A number is too large for f64.
+    NumberOutOfRange,
+    /// A character that is neither a command, a number nor a separator.
+    UnexpectedChar(char),
+    /// Numbers after `Z`/`z`, which takes none.
+    NumberAfterClosePath,
+}
+
+/// An error in path data, at a byte offset inside the attribute value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PathError {
+    /// Byte offset inside the `d` value (0-based).
+    pub offset: usize,
+    /// What is wrong.
+    pub kind: PathErrorKind,
+}
+
+impl fmt::Display for PathError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.kind {
+            PathErrorKind::ExpectedMoveTo => {
+                "path data must begin with a moveto (M or m)".to_string()
+            }
+            PathErrorKind::ExpectedNumber => "expected a number".to_string(),
+            PathErrorKind::ExpectedFlag => "expected an arc flag, 0 or 1".to_string(),
+            PathErrorKind::NumberOutOfRange => "number out of the range of f64".to_string(),
+            PathErrorKind::UnexpectedChar(c) => format!("unexpected character {c:?}"),
+            PathErrorKind::NumberAfterClosePath => "closepath (Z) takes no numbers".to_string(),
+        };
+        write!(f, "{what} at offset {} of the path data", self.offset)
+    }
+}
+
+/// The scanner over the bytes of a path string.
+pub(crate) struct Scanner<'a> {
+    s: &'a [u8],
+    text: &'a str,
+    pub(crate) pos: usize,
+    /// Whether the last separator skipped held a comma.
+    comma: bool,
+}
+
+fn is_wsp(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\r' | 0x0C)
+}
+
+impl<'a> Scanner<'a> {
+    pub(crate) fn new(text: &'a str) -> Self {
+        Scanner {
+            s: text.as_bytes(),
+            text,
+            pos: 0,
+            comma: false,
+        }
+    }
+
+    pub(crate) fn peek(&self) -> Option<u8> {
+        self.s.get(self.pos).copied()
+    }
+
+    pub(crate) fn at_end(&self) -> bool {
+        self.pos >= self.s.len()
+    }
+
+    pub(crate) fn skip_wsp(&mut self) {
+        while self.peek().is_some_and(is_wsp) {
+            self.pos += 1;
+        }
+    }
+
+    /// `comma_wsp?`: white space, at most one comma, white space.
+    pub(crate) fn skip_comma_wsp(&mut self) {
+        self.skip_wsp();
+        self.comma = self.peek() == Some(b',');
+        if self.comma {
+            self.pos += 1;
+            self.skip_wsp();
+        }
+    }
+
+    fn starts_number(&self) -> bool {
+        matches!(self.peek(), Some(b'0'..=b'9' | b'.' | b'-' | b'+'))
+    }
+
+    /// A number by the grammar, parsed without allocation (the f64 is correctly rounded).
+    pub(crate) fn number(&mut self) -> Result<f64, PathError> {
+        let start = self.pos;
+        let err = |kind| PathError {
+            offset: start,
+            kind,
+        };
+        let mut i = self.pos;
+        if matches!(self.s.get(i), Some(b'+' | b'-')) {
+            i += 1;
+        }
+        let int_start = i;
+        while matches!(self.s.get(i), Some(b'0'..=b'9')) {
+            i += 1;
+        }
+        let mut digits = i - int_start;
+        if self.s.get(i) == Some(&b'.') {
+            let frac = i + 1;
+            let mut j = frac;
+            while matches!(self.s.get(j), Some(b'0'..=b'9')) {
+                j += 1;
+            }
+            // "1." is a number; "." alone is not.
+            if digits > 0 || j > frac {
+                digits += j - frac;
+                i = j;
+            }
+        }
+        if digits == 0 {
+            return Err(err(PathErrorKind::ExpectedNumber));
+        }
+        if matches!(self.s.get(i), Some(b'e' | b'E')) {
+            let mut j = i + 1;
+            if matches!(self.s.get(j), Some(b'+' | b'-')) {
+                j += 1;
+            }
+            let exp = j;
+            while matches!(self.s.get(j), Some(b'0'..=b'9')) {
+                j += 1;
+            }
+            // An "e" without digits is not part of the number ("1em").
+            if j > exp {
+                i = j;
+            }
+        }
+        let x: f64 = self.text[start..i]
+            .parse()
+            .map_err(|_| err(PathErrorKind::ExpectedNumber))?;
+        if !x.is_finite() {
+            return Err(err(PathErrorKind::NumberOutOfRange));
+        }
+        self.pos = i;
+        Ok(x)
+    }
+
+    fn flag(&mut self) -> Result<bool, PathError> {
+        let r = match self.peek() {
+            Some(b'0') => false,
+            Some(b'1') => true,
+            _ => {
+                return Err(PathError {
+                    offset: self.pos,
+                    kind: PathErrorKind::ExpectedFlag,
+                });
+            }
+        };
+        self.pos += 1;
+        self.skip_comma_wsp();
+        Ok(r)
+    }
+
+    fn arg(&mut self) -> Result<f64, PathError> {
+        let x = self.number()?;
+        self.skip_comma_wsp();
+        Ok(x)
+    }
+}
+
+/// Parses one number at the start of `s` (after white space) by the SVG grammar; returns
+/// it and the byte offset just past it. Trailing text is left alone (`"1em"` gives 1).
+pub fn parse_number(s: &str) -> Result<(f64, usize), PathError> {
+    let mut sc = Scanner::new(s);
+    sc.skip_wsp();
+    let x = sc.number()?;
+    Ok((x, sc.pos))
+}
+
+/// Parses path data into raw segments. Returns every complete segment before the first
+/// error, and the error, as SVG's error handling prescribes ("render up to the last
+/// good segment"). Empty or all-white-space data is a valid empty path.
+pub fn parse_raw(d: &str) -> (Vec<RawSegment>, Option<PathError>) {
+    let mut out = Vec::new();
+    let err = parse_into(d, &mut out).err();
+    (out, err)
+}
+
+fn parse_into(d: &str, out: &mut Vec<RawSegment>) -> Result<(), PathError> {
+    let mut sc = Scanner::new(d);
+    sc.skip_wsp();
+    if sc.at_end() {
+        return Ok(());
+    }
+    if !matches!(sc.peek(), Some(b'M' | b'm')) {
+        return Err(PathError {
+            offset: sc.pos,
+            kind: PathErrorKind::ExpectedMoveTo,
+        });
+    }
+    let mut cmd = b'M';
+    loop {
+        sc.skip_wsp();
+        let Some(b) = sc.peek() else {
+            return Ok(());
+        };
+        if b.is_ascii_alphabetic() {
+            if !b"MmLlHhVvCcSsQqTtAaZz".contains(&b) {
+                return Err(PathError {
+                    offset: sc.pos,
+                    kind: PathErrorKind::UnexpectedChar(b as char),
+                });
+            }
+            cmd = b;
+            sc.pos += 1;
+            sc.skip_wsp();
+        } else if sc.starts_number() {
+            // An implicit repeat of the previous command; after a moveto, a lineto.
+            match cmd {
+                b'Z' | b'z' => {
+                    return Err(PathError {
+                        offset: sc.pos,
+                        kind: PathErrorKind::NumberAfterClosePath,
+                    });
+                }
+                b'M' => cmd = b'L',
+                b'm' => cmd = b'l',
+                _ => {}
+            }
+        } else {
+            let c = d[sc.pos..].chars().next().unwrap_or('?');
+            return Err(PathError {
+                offset: sc.pos,
+                kind: PathErrorKind::UnexpectedChar(c),
+            });
+        }
+        let abs = cmd.is_ascii_uppercase();
+        let seg = match cmd.to_ascii_uppercase() {
+            b'Z' => {
+                out.push(RawSegment::ClosePath { abs });
+                continue;
+            }
+            b'M' => {
+                let (x, y) = (sc.arg()?, sc.arg()?);
+                RawSegment::MoveTo { abs, x, y }
+            }
+            b'L' => {
+                let (x, y) = (sc.arg()?, sc.arg()?);
+                RawSegment::LineTo { abs, x, y }
+            }
+            b'H' => RawSegment::HorizontalLineTo { abs, x: sc.arg()? },
+            b'V' => RawSegment::VerticalLineTo { abs, y: sc.arg()? },
+            b'C' => {
+                let (x1, y1, x2, y2) = (sc.arg()?, sc.arg()?, sc.arg()?, sc.arg()?);
+                let (x, y) = (sc.arg()?, sc.arg()?);
+                RawSegment::CurveTo {
+                    abs,
+                    x1,
+                    y1,
+                    x2,
+                    y2,
+                    x,
+                    y,
+                }
+            }
+            b'S' => {
+                let (x2, y2, x, y) = (sc.arg()?, sc.arg()?, sc.arg()?, sc.arg()?);
+                RawSegment::SmoothCurveTo { abs, x2, y2, x, y }
+            }
+            b'Q' => {
+                let (x1, y1, x, y) = (sc.arg()?, sc.arg()?, sc.arg()?, sc.arg()?);
+                RawSegment::Quadratic { abs, x1, y1, x, y }
+            }
+            b'T' => {
+                let (x, y) = (sc.arg()?, sc.arg()?);
+                RawSegment::SmoothQuadratic { abs, x, y }
+            }
+            _ => {
+                let (rx, ry, x_axis_rotation) = (sc.arg()?, sc.arg()?, sc.arg()?);
+                let (large_arc, sweep) = (sc.flag()?, sc.flag()?);
+                let (x, y) = (sc.arg()?, sc.arg()?);
+                RawSegment::EllipticalArc {
+                    abs,
+                    rx,
+                    ry,
+                    x_axis_rotation,
+                    large_arc,
+                    sweep,
+                    x,
+                    y,
+                }
+            }
+        };
+        out.push(seg);
+        // A comma may separate parameter sets, but not end them before a command.
+        if sc.comma && (sc.at_end() || sc.peek().is_some_and(|b| b.is_ascii_alphabetic())) {
+            return Err(PathError {
+                offset: sc.pos,
+                kind: PathErrorKind::ExpectedNumber,
+            });
+        }
+    }
+}
+
+/// Converts raw segments to absolute ones: relative coordinates resolved, H/V as L, S/T
+/// with their reflected control points, an implicit moveto to the subpath start after a
+/// closepath that is followed by another command, and repeated closepaths dropped.
+pub fn absolutize(raw: &[RawSegment]) -> Vec<AbsSegment> {
+    let mut out = Vec::with_capacity(raw.len());
+    let (mut cur, mut start) = ([0.0f64; 2], [0.0f64; 2]);
+    // The control point to reflect and the kind of the previous segment.
+    let mut last_cubic: Option<[f64; 2]> = None;
+    let mut last_quad: Option<[f64; 2]> = None;
+    let mut closed = false;
+    for seg in raw {
+        let rel = |abs: bool, x: f64, y: f64, cur: [f64; 2]| {
+            if abs {
+                [x, y]
+            } else {
+                [cur[0] + x, cur[1] + y]
+            }
+        };
+        if closed
+            && !matches!(
+                seg,
+                RawSegment::MoveTo { .. } | RawSegment::ClosePath { .. }
+            )
+        {
+            out.push(AbsSegment::MoveTo(start));
+        }
+        let (mut cubic, mut quad) = (None, None);
+        match *seg {
+            RawSegment::MoveTo { abs, x, y } => {
+                cur = rel(abs, x, y, cur);
+                start = cur;
+                out.push(AbsSegment::MoveTo(cur));
+            }
+            RawSegment::LineTo { abs, x, y } => {
+                cur = rel(abs, x, y, cur);
+                out.push(AbsSegment::LineTo(cur));
+            }
+            RawSegment::HorizontalLineTo { abs, x } => {
+                cur = [if abs { x } else { cur[0] + x }, cur[1]];
+                out.push(AbsSegment::LineTo(cur));
+            }
+            RawSegment::VerticalLineTo { abs, y } => {
+                cur = [cur[0], if abs { y } else { cur[1] + y }];
+                out.push(AbsSegment::LineTo(cur));
+            }
+            RawSegment::CurveTo {
+                abs,
+                x1,
+                y1,
+                x2,
+                y2,
+                x,
+                y,
+            } => {
+                let (c1, c2, p) = (
+                    rel(abs, x1, y1, cur),
+                    rel(abs, x2, y2, cur),
+                    rel(abs, x, y, cur),
+                );
+                out.push(AbsSegment::CubicTo(c1, c2, p));
+                cubic = Some(c2);
+                cur = p;
+            }
+            RawSegment::SmoothCurveTo { abs, x2, y2, x, y } => {
+                let c1 = last_cubic.map_or(cur, |c| [2.0 * cur[0] - c[0], 2.0 * cur[1] - c[1]]);
+                let (c2, p) = (rel(abs, x2, y2, cur), rel(abs, x, y, cur));
+                out.push(AbsSegment::CubicTo(c1, c2, p));
+                cubic = Some(c2);
+                cur = p;
+            }
+            RawSegment::Quadratic { abs, x1, y1, x, y } => {
+                let (c, p) = (rel(abs, x1, y1, cur), rel(abs, x, y, cur));
+                out.push(AbsSegment::QuadTo(c, p));
+                quad = Some(c);
+                cur = p;
+            }
+            RawSegment::SmoothQuadratic { abs, x, y } => {
+                let c = last_quad.map_or(cur, |c| [2.0 * cur[0] - c[0], 2.0 * cur[1] - c[1]]);
+                let p = rel(abs, x, y, cur);
+                out.push(AbsSegment::QuadTo(c, p));
+                quad = Some(c);
+                cur = p;
+            }
+            RawSegment::EllipticalArc {
+                abs,
+                rx,
+                ry,
+                x_axis_rotation,
+                large_arc,
+                sweep,
+                x,
+                y,
+            } => {
+                let p = rel(abs, x, y, cur);
+                out.push(AbsSegment::ArcTo {
+                    rx,
+                    ry,
+                    rotation: x_axis_rotation,
+                    large_arc,
+                    sweep,
+                    to: p,
+                });
+                cur = p;
+            }
+            RawSegment::ClosePath { .. } => {
+                if !closed {
+                    out.push(AbsSegment::ClosePath);
+                }
+                cur = start;
+                closed = true;
+                last_cubic = None;
+                last_quad = None;
+                continue;
+            }
+        }
+        closed = false;
+        last_cubic = cubic;
+        last_quad = quad;
+    }
+    out
+}
+
+/// The index of the first segment with a coordinate that is not finite (relative
+/// coordinates can add up to infinity), if any.
+pub fn first_non_finite(segs: &[AbsSegment]) -> Option<usize> {
+    let ok = |p: &[f64; 2]| p[0].is_finite() && p[1].is_finite();
+    segs.iter().position(|s| match s {
+        AbsSegment::MoveTo(p) | AbsSegment::LineTo(p) => !ok(p),
+        AbsSegment::CubicTo(a, b, p) => !(ok(a) && ok(b) && ok(p)),
+        AbsSegment::QuadTo(a, p) => !(ok(a) && ok(p)),
+        AbsSegment::ArcTo { to, .. } => !ok(to),
+        AbsSegment::ClosePath => false,
+    })
+}
