@@ -267,8 +267,8 @@ fn compare(d: &str) -> Result<(), String> {
                             };
                             // The cubic's middle lies on our arc within kurbo's tolerance.
                             let mid = DVec3::new(
-                                (0.125 * at[0] + 0.375 * x1 + 0.375 * x2 + 0.125 * x),
-                                (0.125 * at[1] + 0.375 * y1 + 0.375 * y2 + 0.125 * y),
+                                0.125 * at[0] + 0.375 * x1 + 0.375 * x2 + 0.125 * x,
+                                0.125 * at[1] + 0.375 * y1 + 0.375 * y2 + 0.125 * y,
                                 0.0,
                             );
                             let (_, dist) = nearest(&seg, mid);
