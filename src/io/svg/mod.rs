@@ -37,10 +37,33 @@ pub fn read(text: &str, opts: &ReadOptions) -> Result<Document, Error> {
             message: format!("XML: {e}"),
         }
     })?;
+    let root = xml.root_element();
+    // The viewport that percentages refer to: the root's viewBox, else its width and
+    // height, else 100 x 100.
+    let vb: Vec<f64> = root
+        .attribute("viewBox")
+        .map(|v| {
+            v.split([' ', ','])
+                .filter(|t| !t.is_empty())
+                .filter_map(|t| t.parse().ok())
+                .collect()
+        })
+        .unwrap_or_default();
+    let viewport = if vb.len() == 4 && vb[2] > 0.0 && vb[3] > 0.0 {
+        DVec2::new(vb[2], vb[3])
+    } else {
+        let n = |a: &str| {
+            root.attribute(a)
+                .and_then(|v| v.trim_end_matches("px").parse::<f64>().ok())
+                .filter(|x| *x > 0.0)
+        };
+        DVec2::new(n("width").unwrap_or(100.0), n("height").unwrap_or(100.0))
+    };
     let mut r = Reader {
         xml: &xml,
         opts: *opts,
         doc: Document::default(),
+        viewport,
     };
     let mut visiting = HashSet::new();
     r.element(xml.root_element(), DAffine2::IDENTITY, 0, &mut visiting)?;
@@ -51,6 +74,15 @@ struct Reader<'a, 'i> {
     xml: &'a roxmltree::Document<'i>,
     opts: ReadOptions,
     doc: Document,
+    viewport: DVec2,
+}
+
+/// Which viewport dimension a percentage refers to.
+#[derive(Clone, Copy)]
+enum Axis {
+    X,
+    Y,
+    Diagonal,
 }
 
 impl<'a, 'i> Reader<'a, 'i> {
@@ -114,13 +146,17 @@ impl<'a, 'i> Reader<'a, 'i> {
             Some(t) => match transform::parse_transform(t) {
                 Ok(m) => m,
                 Err(e) => {
-                    self.problem(node, "transform", Some(e), "transform list")?;
-                    return Ok(()); // an invalid transform disables the element
+                    // An invalid transform is ignored: the element is drawn untransformed.
+                    self.problem(node, "transform", Some(e), "transform list ignored")?;
+                    DAffine2::IDENTITY
                 }
             },
             None => DAffine2::IDENTITY,
         };
         let m = parent * own;
+        if m.matrix2.determinant() == 0.0 {
+            return Ok(()); // a singular transform draws nothing
+        }
         match name {
             "svg" | "g" | "a" | "switch" | "symbol" => {
                 for child in node.children().filter(|c| c.is_element()) {
@@ -192,8 +228,8 @@ impl<'a, 'i> Reader<'a, 'i> {
                 message: format!("<use> reference cycle through '{id}'"),
             });
         }
-        let x = length(node.attribute("x")).unwrap_or(0.0);
-        let y = length(node.attribute("y")).unwrap_or(0.0);
+        let x = self.length(node, "x", Axis::X).unwrap_or(0.0);
+        let y = self.length(node, "y", Axis::Y).unwrap_or(0.0);
         let m = m * DAffine2::from_translation(DVec2::new(x, y));
         let result = if target.tag_name().name() == "symbol" {
             target
@@ -244,8 +280,57 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 
     /// The basic shapes, by the SVG 2 rules. `None` when the shape is not rendered.
+    /// A length attribute in user units: a number with an optional absolute unit (px, in,
+    /// cm, mm, pt, pc; CSS: 1in = 96px), `em`/`ex` from the inherited `font-size` (default
+    /// 16; ex = em / 2), or a percentage of the viewport (width for x, height for y, the
+    /// normalized diagonal for radii). Other units: `None`.
+    fn length(&self, node: roxmltree::Node, attr: &str, axis: Axis) -> Option<f64> {
+        let s = node.attribute(attr)?.trim();
+        let split = s
+            .find(|c: char| c.is_ascii_alphabetic() || c == '%')
+            .unwrap_or(s.len());
+        let (num, unit) = s.split_at(split);
+        let x: f64 = num.trim().parse().ok()?;
+        let font = || {
+            node.ancestors()
+                .find_map(|n| {
+                    n.attribute("font-size")
+                        .and_then(|f| f.trim_end_matches("px").parse::<f64>().ok())
+                })
+                .unwrap_or(16.0)
+        };
+        let vp = self.viewport;
+        let k = match unit {
+            "" | "px" => 1.0,
+            "in" => 96.0,
+            "cm" => 96.0 / 2.54,
+            "mm" => 96.0 / 25.4,
+            "pt" => 4.0 / 3.0,
+            "pc" => 16.0,
+            "em" => font(),
+            "ex" => font() / 2.0,
+            "%" => {
+                let base = match axis {
+                    Axis::X => vp.x,
+                    Axis::Y => vp.y,
+                    Axis::Diagonal => ((vp.x * vp.x + vp.y * vp.y) / 2.0).sqrt(),
+                };
+                base / 100.0
+            }
+            _ => return None,
+        };
+        Some(x * k).filter(|x| x.is_finite())
+    }
+
     fn shape(&mut self, node: roxmltree::Node, name: &str) -> Result<Option<Vec<Subpath>>, Error> {
-        let num = |a: &str| length(node.attribute(a));
+        let num = |a: &str| {
+            let axis = match a {
+                "x" | "cx" | "x1" | "x2" | "width" | "rx" => Axis::X,
+                "y" | "cy" | "y1" | "y2" | "height" | "ry" => Axis::Y,
+                _ => Axis::Diagonal,
+            };
+            self.length(node, a, axis)
+        };
         let v = |x: f64, y: f64| DVec3::new(x, y, 0.0);
         Ok(match name {
             "rect" => {
@@ -299,7 +384,11 @@ impl<'a, 'i> Reader<'a, 'i> {
                     let r = num("r").unwrap_or(0.0);
                     (r, r)
                 } else {
-                    let (a, b) = (num("rx"), num("ry"));
+                    // Negative radii are invalid (SVG 2) and count as "auto", like absent ones.
+                    let (a, b) = (
+                        num("rx").filter(|r| *r >= 0.0),
+                        num("ry").filter(|r| *r >= 0.0),
+                    );
                     (a.or(b).unwrap_or(0.0), b.or(a).unwrap_or(0.0))
                 };
                 if !(rx > 0.0 && ry > 0.0) {
@@ -347,27 +436,6 @@ fn to_3d(m: DAffine2) -> DAffine3 {
         DMat3::from_cols(a.x_axis.extend(0.0), a.y_axis.extend(0.0), glam::DVec3::Z),
         m.translation.extend(0.0),
     )
-}
-
-/// A length attribute: a number with an optional absolute unit (px, in, cm, mm, pt, pc;
-/// CSS: 1in = 96px). Percentages and font-relative units are not resolved: `None`.
-fn length(s: Option<&str>) -> Option<f64> {
-    let s = s?.trim();
-    let split = s
-        .find(|c: char| c.is_ascii_alphabetic() || c == '%')
-        .unwrap_or(s.len());
-    let (num, unit) = s.split_at(split);
-    let x: f64 = num.trim().parse().ok()?;
-    let k = match unit {
-        "" | "px" => 1.0,
-        "in" => 96.0,
-        "cm" => 96.0 / 2.54,
-        "mm" => 96.0 / 25.4,
-        "pt" => 4.0 / 3.0,
-        "pc" => 16.0,
-        _ => return None,
-    };
-    Some(x * k).filter(|x| x.is_finite())
 }
 
 /// The model's subpaths from absolute segments: lines, quadratic and cubic Bezier
