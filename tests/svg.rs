@@ -717,3 +717,76 @@ fn strict_errors_point_into_the_attribute() {
         other => panic!("{other:?}"),
     }
 }
+
+fn sample(name: &str) -> batten::io::Document {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("formats/svg")
+        .join(name);
+    svg::read(
+        &std::fs::read_to_string(p).unwrap(),
+        &ReadOptions { strict: true },
+    )
+    .unwrap()
+}
+
+#[test]
+fn our_samples_read_as_documented() {
+    use batten::continuity::{Continuity, EnforceOptions, Tolerances, analyze};
+    let tol = Tolerances::for_size(200.0);
+    let smooth = sample("smooth.svg");
+    let joints = analyze(&smooth.paths[0].subpaths[0], &tol);
+    assert_eq!(joints.len(), 2);
+    assert!(
+        joints.iter().all(|j| j.continuity >= Continuity::C1),
+        "{joints:?}"
+    );
+    let corners = sample("corners.svg");
+    let sub = &corners.paths[0].subpaths[0];
+    assert!(sub.closed);
+    let joints = analyze(sub, &tol);
+    let corner_count = joints
+        .iter()
+        .filter(|j| j.angle_deg > EnforceOptions::default().corner_angle_deg)
+        .count();
+    assert_eq!(corner_count, 3, "{joints:?}");
+    assert!(
+        joints.iter().any(|j| j.continuity >= Continuity::C1),
+        "the Q/T joint"
+    );
+    let arcs = sample("arcs.svg");
+    assert!(
+        arcs.paths[0]
+            .segments()
+            .all(|s| matches!(s, Segment::Arc(_)))
+    );
+    assert_eq!(arcs.paths.len(), 3);
+    let t = sample("transforms.svg");
+    let petals: Vec<&Path> = t
+        .paths
+        .iter()
+        .filter(|p| p.name.as_deref() == Some("petal"))
+        .collect();
+    assert_eq!(petals.len(), 4);
+    // Petal 1 is rotated 90 degrees about (100, 100): its tip (40, 0) lands at (100, 140).
+    let tip = petals[1].subpaths[0].segments[0].end();
+    assert!((tip - v(100.0, 140.0)).length() < 1e-12, "{tip}");
+    // Each sample writes and reads back.
+    for doc in [&smooth, &corners, &arcs, &t] {
+        let (text, _) = svg::to_string(&doc.paths, &WriteOptions::default()).unwrap();
+        let back = svg::read(&text, &ReadOptions { strict: true }).unwrap();
+        assert_eq!(back.paths.len(), doc.paths.len());
+        // The same point sets (a full circle comes back as two half arcs).
+        for (a, b) in doc.paths.iter().zip(&back.paths) {
+            for x in a.segments() {
+                for k in 0..=8 {
+                    let q = x.eval(k as f64 / 8.0);
+                    let d = b
+                        .segments()
+                        .map(|y| batten::measure::nearest(y, q).1)
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(d < 1e-9, "{x:?}: {d}");
+                }
+            }
+        }
+    }
+}

@@ -3,8 +3,8 @@
 //! 1e-3 of the drawing size of each other, both ways. Files that legitimately differ are
 //! listed below with the reason.
 
-use batten::io::svg::{self, ReadOptions};
 use batten::DVec2;
+use batten::io::svg::{self, ReadOptions};
 use std::path::{Path as FsPath, PathBuf};
 
 /// Files where batten and usvg differ on purpose, with the reason. Paths are relative to
