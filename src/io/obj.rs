@@ -4,7 +4,7 @@
 //! The rules follow the OBJ specification (Wavefront, Advanced Visualizer appendix B1; a
 //! text copy is in `shared/reference/obj_spec.txt`). Each curve becomes one [`Path`] of
 //! Bezier (or rational Bezier) segments with the `parm` values as knots, and remembers its
-//! original type in [`Path::source`] so that [`write`] can give it back in the same form.
+//! original type in [`Path::source`] so that [`write()`] can give it back in the same form.
 //!
 //! Where the specification contradicts itself, batten follows the version that is
 //! consistent with its own examples:
@@ -1038,7 +1038,7 @@ fn number(l: &Logical, at: usize, t: &str) -> Result<f64, Error> {
     }
 }
 
-/// The curve type [`write`] produces.
+/// The curve type [`write()`] produces.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum CurveType {
     /// Each path's own type from [`Path::source`] (Bezier where there is none).
@@ -1074,7 +1074,7 @@ pub const HERMITE_BMAT: [f64; 16] = [
     0.0, 0.0, -1.0, 1.0,
 ];
 
-/// Settings for [`write`].
+/// Settings for [`write()`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct WriteOptions {
     /// The curve type.
@@ -1105,7 +1105,7 @@ pub fn write(
     Ok(())
 }
 
-/// [`write`] into a string.
+/// [`write()`] into a string.
 pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<String, Error> {
     let mut w = Writer {
         text: String::from("# written by batten\n"),

@@ -20,7 +20,7 @@ use std::collections::HashSet;
 /// error (a reference cycle is reported as soon as it closes).
 pub const MAX_DEPTH: usize = 64;
 
-/// Settings for [`read`].
+/// Settings for [`read()`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ReadOptions {
     /// Stop at the first problem instead of keeping what precedes it.
@@ -508,7 +508,7 @@ fn bez(points: Vec<DVec3>) -> Option<Segment> {
     Segment::bezier(points).ok()
 }
 
-/// Settings for [`write`].
+/// Settings for [`write()`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct WriteOptions {
     /// Significant digits for coordinates; `None` (the default) writes the shortest form
@@ -531,7 +531,7 @@ pub fn write(
     Ok(warnings)
 }
 
-/// [`write`] into a string.
+/// [`write()`] into a string.
 pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<(String, Vec<Warning>), Error> {
     let mut warnings = Vec::new();
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
