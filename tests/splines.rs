@@ -462,3 +462,35 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn yuksel_cusp_under_uniform_knots() {
+    // An exact cusp, derived by hand: with uniform knots the middle segment's derivative
+    // at t = 1/2 is 3/2 (p2 - p1) - (m1 + m2) / 4, which vanishes for p0 = (-5, -1),
+    // p1 = (0, 0), p2 = (1, 0), p3 = (6, -1) (m1 + m2 = (6, 0)); y' changes sign there.
+    let p = pts2(&[(-5.0, -1.0), (0.0, 0.0), (1.0, 0.0), (6.0, -1.0)]);
+    let min_speed = |param| {
+        let seg = CatmullRom::new(p.clone(), param)
+            .unwrap()
+            .to_bezier()
+            .segment(0)
+            .unwrap();
+        (0..=1000)
+            .map(|k| seg.eval_derivative(k as f64 / 1000.0).length())
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!(
+        min_speed(Parameterization::Uniform) < 1e-12,
+        "uniform: a cusp"
+    );
+    // Centripetal knots keep the speed well away from zero (relative to the chord, 1).
+    assert!(
+        min_speed(Parameterization::Centripetal) > 0.05,
+        "{}",
+        min_speed(Parameterization::Centripetal)
+    );
+    assert!(!self_intersects(&middle_segment(
+        &p,
+        Parameterization::Centripetal
+    )));
+}
