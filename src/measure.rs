@@ -2,7 +2,7 @@
 //! its inverse, nearest point, bounds, and flattening to polylines within a guaranteed
 //! tolerance.
 
-use crate::bezier::Bezier;
+use crate::bezier::{Bezier, CubicBez};
 use crate::path::{Arc, Segment, Subpath};
 use crate::vector::{DVec3, Vector};
 
@@ -235,13 +235,194 @@ fn hull_deviation<V: Vector>(p: &[V]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// An upper bound of the distance between a cubic piece and its chord, exact in 2D where
+/// the control points project inside the chord.
+///
+/// The offset of `P(t)` from the chord line is `e(t) = 3t(1-t) ((1-t) e1 + t e2)`, with `e1`,
+/// `e2` the offsets of the inner control points; in 2D they are signed scalars and the
+/// maximum of this cubic is found from the roots of its derivative. In 3D the norms give
+/// `|e(t)| <= 3t(1-t) ((1-t)|e1| + t|e2|)`, maximized the same way. Where a control point
+/// projects outside the chord, or the chord is degenerate, the convex-hull bound is used.
+/// A bound at or below `limit` may be returned without the exact maximum.
+fn cubic_deviation<V: Vector>(p: &[V; 4], limit: f64) -> f64 {
+    let c = p[3] - p[0];
+    let l2 = c.length_squared();
+    if !(l2 > 0.0) {
+        return hull_deviation(p);
+    }
+    let (a, b) = (p[1] - p[0], p[2] - p[0]);
+    let (s1, s2) = (a.dot(c), b.dot(c));
+    if s1 < 0.0 || s1 > l2 || s2 < 0.0 || s2 > l2 {
+        return hull_deviation(p);
+    }
+    let (d1, d2) = if V::DIM == 2 {
+        let l = l2.sqrt();
+        let cross = |v: V| (v.coord(0) * c.coord(1) - v.coord(1) * c.coord(0)) / l;
+        (cross(a), cross(b))
+    } else {
+        let perp = |v: V, s: f64| (v - c * (s / l2)).length();
+        (perp(a, s1), perp(b, s2))
+    };
+    // |f(t)| <= 3t(1-t) max(|d1|, |d2|) <= 3/4 max(|d1|, |d2|): exact when d1 = d2, and
+    // cheap; the exact maximum is computed only when this bound is not enough.
+    let quick = 0.75 * d1.abs().max(d2.abs());
+    if quick <= limit {
+        return quick;
+    }
+    // f(t) = 3t(1-t)((1-t) d1 + t d2) = A t^3 + B t^2 + C t, with
+    // A = 3 (d1 - d2) ... expanded: f = 3 d1 t - 6 d1 t^2 + 3 d1 t^3 + 3 d2 t^2 - 3 d2 t^3.
+    let (ca, cb, cc) = (3.0 * (d1 - d2), 3.0 * (d2 - 2.0 * d1), 3.0 * d1);
+    let f = |t: f64| ((ca * t + cb) * t + cc) * t;
+    // f'(t) = 3A t^2 + 2B t + C.
+    let (qa, qb, qc) = (3.0 * ca, 2.0 * cb, cc);
+    let mut best = f(0.5).abs();
+    let mut consider = |t: f64| {
+        if t > 0.0 && t < 1.0 {
+            best = best.max(f(t).abs());
+        }
+    };
+    if qa.abs() < 1e-300 {
+        if qb != 0.0 {
+            consider(-qc / qb);
+        }
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+            consider(q / qa);
+            if q != 0.0 {
+                consider(qc / q);
+            }
+        }
+    }
+    // Guard against rounding in the bound itself.
+    best * (1.0 + 1e-12)
+}
+
+/// Flattens a cubic in two steps. First a plan: a chord of parameter width `h` at `t`
+/// deviates by about `|P''_perp(t)| h^2 / 8` (`P''_perp` the part of the second derivative
+/// across the tangent), so the number of chords needed is about
+/// `integral sqrt(|P''_perp| / (8 tol)) dt`, and spreading the cut points evenly in that
+/// integral puts them where the curve bends. The density is sampled at 32 midpoints. Then
+/// every planned piece is checked against the guaranteed bound and split further if needed,
+/// so the plan only affects the count, never the tolerance.
+fn flatten_cubic_planned<V: Vector>(c: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
+    const N: usize = 24;
+    let mut cum = [0.0f64; N + 1];
+    // P'(t) = 3 (a t^2 + 2 b t + k), P''(t) = 6 (a t + b), from the power form.
+    let [p0, p1, p2, p3] = c.points;
+    let a = p3 - p0 + (p1 - p2) * 3.0;
+    let b = p0 - p1 * 2.0 + p2;
+    let k = p1 - p0;
+    for j in 0..N {
+        let t = (j as f64 + 0.5) / N as f64;
+        let d1 = ((a * t + b * 2.0) * t + k) * 3.0;
+        let d2 = (a * t + b) * 6.0;
+        let s2 = d1.length_squared();
+        let cross2 = (s2 * d2.length_squared() - d1.dot(d2).powi(2)).max(0.0);
+        let g = if s2 > 0.0 {
+            (cross2.sqrt() / s2.sqrt()).sqrt()
+        } else {
+            0.0
+        };
+        cum[j + 1] = cum[j] + g / N as f64;
+    }
+    let total = cum[N];
+    let pieces = (total / (8.0 * tolerance).sqrt() * 1.05).ceil();
+    if !(pieces > 1.0) || !pieces.is_finite() {
+        return flatten_cubic(c, 0.0, 1.0, tolerance, out);
+    }
+    let pieces = (pieces as usize).min(1 << 16);
+    let mut t_prev = 0.0;
+    let mut prev = knot(c, 0.0);
+    let mut j = 0;
+    for i in 1..=pieces {
+        let t = if i == pieces {
+            1.0
+        } else {
+            let target = total * i as f64 / pieces as f64;
+            while j < N && cum[j + 1] < target {
+                j += 1;
+            }
+            let (a, b) = (cum[j], cum[j + 1]);
+            let f = if b > a { (target - a) / (b - a) } else { 0.0 };
+            ((j as f64 + f) / N as f64).clamp(t_prev, 1.0)
+        };
+        if t > t_prev {
+            let next = knot(c, t);
+            flatten_piece(c, prev, next, tolerance, 0, out);
+            prev = next;
+            t_prev = t;
+        }
+    }
+}
+
+/// A point of a cubic with its parameter and derivative, so that neighbouring pieces share
+/// the evaluation at their common end.
+#[derive(Clone, Copy)]
+struct Knot<V> {
+    t: f64,
+    p: V,
+    d: V,
+}
+
+fn knot<V: Vector>(c: &CubicBez<V>, t: f64) -> Knot<V> {
+    let p = match t {
+        0.0 => c.points[0],
+        1.0 => c.points[3],
+        _ => c.eval(t),
+    };
+    Knot {
+        t,
+        p,
+        d: c.eval_derivative(t),
+    }
+}
+
+/// Emits the piece between two knots as a chord if its exact offset bound allows, or cuts it
+/// into `ceil(sqrt(deviation / tolerance))` equal steps. The piece's control points are the
+/// end points and `p +- d h / 3` (the Hermite form), so no subdivision is computed.
+fn flatten_piece<V: Vector>(
+    c: &CubicBez<V>,
+    a: Knot<V>,
+    b: Knot<V>,
+    tolerance: f64,
+    depth: u32,
+    out: &mut Vec<V>,
+) {
+    let h = b.t - a.t;
+    let piece = [a.p, a.p + a.d * (h / 3.0), b.p - b.d * (h / 3.0), b.p];
+    let dev = cubic_deviation(&piece, tolerance);
+    if dev <= tolerance || depth >= 24 || h <= 1e-15 {
+        out.push(b.p);
+        return;
+    }
+    let k = ((dev / tolerance).sqrt().ceil() as usize).clamp(2, 1 << 12);
+    let mut prev = a;
+    for i in 1..=k {
+        let next = if i == k {
+            b
+        } else {
+            knot(c, a.t + h * i as f64 / k as f64)
+        };
+        flatten_piece(c, prev, next, tolerance, depth + 1, out);
+        prev = next;
+    }
+}
+
+fn flatten_cubic<V: Vector>(c: &CubicBez<V>, t0: f64, t1: f64, tolerance: f64, out: &mut Vec<V>) {
+    flatten_piece(c, knot(c, t0), knot(c, t1), tolerance, 0, out);
+}
+
 /// Appends to `out` the vertices of a polyline that stays within `tolerance` of the Bezier
 /// curve with control points `points` (the first vertex, `points[0]`, is not appended).
 ///
-/// The bound is guaranteed, not estimated: a piece is emitted as a chord only when every
-/// control point of the piece lies within `tolerance` of that chord, and the piece lies in
-/// the convex hull of its control points. Pieces that are not flat enough are cut into `k`
-/// equal parameter steps, `k = ceil(sqrt(deviation / tolerance))` (deviation shrinks with the
+/// The bound is guaranteed, not estimated: a piece is emitted as its chord only when a bound
+/// of its distance from that chord is within `tolerance`. For cubics (and quadratics, elevated
+/// exactly) the bound is the exact maximum offset from the chord in 2D (see the module's
+/// `cubic_deviation`); for other degrees it is the distance of the control polygon from the
+/// chord (convex hull property). A piece that is not flat enough is cut into
+/// `k = ceil(sqrt(deviation / tolerance))` equal parameter steps (the offset shrinks with the
 /// square of the step). Non-finite input, or a tolerance that is not positive, appends the
 /// end point only.
 pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>) {
@@ -251,6 +432,16 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
     if tolerance.is_nan() || tolerance <= 0.0 || !points.iter().all(|p| p.is_finite_vec()) {
         out.push(last);
         return;
+    }
+    match *points {
+        [_, b] => return out.push(b),
+        [a, b, c] => {
+            // Exact elevation to a cubic.
+            let cubic = CubicBez::new(a, a.lerp_to(b, 2.0 / 3.0), c.lerp_to(b, 2.0 / 3.0), c);
+            return flatten_cubic_planned(&cubic, tolerance, out);
+        }
+        [a, b, c, d] => return flatten_cubic_planned(&CubicBez::new(a, b, c, d), tolerance, out),
+        _ => {}
     }
     let Ok(curve) = Bezier::from_slice(points) else {
         out.push(last);

@@ -1,0 +1,191 @@
+//! Curve kernels beside kurbo and lyon_geom on identical inputs: cubic split, batches of
+//! splits, de Casteljau at higher degrees, evaluation, and flattening.
+
+use batten::{Bezier, CubicBez, DVec2};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+
+/// Deterministic pseudo-random numbers in [0, 1) (xorshift64).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn cubics(n: usize) -> Vec<[DVec2; 4]> {
+    let mut r = Rng(0x2545_F491_4F6C_DD1D);
+    (0..n)
+        .map(|_| core::array::from_fn(|_| DVec2::new(r.next() * 100.0, r.next() * 100.0)))
+        .collect()
+}
+
+fn to_kurbo(c: &[DVec2; 4]) -> kurbo::CubicBez {
+    let p = |v: DVec2| kurbo::Point::new(v.x, v.y);
+    kurbo::CubicBez::new(p(c[0]), p(c[1]), p(c[2]), p(c[3]))
+}
+
+fn to_lyon(c: &[DVec2; 4]) -> lyon_geom::CubicBezierSegment<f64> {
+    let p = |v: DVec2| lyon_geom::point(v.x, v.y);
+    lyon_geom::CubicBezierSegment {
+        from: p(c[0]),
+        ctrl1: p(c[1]),
+        ctrl2: p(c[2]),
+        to: p(c[3]),
+    }
+}
+
+fn split(c: &mut Criterion) {
+    let seg = cubics(1)[0];
+    let (b, k, l) = (CubicBez { points: seg }, to_kurbo(&seg), to_lyon(&seg));
+    let mut g = c.benchmark_group("cubic split at t");
+    g.bench_function("batten subdivide(t)", |x| {
+        x.iter(|| black_box(&b).subdivide(black_box(0.37)))
+    });
+    g.bench_function("lyon split(t)", |x| {
+        x.iter(|| black_box(&l).split(black_box(0.37)))
+    });
+    g.bench_function("kurbo subsegment x2", |x| {
+        x.iter(|| {
+            use kurbo::ParamCurve;
+            let k = black_box(&k);
+            let t = black_box(0.37);
+            (k.subsegment(0.0..t), k.subsegment(t..1.0))
+        })
+    });
+    g.finish();
+    let mut g = c.benchmark_group("cubic split at 0.5");
+    g.bench_function("batten subdivide(0.5)", |x| {
+        x.iter(|| black_box(&b).subdivide(black_box(0.5)))
+    });
+    g.bench_function("lyon split(0.5)", |x| {
+        x.iter(|| black_box(&l).split(black_box(0.5)))
+    });
+    g.bench_function("kurbo subdivide", |x| {
+        x.iter(|| {
+            use kurbo::ParamCurve;
+            black_box(&k).subdivide()
+        })
+    });
+    g.finish();
+
+    let n = 1_000_000;
+    let segs = cubics(n);
+    let bs: Vec<CubicBez<DVec2>> = segs.iter().map(|s| CubicBez { points: *s }).collect();
+    let ks: Vec<kurbo::CubicBez> = segs.iter().map(to_kurbo).collect();
+    let ls: Vec<lyon_geom::CubicBezierSegment<f64>> = segs.iter().map(to_lyon).collect();
+    let mut g = c.benchmark_group("split 1e6 cubics");
+    g.throughput(Throughput::Elements(n as u64));
+    g.sample_size(20);
+    let mut out_b = vec![(bs[0], bs[0]); n];
+    g.bench_function("batten", |x| {
+        x.iter(|| {
+            for (o, s) in out_b.iter_mut().zip(&bs) {
+                *o = s.subdivide(0.37);
+            }
+        })
+    });
+    let mut out_l = vec![ls[0].split(0.5); n];
+    g.bench_function("lyon", |x| {
+        x.iter(|| {
+            for (o, s) in out_l.iter_mut().zip(&ls) {
+                *o = s.split(0.37);
+            }
+        })
+    });
+    let mut out_k = vec![(ks[0], ks[0]); n];
+    g.bench_function("kurbo", |x| {
+        x.iter(|| {
+            use kurbo::ParamCurve;
+            for (o, s) in out_k.iter_mut().zip(&ks) {
+                *o = (s.subsegment(0.0..0.37), s.subsegment(0.37..1.0));
+            }
+        })
+    });
+    g.finish();
+    black_box((&out_b, &out_l, &out_k));
+}
+
+fn de_casteljau(c: &mut Criterion) {
+    let mut r = Rng(7);
+    let mut g = c.benchmark_group("de Casteljau eval");
+    for degree in [5usize, 7, 20] {
+        let b = Bezier::new(
+            (0..=degree)
+                .map(|_| DVec2::new(r.next(), r.next()))
+                .collect(),
+        )
+        .unwrap();
+        g.bench_with_input(BenchmarkId::new("batten", degree), &b, |x, b| {
+            x.iter(|| b.eval(black_box(0.37)))
+        });
+    }
+    g.finish();
+}
+
+fn eval(c: &mut Criterion) {
+    let seg = cubics(1)[0];
+    let (b, k, l) = (CubicBez { points: seg }, to_kurbo(&seg), to_lyon(&seg));
+    let mut g = c.benchmark_group("cubic eval");
+    g.bench_function("batten", |x| x.iter(|| black_box(&b).eval(black_box(0.37))));
+    g.bench_function("kurbo", |x| {
+        x.iter(|| {
+            use kurbo::ParamCurve;
+            black_box(&k).eval(black_box(0.37))
+        })
+    });
+    g.bench_function("lyon", |x| x.iter(|| black_box(&l).sample(black_box(0.37))));
+    g.finish();
+}
+
+fn flatten(c: &mut Criterion) {
+    let segs = cubics(1000);
+    for tol in [0.1, 0.001] {
+        let mut g = c.benchmark_group(format!("flatten 1000 cubics tol {tol}"));
+        g.throughput(Throughput::Elements(segs.len() as u64));
+        let mut out: Vec<DVec2> = Vec::with_capacity(1 << 20);
+        g.bench_function("batten", |x| {
+            x.iter(|| {
+                out.clear();
+                for s in &segs {
+                    batten::measure::flatten_bezier(s, tol, &mut out);
+                }
+                out.len()
+            })
+        });
+        let ks: Vec<kurbo::CubicBez> = segs.iter().map(to_kurbo).collect();
+        let mut kout: Vec<kurbo::PathEl> = Vec::with_capacity(1 << 20);
+        g.bench_function("kurbo", |x| {
+            x.iter(|| {
+                kout.clear();
+                for s in &ks {
+                    let mut path = kurbo::BezPath::new();
+                    path.move_to(s.p0);
+                    path.curve_to(s.p1, s.p2, s.p3);
+                    kurbo::flatten(path, tol, |el| kout.push(el));
+                }
+                kout.len()
+            })
+        });
+        let ls: Vec<lyon_geom::CubicBezierSegment<f64>> = segs.iter().map(to_lyon).collect();
+        let mut lout: Vec<lyon_geom::Point<f64>> = Vec::with_capacity(1 << 20);
+        g.bench_function("lyon", |x| {
+            x.iter(|| {
+                lout.clear();
+                for s in &ls {
+                    s.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
+                        lout.push(seg.to)
+                    });
+                }
+                lout.len()
+            })
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, split, de_casteljau, eval, flatten);
+criterion_main!(benches);
