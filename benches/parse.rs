@@ -1,4 +1,5 @@
-//! Parsing throughput: OBJ `v` and `curv` lines, batten beside tobj on the same text.
+//! Parsing throughput: OBJ `v` and `curv` lines beside tobj, and SVG path data beside
+//! svgtypes and kurbo, on the same text.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -62,5 +63,99 @@ fn obj(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, obj);
+/// About `bytes` of path data with every command, relative and absolute, arcs included,
+/// in compact and spaced forms.
+fn path_data(bytes: usize) -> String {
+    let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut out = String::with_capacity(bytes + 256);
+    out.push_str("M10 10");
+    while out.len() < bytes {
+        let n = |r: &mut dyn FnMut() -> f64| format!("{:.3}", r() * 200.0 - 100.0);
+        let k = (next() * 9.0) as usize;
+        let piece = match k {
+            0 => format!(" L{} {}", n(&mut next), n(&mut next)),
+            1 => format!(" l{},{}", n(&mut next), n(&mut next)),
+            2 => format!(" H{} v{}", n(&mut next), n(&mut next)),
+            3 => format!(
+                " C{} {} {} {} {} {}",
+                n(&mut next),
+                n(&mut next),
+                n(&mut next),
+                n(&mut next),
+                n(&mut next),
+                n(&mut next)
+            ),
+            4 => format!(
+                " s{} {} {} {}",
+                n(&mut next),
+                n(&mut next),
+                n(&mut next),
+                n(&mut next)
+            ),
+            5 => format!(
+                " Q{} {} {} {}",
+                n(&mut next),
+                n(&mut next),
+                n(&mut next),
+                n(&mut next)
+            ),
+            6 => format!(" t{} {}", n(&mut next), n(&mut next)),
+            7 => format!(
+                " A{:.1} {:.1} {:.0} {}{} {} {}",
+                next() * 50.0 + 1.0,
+                next() * 50.0 + 1.0,
+                next() * 90.0,
+                (next() > 0.5) as u8,
+                (next() > 0.5) as u8,
+                n(&mut next),
+                n(&mut next)
+            ),
+            _ => " Z m5 5".to_string(),
+        };
+        out.push_str(&piece);
+    }
+    out
+}
+
+fn svg(c: &mut Criterion) {
+    let d = path_data(10_000_000);
+    let mut group = c.benchmark_group("svg path data 10 MB");
+    group.sample_size(10);
+    group.throughput(Throughput::Bytes(d.len() as u64));
+    group.bench_function("batten, raw segments", |b| {
+        b.iter(|| batten::io::svg::path_data::parse_raw(black_box(&d)).0.len())
+    });
+    group.bench_function("batten, absolute segments", |b| {
+        b.iter(|| {
+            let (raw, _) = batten::io::svg::path_data::parse_raw(black_box(&d));
+            batten::io::svg::path_data::absolutize(&raw).len()
+        })
+    });
+    group.bench_function("svgtypes PathParser", |b| {
+        b.iter(|| {
+            svgtypes::PathParser::from(black_box(d.as_str()))
+                .filter(|s| s.is_ok())
+                .count()
+        })
+    });
+    group.bench_function("svgtypes SimplifyingPathParser", |b| {
+        b.iter(|| {
+            svgtypes::SimplifyingPathParser::from(black_box(d.as_str()))
+                .filter(|s| s.is_ok())
+                .count()
+        })
+    });
+    group.bench_function("kurbo BezPath::from_svg", |b| {
+        b.iter(|| kurbo::BezPath::from_svg(black_box(&d)).map(|p| p.elements().len()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, obj, svg);
 criterion_main!(benches);

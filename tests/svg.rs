@@ -790,3 +790,29 @@ fn our_samples_read_as_documented() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// The scanner's fast decimal path gives the same f64 as the standard library's
+    /// correctly rounded parser.
+    #[test]
+    fn numbers_are_correctly_rounded(
+        x in any::<f64>().prop_filter("finite", |x| x.is_finite()),
+        int in "[0-9]{0,20}",
+        frac in "[0-9]{0,20}",
+        exp in -30i32..30,
+        form in 0u8..4,
+    ) {
+        let text = match form {
+            0 => format!("{x}"),
+            1 => format!("{x:e}"),
+            2 => format!("{int}.{frac}1"),
+            _ => format!("{int}1.{frac}e{exp}"),
+        };
+        let want: f64 = text.parse().unwrap();
+        let (got, used) = parse_number(&text).unwrap();
+        prop_assert_eq!(used, text.len(), "{}", text);
+        prop_assert_eq!(got.to_bits(), want.to_bits(), "{}", text);
+    }
+}

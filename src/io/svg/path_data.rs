@@ -189,26 +189,58 @@ impl<'a> Scanner<'a> {
         matches!(self.peek(), Some(b'0'..=b'9' | b'.' | b'-' | b'+'))
     }
 
-    /// A number by the grammar, parsed without allocation (the f64 is correctly rounded).
+    /// A number by the grammar, built while scanning and without allocation. The result is
+    /// the correctly rounded f64: where the decimal mantissa has at most 15 digits and the
+    /// power of ten is at most 22 in size, one multiplication or division of two exact
+    /// doubles gives it (Clinger's fast path, "How to read floating point numbers
+    /// accurately", PLDI 1990); otherwise the scanned text goes to `str::parse`.
     pub(crate) fn number(&mut self) -> Result<f64, PathError> {
+        const POW10: [f64; 23] = [
+            1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+            1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+        ];
         let start = self.pos;
         let err = |kind| PathError {
             offset: start,
             kind,
         };
+        let s = self.s;
         let mut i = self.pos;
-        if matches!(self.s.get(i), Some(b'+' | b'-')) {
+        let negative = s.get(i) == Some(&b'-');
+        if matches!(s.get(i), Some(b'+' | b'-')) {
             i += 1;
         }
+        let mut mantissa: u64 = 0;
+        let mut sig = 0u32; // significant digits taken into the mantissa
+        let mut exp10: i32 = 0;
+        let mut exact = true;
         let int_start = i;
-        while matches!(self.s.get(i), Some(b'0'..=b'9')) {
+        while let Some(&c @ b'0'..=b'9') = s.get(i) {
+            if mantissa == 0 && c == b'0' {
+                // leading zeros carry nothing
+            } else if sig < 19 {
+                mantissa = mantissa * 10 + (c - b'0') as u64;
+                sig += 1;
+            } else {
+                exp10 += 1;
+                exact = false;
+            }
             i += 1;
         }
         let mut digits = i - int_start;
-        if self.s.get(i) == Some(&b'.') {
+        if s.get(i) == Some(&b'.') {
             let frac = i + 1;
             let mut j = frac;
-            while matches!(self.s.get(j), Some(b'0'..=b'9')) {
+            while let Some(&c @ b'0'..=b'9') = s.get(j) {
+                if mantissa == 0 && c == b'0' {
+                    exp10 -= 1;
+                } else if sig < 19 {
+                    mantissa = mantissa * 10 + (c - b'0') as u64;
+                    sig += 1;
+                    exp10 -= 1;
+                } else {
+                    exact = false;
+                }
                 j += 1;
             }
             // "1." is a number; "." alone is not.
@@ -220,23 +252,39 @@ impl<'a> Scanner<'a> {
         if digits == 0 {
             return Err(err(PathErrorKind::ExpectedNumber));
         }
-        if matches!(self.s.get(i), Some(b'e' | b'E')) {
+        if matches!(s.get(i), Some(b'e' | b'E')) {
             let mut j = i + 1;
-            if matches!(self.s.get(j), Some(b'+' | b'-')) {
+            let neg_exp = s.get(j) == Some(&b'-');
+            if matches!(s.get(j), Some(b'+' | b'-')) {
                 j += 1;
             }
-            let exp = j;
-            while matches!(self.s.get(j), Some(b'0'..=b'9')) {
+            let exp_start = j;
+            let mut e: i32 = 0;
+            while let Some(&c @ b'0'..=b'9') = s.get(j) {
+                e = e.saturating_mul(10).saturating_add((c - b'0') as i32);
                 j += 1;
             }
             // An "e" without digits is not part of the number ("1em").
-            if j > exp {
+            if j > exp_start {
+                exp10 = exp10.saturating_add(if neg_exp { -e } else { e });
                 i = j;
             }
         }
-        let x: f64 = self.text[start..i]
-            .parse()
-            .map_err(|_| err(PathErrorKind::ExpectedNumber))?;
+        let x = if exact && mantissa < (1u64 << 53) && sig <= 15 && exp10.unsigned_abs() <= 22 {
+            let m = mantissa as f64;
+            let v = if exp10 >= 0 {
+                m * POW10[exp10 as usize]
+            } else {
+                m / POW10[(-exp10) as usize]
+            };
+            if negative { -v } else { v }
+        } else if mantissa == 0 && exact {
+            if negative { -0.0 } else { 0.0 }
+        } else {
+            self.text[start..i]
+                .parse()
+                .map_err(|_| err(PathErrorKind::ExpectedNumber))?
+        };
         if !x.is_finite() {
             return Err(err(PathErrorKind::NumberOutOfRange));
         }
@@ -280,7 +328,9 @@ pub fn parse_number(s: &str) -> Result<(f64, usize), PathError> {
 /// error, and the error, as SVG's error handling prescribes ("render up to the last
 /// good segment"). Empty or all-white-space data is a valid empty path.
 pub fn parse_raw(d: &str) -> (Vec<RawSegment>, Option<PathError>) {
-    let mut out = Vec::new();
+    // Path data in the wild spends about 16 bytes a segment; reserving for that saves the
+    // copies of a growing vector on large paths.
+    let mut out = Vec::with_capacity(d.len() / 16 + 1);
     let err = parse_into(d, &mut out).err();
     (out, err)
 }
@@ -405,7 +455,7 @@ fn parse_into(d: &str, out: &mut Vec<RawSegment>) -> Result<(), PathError> {
 /// with their reflected control points, an implicit moveto to the subpath start after a
 /// closepath that is followed by another command, and repeated closepaths dropped.
 pub fn absolutize(raw: &[RawSegment]) -> Vec<AbsSegment> {
-    let mut out = Vec::with_capacity(raw.len());
+    let mut out = Vec::with_capacity(raw.len() + raw.len() / 8);
     let (mut cur, mut start) = ([0.0f64; 2], [0.0f64; 2]);
     // The control point to reflect and the kind of the previous segment.
     let mut last_cubic: Option<[f64; 2]> = None;
