@@ -1,0 +1,83 @@
+//! Fixed workloads for instruction-count profiles (`valgrind --tool=callgrind`), one per
+//! argument: split-batten, split-lyon, split-kurbo (1e6 cubic splits), svg-batten,
+//! svg-svgtypes (1 MB of path data). Counts are repeatable where timings are not.
+
+use batten::{CubicBez, DVec2};
+use std::hint::black_box;
+
+fn main() {
+    let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let which = std::env::args().nth(1).unwrap_or_default();
+    let cubics: Vec<[DVec2; 4]> = (0..1000)
+        .map(|_| core::array::from_fn(|_| DVec2::new(next(), next())))
+        .collect();
+    let mut d = String::from("M10 10");
+    while d.len() < 1_000_000 {
+        d.push_str(&format!(
+            " C{:.3} {:.3} {:.3} {:.3} {:.3} {:.3} l{:.3},{:.3} A20 30 0 0 1 {:.3} {:.3}",
+            next() * 99.0,
+            next() * 99.0,
+            next() * 99.0,
+            next() * 99.0,
+            next() * 99.0,
+            next() * 99.0,
+            next() - 0.5,
+            next() - 0.5,
+            next() * 99.0,
+            next() * 99.0
+        ));
+    }
+    let mut acc = 0.0;
+    match which.as_str() {
+        "split-batten" => {
+            for _ in 0..1000 {
+                for c in &cubics {
+                    let (a, b) = black_box(CubicBez { points: *c }).subdivide(black_box(0.37));
+                    acc += a.points[3].x + b.points[1].y;
+                }
+            }
+        }
+        "split-lyon" => {
+            for _ in 0..1000 {
+                for c in &cubics {
+                    let p = |v: DVec2| lyon_geom::point(v.x, v.y);
+                    let l = lyon_geom::CubicBezierSegment {
+                        from: p(c[0]),
+                        ctrl1: p(c[1]),
+                        ctrl2: p(c[2]),
+                        to: p(c[3]),
+                    };
+                    let (a, b) = black_box(l).split(black_box(0.37));
+                    acc += a.to.x + b.ctrl1.y;
+                }
+            }
+        }
+        "split-kurbo" => {
+            use kurbo::ParamCurve;
+            for _ in 0..1000 {
+                for c in &cubics {
+                    let p = |v: DVec2| kurbo::Point::new(v.x, v.y);
+                    let k = kurbo::CubicBez::new(p(c[0]), p(c[1]), p(c[2]), p(c[3]));
+                    let (a, b) = black_box(k).subdivide();
+                    acc += a.p3.x + b.p1.y;
+                }
+            }
+        }
+        "svg-batten" => acc += batten::io::svg::path_data::parse_raw(black_box(&d)).0.len() as f64,
+        "svg-svgtypes" => {
+            acc += svgtypes::PathParser::from(black_box(d.as_str()))
+                .filter(|s| s.is_ok())
+                .count() as f64
+        }
+        _ => eprintln!(
+            "usage: profile_kernels split-batten|split-lyon|split-kurbo|svg-batten|svg-svgtypes"
+        ),
+    }
+    println!("{acc}");
+}
