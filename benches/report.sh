@@ -4,8 +4,10 @@
 # Nothing in BENCHMARKS.md is typed by hand. Usage: bash benches/report.sh [criterion filter]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-rm -rf target/criterion  # only this run's estimates go into the report
-cargo bench --bench conversion --bench curves --bench parse -- "$@" 2>&1 | tee target/bench-run.log >/dev/null
+if [ -z "${REPORT_ONLY:-}" ]; then  # REPORT_ONLY=1 rewrites the report from the last run
+  rm -rf target/criterion  # only this run's estimates go into the report
+  cargo bench --bench conversion --bench curves --bench parse -- "$@" 2>&1 | tee target/bench-run.log >/dev/null
+fi
 counts=$(cargo run -q --release --example flatten_counts)
 python3 - "$counts" <<'PY'
 import json, os, sys, glob, subprocess, datetime, platform
@@ -55,20 +57,26 @@ out.append(f"- machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {plat
 out.append(f"- compiler: {rustc}\n")
 for group in sorted(rows):
     funcs = sorted(rows[group])
-    batten = [f for f in funcs if f[0].startswith("batten")]
-    peers = [f for f in funcs if not f[0].startswith("batten")]
+    floor = [f for f in funcs if f[0] == "copy floor"]
+    if floor:
+        # Conversion groups: every kernel against the copy of the same bytes.
+        batten = [f for f in funcs if f[0] != "copy floor"]
+        peers = floor
+    else:
+        batten = [f for f in funcs if f[0].startswith("batten")]
+        peers = [f for f in funcs if not f[0].startswith("batten")]
     out.append(f"## {group}\n")
     header = "| function | median | throughput |"
     sep = "|---|---|---|"
     if batten and peers:
-        header += "".join(f" batten / {p[0]} |" for p in peers)
+        header += "".join(f" / {p[0]} |" if floor else f" batten / {p[0]} |" for p in peers)
         sep += "---|" * len(peers)
     out.append(header)
     out.append(sep)
     for f, ns, t in funcs:
         line = f"| {f} | {fmt_time(ns)} | {thrpt(ns, t)} |"
         if batten and peers:
-            if f.startswith("batten"):
+            if any(f == b[0] for b in batten):
                 line += "".join(f" {ns / p[1]:.2f}x |" for p in peers)
             else:
                 line += " |" * len(peers)
