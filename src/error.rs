@@ -156,3 +156,28 @@ pub(crate) fn check_points<V: crate::Vector>(
         None => Ok(()),
     }
 }
+
+/// Checks that there are `expected` finite, strictly increasing knots.
+pub(crate) fn check_knots(knots: &[f64], expected: usize) -> Result<()> {
+    if knots.len() != expected {
+        return Err(Error::LengthMismatch {
+            what: "knots",
+            expected,
+            found: knots.len(),
+        });
+    }
+    if let Some(index) = knots.iter().position(|k| !k.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "knot",
+            index,
+        });
+    }
+    if let Some(i) = knots.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(Error::BadParameter {
+            name: "knot",
+            value: knots[i + 1],
+            expected: "knots in strictly increasing order",
+        });
+    }
+    Ok(())
+}

@@ -6,7 +6,7 @@
 //! `z = 0` and write back exactly.
 
 use crate::bezier::{Bezier, RationalBezier};
-use crate::error::{Error, Result, check_points};
+use crate::error::{Error, Result, check_knots, check_points};
 use crate::vector::{DVec3, Vector};
 use glam::DAffine3;
 
@@ -435,30 +435,6 @@ impl Subpath {
             knots: self.knots.clone(),
         }
     }
-}
-
-fn check_knots(knots: &[f64], expected: usize) -> Result<()> {
-    if knots.len() != expected {
-        return Err(Error::LengthMismatch {
-            what: "knots",
-            expected,
-            found: knots.len(),
-        });
-    }
-    if let Some(index) = knots.iter().position(|k| !k.is_finite()) {
-        return Err(Error::NonFinite {
-            what: "knot",
-            index,
-        });
-    }
-    if let Some(i) = knots.windows(2).position(|w| w[1] <= w[0]) {
-        return Err(Error::BadParameter {
-            name: "knot",
-            value: knots[i + 1],
-            expected: "knots in strictly increasing order",
-        });
-    }
-    Ok(())
 }
 
 /// How a curve was represented where it came from, so that a writer can give it back in

@@ -22,7 +22,7 @@
 
 use crate::basis::{Basis, Conversion, Tension};
 use crate::bezier::CubicBez;
-use crate::error::{Error, Result, check_points, finite_param};
+use crate::error::{Error, Result, check_knots, check_points};
 use crate::linalg;
 use crate::path::{Segment, Subpath};
 use crate::vector::{DVec3, Vector};
@@ -114,27 +114,6 @@ fn cumulative(h: &[f64]) -> Vec<f64> {
         t.push(acc);
     }
     t
-}
-
-fn check_knots(knots: &[f64], expected: usize) -> Result<()> {
-    if knots.len() != expected {
-        return Err(Error::LengthMismatch {
-            what: "knots",
-            expected,
-            found: knots.len(),
-        });
-    }
-    for &k in knots {
-        finite_param("knot", k)?;
-    }
-    if let Some(i) = knots.windows(2).position(|w| w[1] <= w[0]) {
-        return Err(Error::BadParameter {
-            name: "knot",
-            value: knots[i + 1],
-            expected: "knots in strictly increasing order",
-        });
-    }
-    Ok(())
 }
 
 /// A C0 chain of `k` cubic Bezier segments: `3k + 1` control points (segment `i` is
