@@ -15,8 +15,11 @@ use crate::vector::Vector;
 pub struct Lagrange<V> {
     nodes: Vec<f64>,
     values: Vec<V>,
-    /// Barycentric weights `w_j = 1 / prod_(k != j) (t_j - t_k)`, up to a common factor.
+    /// Barycentric weights `w_j = 1 / prod_(k != j) ((t_j - t_k) / scale)`.
     weights: Vec<f64>,
+    /// A quarter of the node range (1 for a single node): the factor every difference is
+    /// divided by, which keeps the products in range.
+    scale: f64,
 }
 
 impl<V: Vector> Lagrange<V> {
@@ -66,6 +69,7 @@ impl<V: Vector> Lagrange<V> {
             nodes: nodes.to_vec(),
             values: values.to_vec(),
             weights,
+            scale: c,
         })
     }
 
@@ -97,20 +101,23 @@ impl<V: Vector> Lagrange<V> {
             .product()
     }
 
-    /// `P(t)`, by the second (true) barycentric formula; exactly `p_i` at the node `t_i`.
+    /// `P(t)`, by the first (modified Lagrange) barycentric formula
+    /// `l(t) sum_j w_j / (t - t_j) p_j` with `l(t) = prod_k (t - t_k)`, which is backward
+    /// stable for any nodes (Higham, "The numerical stability of barycentric Lagrange
+    /// interpolation", IMA J. Numer. Anal. 24, 2004); the second ("true") form is not, away
+    /// from the nodes of badly spread sets. Exactly `p_i` at the node `t_i`. `O(n)`.
     pub fn eval(&self, t: f64) -> V {
-        let mut num = V::ZERO;
-        let mut den = 0.0;
+        let mut sum = V::ZERO;
+        let mut ell = 1.0;
         for ((&tj, &pj), &wj) in self.nodes.iter().zip(&self.values).zip(&self.weights) {
-            let d = t - tj;
+            let d = (t - tj) / self.scale;
             if d == 0.0 {
                 return pj;
             }
-            let f = wj / d;
-            num += pj * f;
-            den += f;
+            ell *= d;
+            sum += pj * (wj / d);
         }
-        num / den
+        sum * ell
     }
 
     /// The monomial coefficients `a_0, ..., a_n` in `t` (lowest power first), by Newton's
@@ -143,8 +150,9 @@ impl<V: Vector> Lagrange<V> {
         poly
     }
 
-    /// The same polynomial as a Bezier curve over [a, b]: `Q(u) = P(a + (b - a) u)`. Fails
-    /// when `a` or `b` is not finite or `a == b`.
+    /// The same polynomial as a Bezier curve over [a, b]: `Q(u) = P(a + (b - a) u)`, built
+    /// from Bernstein products of the Lagrange factors (`O(n^3)`, no power basis). Fails when
+    /// `a` or `b` is not finite or `a == b`, or a coefficient overflows.
     pub fn to_bezier_on(&self, a: f64, b: f64) -> Result<Bezier<V>> {
         finite_param("interval start", a)?;
         finite_param("interval end", b)?;
@@ -156,7 +164,42 @@ impl<V: Vector> Lagrange<V> {
             });
         }
         let us: Vec<f64> = self.nodes.iter().map(|t| (t - a) / (b - a)).collect();
-        Bezier::from_monomial(&Self::newton_to_monomial(&us, &self.values))
+        // Each Lagrange basis polynomial is a product of linear factors
+        // (u - u_k) / (u_j - u_k); their Bernstein coefficients multiply by a stable
+        // recurrence (every step is a weighted average, like degree elevation), so the
+        // Bezier form never passes through the ill-conditioned power basis.
+        let n = us.len();
+        let mut points = vec![V::ZERO; n];
+        let mut coef = Vec::with_capacity(n);
+        let mut next = Vec::with_capacity(n);
+        for j in 0..n {
+            coef.clear();
+            coef.push(1.0);
+            for k in (0..n).filter(|&k| k != j) {
+                let d = us[j] - us[k];
+                let (g0, g1) = (-us[k] / d, (1.0 - us[k]) / d);
+                let m = coef.len() - 1; // current degree
+                next.clear();
+                for i in 0..=m + 1 {
+                    let left = if i > 0 {
+                        coef[i - 1] * g1 * i as f64
+                    } else {
+                        0.0
+                    };
+                    let right = if i <= m {
+                        coef[i] * g0 * (m + 1 - i) as f64
+                    } else {
+                        0.0
+                    };
+                    next.push((left + right) / (m + 1) as f64);
+                }
+                std::mem::swap(&mut coef, &mut next);
+            }
+            for (p, c) in points.iter_mut().zip(&coef) {
+                *p += self.values[j] * *c;
+            }
+        }
+        Bezier::new(points)
     }
 
     /// The same polynomial as a Bezier curve over the range of the nodes, from the smallest

@@ -215,3 +215,34 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn clustered_nodes_evaluate_stably() {
+    // Found by the property test: eight nodes, four of them within 0.8 of each other and
+    // one far out. The second barycentric form lost 2.5e4 (of values near 1.3e13) at
+    // u = 0.1; the first form and the Bezier form agree with the product formula.
+    let nodes: Vec<f64> = [-644, -22, 341, 451, 465, 489, 490, 557]
+        .iter()
+        .map(|k| *k as f64 / 100.0)
+        .collect();
+    let values: Vec<DVec2> = (0..8)
+        .map(|i| DVec2::new(1e6 * (i as f64 * 0.7).sin(), -1e6 * (i as f64 * 1.3).cos()))
+        .collect();
+    let l = Lagrange::new(&nodes, &values).unwrap();
+    let b = l.to_bezier().unwrap();
+    // Interior parameters: at the ends t(u) rounds off the node, where the slope is huge.
+    for k in 1..20 {
+        let u = k as f64 / 20.0;
+        let t = nodes[0] + (nodes[7] - nodes[0]) * u;
+        let reference = (0..8).fold(DVec2::ZERO, |acc, i| acc + values[i] * l.basis(i, t));
+        let scale = (0..8).map(|i| l.basis(i, t).abs()).sum::<f64>() * 1e6;
+        assert!(
+            (l.eval(t) - reference).max_abs() <= 1e-13 * scale,
+            "barycentric at u={u}"
+        );
+        assert!(
+            (b.eval(u) - reference).max_abs() <= 1e-13 * scale,
+            "Bezier at u={u}"
+        );
+    }
+}
