@@ -234,14 +234,22 @@ fn compare(d: &str) -> Result<(), String> {
                         Some(SimplePathSegment::LineTo { x, y }) if close(to, x, y, scale) => {}
                         // A departure of svgtypes (through kurbo): with the large-arc flag it
                         // draws a whole ellipse back to the same point. See the named test.
+                        // Only when its cubics lead back to the point within a few (a whole
+                        // ellipse); otherwise svgtypes omitted the arc too and the cubic
+                        // belongs to the next command.
                         Some(SimplePathSegment::CurveTo { .. }) => {
-                            while let Some(SimplePathSegment::CurveTo { x, y, .. }) =
-                                theirs.get(j).copied()
-                            {
-                                if close(to, x, y, scale) {
-                                    break;
+                            let back = (j..theirs.len().min(j + 8)).find(|&m| {
+                                matches!(theirs[m], SimplePathSegment::CurveTo { x, y, .. } if close(to, x, y, scale))
+                            });
+                            match back {
+                                Some(m)
+                                    if (j..=m).all(|q| {
+                                        matches!(theirs[q], SimplePathSegment::CurveTo { .. })
+                                    }) =>
+                                {
+                                    j = m
                                 }
-                                j += 1;
+                                _ => continue,
                             }
                         }
                         _ => continue,
@@ -272,9 +280,10 @@ fn compare(d: &str) -> Result<(), String> {
                                 0.0,
                             );
                             let (_, dist) = nearest(&seg, mid);
-                            // kurbo's 0.1 is an estimate; its rounding adds about 1e-8 of the
-                            // arc's size on huge arcs.
-                            if dist > 0.1 + 1e-8 * size {
+                            // kurbo's 0.1 is an estimate; on huge, eccentric arcs (radii
+                            // scaled up to reach far end points) its error grows to about
+                            // 1e-7 of the arc's size.
+                            if dist > 0.1 + 1e-7 * size {
                                 return Err(format!("{}: arc cubic off by {dist}", bad()));
                             }
                             at = [x, y];
