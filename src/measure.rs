@@ -24,14 +24,17 @@ fn gauss<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64) -> f64 {
 }
 
 /// `\int_a^b f`, adaptively: an interval is accepted when the 8-point rule on it and on its
-/// two halves agree within its share of `accuracy`. At most 2^24 leaves.
+/// two halves agree within a quarter of its share of `accuracy`, after at least four
+/// halvings. At most 2^24 leaves.
 fn integrate<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64, accuracy: f64) -> f64 {
     fn go<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64, whole: f64, acc: f64, depth: u32) -> f64 {
         let m = (a + b) / 2.0;
         let (l, r) = (gauss(f, a, m), gauss(f, m, b));
-        if depth >= 24 || (l + r - whole).abs() <= acc || (l + r).is_nan() || (l + r).is_infinite()
-        {
-            // Richardson-like: the halves are the better estimate.
+        // At least 16 leaves, so that a cusp (a kink in the speed) cannot hide between two
+        // estimates that agree by chance; then a quarter of the share as margin.
+        let settled = depth >= 4 && (l + r - whole).abs() <= acc / 4.0;
+        if depth >= 24 || settled || (l + r).is_nan() || (l + r).is_infinite() {
+            // The halves are the better estimate.
             return l + r;
         }
         go(f, a, m, l, acc / 2.0, depth + 1) + go(f, m, b, r, acc / 2.0, depth + 1)

@@ -129,7 +129,7 @@ fn reference_length(s: &Segment) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig::with_cases(128))]
 
     #[test]
     fn arc_length_matches_a_dense_polyline(p in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64), 3..6), accuracy_exp in 4.0..9.0f64) {
