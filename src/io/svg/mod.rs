@@ -607,35 +607,45 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
     let mut last_cmd = 0u8;
     let mut at = DVec2::ZERO;
     let f = |x: f64| num(x, opts.precision);
-    let cmd = |d: &mut String, c: u8, args: &[f64], at: &mut DVec2, end: DVec2, last: &mut u8| {
-        let c = if opts.relative {
-            c.to_ascii_lowercase()
-        } else {
-            c
+    // Emits one command and moves `at` to the point a reader will reconstruct from the
+    // text (the written numbers read back, added to the previous point for relative
+    // commands), so that relative offsets never accumulate rounding from one command to the
+    // next. Relative offsets that overflow fall back to the absolute command.
+    let cmd = |d: &mut String, c: u8, args: &[f64], at: &mut DVec2, _end: DVec2, last: &mut u8| {
+        let axis_of = |k: usize| match c.to_ascii_uppercase() {
+            b'H' => Some(0),
+            b'V' => Some(1),
+            b'A' => (k >= 5).then(|| k - 5),
+            _ => Some(k % 2),
         };
+        let relative = opts.relative
+            && args
+                .iter()
+                .enumerate()
+                .all(|(k, a)| axis_of(k).is_none_or(|i| (a - at[i]).is_finite()));
+        let c = if relative { c.to_ascii_lowercase() } else { c };
         if *last != c || c.eq_ignore_ascii_case(&b'M') {
             d.push(c as char);
         } else {
             d.push(' ');
         }
+        let mut next = *at;
         for (k, a) in args.iter().enumerate() {
             if k > 0 {
                 d.push(' ');
             }
-            // Which coordinate an argument is (arc radii, angle and flags are neither).
-            let axis = match c.to_ascii_uppercase() {
-                b'H' => Some(0),
-                b'V' => Some(1),
-                b'A' => (k >= 5).then(|| k - 5),
-                _ => Some(k % 2),
-            };
+            let axis = axis_of(k);
             let origin = match axis {
-                Some(i) if opts.relative => at[i],
+                Some(i) if relative => at[i],
                 _ => 0.0,
             };
-            d.push_str(&f(a - origin));
+            let text = f(a - origin);
+            if let Some(i) = axis {
+                next[i] = origin + text.parse::<f64>().unwrap_or(a - origin);
+            }
+            d.push_str(&text);
         }
-        *at = end;
+        *at = next;
         *last = c;
     };
     for sub in &path.subpaths {
@@ -648,6 +658,7 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
         }
         cmd(&mut d, b'M', &[s.x, s.y], &mut at, s, &mut last_cmd);
         let start = s;
+        let start_read = at;
         let n = sub.segments.len();
         for (k, seg) in sub.segments.iter().enumerate() {
             let closing = sub.closed && k + 1 == n;
@@ -738,7 +749,7 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
         }
         if sub.closed {
             d.push('Z');
-            at = start;
+            at = start_read;
             last_cmd = b'Z';
         }
     }
