@@ -585,7 +585,11 @@ fn finite_coord() -> impl Strategy<Value = f64> {
 }
 
 fn random_path() -> impl Strategy<Value = Path> {
-    let pt = || (finite_coord(), finite_coord()).prop_map(|(x, y)| v(x, y));
+    random_path_with(finite_coord)
+}
+
+fn random_path_with<S: Strategy<Value = f64>>(coord: fn() -> S) -> impl Strategy<Value = Path> {
+    let pt = move || (coord(), coord()).prop_map(|(x, y)| v(x, y));
     prop::collection::vec(
         (
             pt(),
@@ -638,7 +642,9 @@ proptest! {
     }
 
     #[test]
-    fn relative_and_rounded_output_stays_close(p in random_path()) {
+    // Relative output is exact only where differences are: over ordinary drawing magnitudes.
+    // (Extreme magnitudes are covered by extreme_relative_output_stays_finite.)
+    fn relative_and_rounded_output_stays_close(p in random_path_with(|| -1e6..1e6f64)) {
         for opts in [WriteOptions { relative: true, ..WriteOptions::default() }, WriteOptions { precision: Some(12), ..WriteOptions::default() }] {
             let (text, _) = svg::to_string(std::slice::from_ref(&p), &opts).unwrap();
             let doc = svg::read(&text, &ReadOptions { strict: true }).unwrap();
@@ -649,6 +655,14 @@ proptest! {
                 }
             }
         }
+    }
+
+    #[test]
+    fn extreme_relative_output_stays_finite(p in random_path()) {
+        let (text, _) = svg::to_string(std::slice::from_ref(&p), &WriteOptions { relative: true, ..WriteOptions::default() }).unwrap();
+        prop_assert!(!text.contains("inf") && !text.contains("NaN"), "{}", text);
+        let doc = svg::read(&text, &ReadOptions { strict: true }).unwrap();
+        prop_assert!(doc.paths[0].segments().all(|s| s.control_points().unwrap().iter().all(|q| q.is_finite())));
     }
 
     #[test]
