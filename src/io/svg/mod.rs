@@ -611,7 +611,7 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
     // text (the written numbers read back, added to the previous point for relative
     // commands), so that relative offsets never accumulate rounding from one command to the
     // next. Relative offsets that overflow fall back to the absolute command.
-    let cmd = |d: &mut String, c: u8, args: &[f64], at: &mut DVec2, _end: DVec2, last: &mut u8| {
+    let cmd = |d: &mut String, c: u8, args: &[f64], at: &mut DVec2, last: &mut u8| {
         let axis_of = |k: usize| match c.to_ascii_uppercase() {
             b'H' => Some(0),
             b'V' => Some(1),
@@ -656,7 +656,7 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
         if !d.is_empty() {
             d.push(' ');
         }
-        cmd(&mut d, b'M', &[s.x, s.y], &mut at, s, &mut last_cmd);
+        cmd(&mut d, b'M', &[s.x, s.y], &mut at, &mut last_cmd);
         let start = s;
         let start_read = at;
         let n = sub.segments.len();
@@ -669,24 +669,23 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                         continue;
                     }
                     if e.y == at.y && e.x != at.x {
-                        cmd(&mut d, b'H', &[e.x], &mut at, e, &mut last_cmd);
+                        cmd(&mut d, b'H', &[e.x], &mut at, &mut last_cmd);
                     } else if e.x == at.x && e.y != at.y {
-                        cmd(&mut d, b'V', &[e.y], &mut at, e, &mut last_cmd);
+                        cmd(&mut d, b'V', &[e.y], &mut at, &mut last_cmd);
                     } else {
-                        cmd(&mut d, b'L', &[e.x, e.y], &mut at, e, &mut last_cmd);
+                        cmd(&mut d, b'L', &[e.x, e.y], &mut at, &mut last_cmd);
                     }
                 }
                 Segment::Bezier(b) => {
                     let p: Vec<DVec2> = b.points().iter().map(|q| q.truncate()).collect();
                     let e = p[p.len() - 1];
                     match p.len() {
-                        2 => cmd(&mut d, b'L', &[e.x, e.y], &mut at, e, &mut last_cmd),
+                        2 => cmd(&mut d, b'L', &[e.x, e.y], &mut at, &mut last_cmd),
                         3 => cmd(
                             &mut d,
                             b'Q',
                             &[p[1].x, p[1].y, e.x, e.y],
                             &mut at,
-                            e,
                             &mut last_cmd,
                         ),
                         4 => cmd(
@@ -694,7 +693,6 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                             b'C',
                             &[p[1].x, p[1].y, p[2].x, p[2].y, e.x, e.y],
                             &mut at,
-                            e,
                             &mut last_cmd,
                         ),
                         n => {
@@ -721,7 +719,6 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                             b'A',
                             &[r[0], r[1], rot, 0.0, fl(sweep), mid.x, mid.y],
                             &mut at,
-                            mid,
                             &mut last_cmd,
                         );
                         cmd(
@@ -729,7 +726,6 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                             b'A',
                             &[r[0], r[1], rot, 0.0, fl(sweep), e.x, e.y],
                             &mut at,
-                            e,
                             &mut last_cmd,
                         );
                     } else {
@@ -739,7 +735,6 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                             b'A',
                             &[r[0], r[1], rot, fl(large), fl(sweep), e.x, e.y],
                             &mut at,
-                            e,
                             &mut last_cmd,
                         );
                     }
