@@ -1,6 +1,7 @@
 //! Fixed workloads for instruction-count profiles (`valgrind --tool=callgrind`), one per
 //! argument: split-batten, split-lyon, split-kurbo (1e6 cubic splits), svg-batten,
-//! svg-svgtypes (1 MB of path data). Counts are repeatable where timings are not.
+//! svg-svgtypes (1 MB of path data), flatten (1000 cubics of [0, 100]^2, 20 times, tolerance
+//! 0.001). Counts are repeatable where timings are not.
 
 use batten::{CubicBez, DVec2};
 use std::hint::black_box;
@@ -69,6 +70,17 @@ fn main() {
                 }
             }
         }
+        "flatten" => {
+            let big: Vec<[DVec2; 4]> = cubics.iter().map(|c| c.map(|p| p * 100.0)).collect();
+            let mut out = Vec::with_capacity(1 << 20);
+            for _ in 0..20 {
+                out.clear();
+                for c in &big {
+                    batten::measure::flatten_bezier(c, 0.001, &mut out);
+                }
+                acc += out.len() as f64;
+            }
+        }
         "svg-batten" => acc += batten::io::svg::path_data::parse_raw(black_box(&d)).0.len() as f64,
         "svg-svgtypes" => {
             acc += svgtypes::PathParser::from(black_box(d.as_str()))
@@ -76,7 +88,7 @@ fn main() {
                 .count() as f64
         }
         _ => eprintln!(
-            "usage: profile_kernels split-batten|split-lyon|split-kurbo|svg-batten|svg-svgtypes"
+            "usage: profile_kernels split-batten|split-lyon|split-kurbo|svg-batten|svg-svgtypes|flatten"
         ),
     }
     println!("{acc}");
