@@ -55,6 +55,7 @@ pub mod bezier;
 pub mod continuity;
 mod dd;
 pub mod error;
+pub mod fill;
 pub mod io;
 pub mod lagrange;
 mod linalg;

@@ -1,6 +1,7 @@
 //! Layer 6: readers and writers, one module per format. They translate between a file and
 //! the model in [`crate::path`]; no geometry algorithm lives here.
 
+pub mod gltf;
 pub mod obj;
 pub mod svg;
 
@@ -54,6 +55,14 @@ pub enum Error {
         /// What is in the way.
         message: String,
     },
+    /// A structured file (glTF) breaks a rule at an object named by its JSON path, such as
+    /// `accessors[3].count` or `animations[0].samplers[1].output`.
+    Invalid {
+        /// The JSON path of the offending object (`""` for the file as a whole).
+        json_path: String,
+        /// What was expected, what was found, and which rule was broken.
+        message: String,
+    },
     /// Reading or writing the underlying stream failed.
     Io(std::io::Error),
 }
@@ -67,6 +76,8 @@ impl fmt::Display for Error {
                 message,
             } => write!(f, "{line}:{column}: {message}"),
             Error::Unrepresentable { path, message } => write!(f, "path {path}: {message}"),
+            Error::Invalid { json_path, message } if json_path.is_empty() => write!(f, "{message}"),
+            Error::Invalid { json_path, message } => write!(f, "{json_path}: {message}"),
             Error::Io(e) => write!(f, "{e}"),
         }
     }
