@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${REPORT_ONLY:-}" ]; then  # REPORT_ONLY=1 rewrites the report from the last run
   rm -rf target/criterion  # only this run's estimates go into the report
-  cargo bench --bench conversion --bench curves --bench parse -- "$@" 2>&1 | tee target/bench-run.log >/dev/null
+  cargo bench --bench conversion --bench curves --bench parse --bench fit -- "$@" 2>&1 | tee target/bench-run.log >/dev/null
 fi
 counts=$(cargo run -q --release --example flatten_counts)
 python3 - "$counts" <<'PY'

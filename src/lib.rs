@@ -52,10 +52,12 @@
 
 pub mod basis;
 pub mod bezier;
+pub mod clean;
 pub mod continuity;
 mod dd;
 pub mod error;
 pub mod fill;
+pub mod fit;
 pub mod io;
 pub mod lagrange;
 mod linalg;

@@ -1,0 +1,265 @@
+//! Curve fitting: the tolerance holds for every input point (checked here by exact nearest
+//! points, not by the fitter's own bound), segment counts beside kurbo, hostile inputs.
+
+mod common;
+
+use batten::fit::{FitError, FitOptions, fit};
+use batten::measure::nearest;
+use batten::{DVec3, Segment};
+use common::Rng;
+use proptest::prelude::*;
+
+/// The distance from every point to the curve: candidate segments from a grid over their
+/// bounding boxes, then the nearest point on each candidate.
+fn deviations(points: &[DVec3], segs: &[Segment]) -> Vec<f64> {
+    let boxes: Vec<(DVec3, DVec3)> = segs.iter().map(batten::measure::bounds).collect();
+    points
+        .iter()
+        .map(|p| {
+            // A segment is no nearer than its bounding box: visit boxes nearest first and
+            // stop when the next box is farther than the best distance found.
+            let box_d = |b: &(DVec3, DVec3)| (p.clamp(b.0, b.1) - *p).length();
+            let mut order: Vec<(f64, usize)> = boxes.iter().map(box_d).zip(0..).collect();
+            order.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut best = f64::INFINITY;
+            for (d, i) in order {
+                if d > best {
+                    break;
+                }
+                best = best.min(nearest(&segs[i], *p).1);
+            }
+            best
+        })
+        .collect()
+}
+
+fn noisy_wave(n: usize, noise: f64, seed: u64) -> Vec<DVec3> {
+    let mut rng = Rng(seed);
+    (0..n)
+        .map(|i| {
+            let t = i as f64 / (n - 1) as f64;
+            let y = 100.0 * (t * std::f64::consts::TAU * 3.0).sin()
+                + 30.0 * (t * std::f64::consts::TAU * 7.0).cos();
+            DVec3::new(
+                t * 1000.0 + rng.range(-noise, noise),
+                y + rng.range(-noise, noise),
+                0.0,
+            )
+        })
+        .collect()
+}
+
+fn check(points: &[DVec3], closed: bool, tol: f64) -> batten::fit::Fit {
+    let f = fit(
+        points,
+        closed,
+        &FitOptions {
+            tolerance: tol,
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
+    let segs = &f.subpath.segments;
+    assert!(!segs.is_empty());
+    // Continuous chain from the first point to the last (or back to the first).
+    for w in segs.windows(2) {
+        assert!(w[0].end() == w[1].start());
+    }
+    if f.subpath.closed {
+        // A closed fit starts at its first corner (or the first point).
+        assert_eq!(segs[segs.len() - 1].end(), segs[0].start());
+        assert!(points.contains(&segs[0].start()));
+    } else {
+        assert_eq!(segs[0].start(), points[0]);
+        assert_eq!(segs[segs.len() - 1].end(), points[points.len() - 1]);
+    }
+    let d = deviations(points, segs);
+    let worst = d.iter().copied().fold(0.0, f64::max);
+    // nearest() is accurate to about 1e-12 of the drawing; allow that much on top.
+    assert!(worst <= tol * (1.0 + 1e-9), "worst {worst} > tol {tol}");
+    assert!(f.max_error <= tol);
+    // Control points stay near the input: within the input's bounding box grown by its
+    // diagonal.
+    let (lo, hi) = points
+        .iter()
+        .fold((points[0], points[0]), |(l, h), p| (l.min(*p), h.max(*p)));
+    let grow = (hi - lo).length().max(tol);
+    for s in segs {
+        for c in s.control_points().unwrap() {
+            assert!(
+                c.cmpge(lo - grow).all() && c.cmple(hi + grow).all(),
+                "control point {c} far from the input"
+            );
+        }
+    }
+    f
+}
+
+#[test]
+fn twenty_thousand_noisy_points_within_tolerance_and_beside_kurbo() {
+    let tol = 0.5;
+    let pts = noisy_wave(20_000, 0.1, 0x1234567);
+    let f = check(&pts, false, tol);
+    let ours = f.subpath.segments.len();
+    // kurbo's optimizing fitter on the same polyline at the same accuracy.
+    let mut bp = kurbo::BezPath::new();
+    bp.move_to((pts[0].x, pts[0].y));
+    for p in &pts[1..] {
+        bp.line_to((p.x, p.y));
+    }
+    let simp = kurbo::simplify::SimplifyBezPath::new(bp.elements().iter().copied());
+    let k = kurbo::fit_to_bezpath_opt(&simp, tol);
+    let theirs = k
+        .elements()
+        .iter()
+        .filter(|e| !matches!(e, kurbo::PathEl::MoveTo(_)))
+        .count();
+    println!(
+        "20000 noisy points, tol {tol}: batten {ours} segments (max error {:.4}), kurbo fit_to_bezpath_opt {theirs}",
+        f.max_error
+    );
+    assert!(
+        ours as f64 <= 1.5 * theirs as f64,
+        "batten {ours} vs kurbo {theirs}"
+    );
+    // The curve is smooth: G1 at every joint (no corner found in a smooth wave).
+    assert!(f.corners.is_empty(), "corners {:?}", f.corners);
+    for w in f.subpath.segments.windows(2) {
+        let a = w[0].tangent_direction(true, 1e-12).unwrap();
+        let b = w[1].tangent_direction(false, 1e-12).unwrap();
+        // Shared unit tangents; the angle is recomputed from rounded control points.
+        assert!(a.angle_between(b) < 1e-6, "kink {}", a.angle_between(b));
+    }
+}
+
+#[test]
+fn corners_are_kept() {
+    // An L with noise-free legs, and a square loop.
+    let mut pts: Vec<DVec3> = (0..=50).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+    pts.extend((1..=50).map(|i| DVec3::new(50.0, i as f64, 0.0)));
+    let f = check(&pts, false, 0.01);
+    assert_eq!(f.corners, [50]);
+    assert!(
+        f.subpath
+            .segments
+            .iter()
+            .any(|s| s.end() == DVec3::new(50.0, 0.0, 0.0))
+    );
+    let mut sq = Vec::new();
+    for (a, b) in [
+        ((0.0, 0.0), (1.0, 0.0)),
+        ((1.0, 0.0), (1.0, 1.0)),
+        ((1.0, 1.0), (0.0, 1.0)),
+        ((0.0, 1.0), (0.0, 0.0)),
+    ] {
+        for k in 0..20 {
+            let t = k as f64 / 20.0;
+            sq.push(DVec3::new(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t, 0.0) * 10.0);
+        }
+    }
+    let f = check(&sq, true, 0.01);
+    assert_eq!(f.corners.len(), 4, "{:?}", f.corners);
+}
+
+#[test]
+fn smooth_closed_loop_is_g1_at_the_seam() {
+    let pts: Vec<DVec3> = (0..400)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / 400.0;
+            DVec3::new(30.0 * a.cos(), 20.0 * a.sin(), 0.0)
+        })
+        .collect();
+    let f = check(&pts, true, 0.01);
+    assert!(f.corners.is_empty());
+    let segs = &f.subpath.segments;
+    let a = segs[segs.len() - 1].tangent_direction(true, 1e-12).unwrap();
+    let b = segs[0].tangent_direction(false, 1e-12).unwrap();
+    assert!(a.angle_between(b) < 1e-9);
+}
+
+#[test]
+fn awkward_inputs() {
+    let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+    // Two points: one segment.
+    assert_eq!(
+        check(&[p(0.0, 0.0), p(3.0, 4.0)], false, 0.1)
+            .subpath
+            .segments
+            .len(),
+        1
+    );
+    // Duplicates everywhere.
+    let dup = [
+        p(0.0, 0.0),
+        p(0.0, 0.0),
+        p(1.0, 1.0),
+        p(1.0, 1.0),
+        p(1.0, 1.0),
+        p(2.0, 0.0),
+        p(2.0, 0.0),
+    ];
+    check(&dup, false, 0.01);
+    // Collinear run.
+    let line: Vec<DVec3> = (0..100)
+        .map(|i| p(i as f64 * 0.5, i as f64 * 0.25))
+        .collect();
+    assert_eq!(check(&line, false, 1e-6).subpath.segments.len(), 1);
+    // Three folded points (kurbo's fitting hung on these, see issue 9).
+    check(&[p(0.0, 0.0), p(10.0, 0.0), p(0.0, 0.0)], false, 0.1);
+    check(&[p(0.0, 0.0), p(10.0, 0.0), p(0.1, 0.0)], false, 0.1);
+    // A spike.
+    let mut spike: Vec<DVec3> = (0..50).map(|i| p(i as f64, 0.0)).collect();
+    spike.push(p(50.0, 100.0));
+    spike.extend((51..100).map(|i| p(i as f64, 0.0)));
+    check(&spike, false, 0.01);
+    // Closed by repeating the first point.
+    let mut tri = vec![p(0.0, 0.0), p(5.0, 0.0), p(2.0, 4.0), p(0.0, 0.0)];
+    let f = check(&tri, false, 0.01);
+    assert!(f.subpath.closed);
+    tri.pop();
+    check(&tri, true, 0.01);
+    // Errors.
+    let o = FitOptions::default();
+    assert_eq!(
+        fit(&[p(1.0, 1.0)], false, &o).unwrap_err(),
+        FitError::TooFewPoints
+    );
+    assert_eq!(
+        fit(&[p(1.0, 1.0); 5], true, &o).unwrap_err(),
+        FitError::TooFewPoints
+    );
+    assert_eq!(
+        fit(&[p(0.0, 0.0), p(f64::NAN, 0.0)], false, &o).unwrap_err(),
+        FitError::NonFinite { index: 1 }
+    );
+    let bad = FitOptions {
+        tolerance: 0.0,
+        ..o
+    };
+    assert!(matches!(
+        fit(&[p(0.0, 0.0), p(1.0, 0.0)], false, &bad),
+        Err(FitError::BadTolerance(_))
+    ));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Random walks with repeats, folds and every scale meet the tolerance.
+    #[test]
+    fn random_walks(steps in prop::collection::vec((-3i32..=3, -3i32..=3, 0u8..4), 2..200), scale in prop::sample::select(vec![1e-3, 1.0, 1e4]), tol in prop::sample::select(vec![1e-3, 0.1, 2.0]), closed in any::<bool>()) {
+        let mut p = DVec3::ZERO;
+        let mut pts = vec![p];
+        for (dx, dy, rep) in steps {
+            p += DVec3::new(dx as f64, dy as f64, 0.0) * scale;
+            for _ in 0..=rep / 3 {
+                pts.push(p);
+            }
+        }
+        match fit(&pts, closed, &FitOptions { tolerance: tol * scale, ..FitOptions::default() }) {
+            Ok(_) => { check(&pts, closed, tol * scale); }
+            Err(FitError::TooFewPoints) => prop_assert!(pts.iter().all(|q| *q == pts[0]) || closed),
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
+}
