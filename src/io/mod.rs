@@ -108,3 +108,152 @@ pub(crate) fn fmt_f64(x: f64) -> String {
         format!("{x:e}")
     }
 }
+
+/// The file formats batten reads and writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// SVG 1.1 / 2 (`.svg`).
+    Svg,
+    /// Wavefront OBJ (`.obj`).
+    Obj,
+    /// glTF 2.0 JSON (`.gltf`).
+    Gltf,
+    /// Binary glTF 2.0 (`.glb`).
+    Glb,
+}
+
+impl Format {
+    /// The format a name (`svg`, `obj`, `gltf`, `glb`, any case) or file extension stands
+    /// for.
+    pub fn from_name(name: &str) -> Option<Format> {
+        match name.to_ascii_lowercase().as_str() {
+            "svg" => Some(Format::Svg),
+            "obj" => Some(Format::Obj),
+            "gltf" => Some(Format::Gltf),
+            "glb" => Some(Format::Glb),
+            _ => None,
+        }
+    }
+
+    /// The format of a file, from its extension.
+    pub fn from_path(path: &std::path::Path) -> Option<Format> {
+        Format::from_name(path.extension()?.to_str()?)
+    }
+
+    /// The usual extension, without the dot.
+    pub fn extension(&self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Obj => "obj",
+            Format::Gltf => "gltf",
+            Format::Glb => "glb",
+        }
+    }
+}
+
+/// The largest input [`read_bytes`] and [`read_file`] accept: 1 GiB (as glTF's
+/// [`gltf::MAX_FILE_BYTES`]).
+pub const MAX_INPUT_BYTES: u64 = gltf::MAX_FILE_BYTES;
+
+/// Reads a document in the given format. `base_dir` is where glTF's external buffers are
+/// looked up. `strict` applies to SVG (stop at the first error in path data).
+pub fn read_bytes(
+    bytes: &[u8],
+    format: Format,
+    base_dir: Option<&std::path::Path>,
+    strict: bool,
+) -> Result<Document, Error> {
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(Error::Invalid {
+            json_path: String::new(),
+            message: format!(
+                "input of {} bytes; at most {MAX_INPUT_BYTES} are read",
+                bytes.len()
+            ),
+        });
+    }
+    match format {
+        Format::Svg => {
+            let text = std::str::from_utf8(bytes).map_err(|e| Error::Syntax {
+                line: 1 + bytes[..e.valid_up_to()]
+                    .iter()
+                    .filter(|&&b| b == b'\n')
+                    .count(),
+                column: 1 + bytes[..e.valid_up_to()]
+                    .iter()
+                    .rev()
+                    .take_while(|&&b| b != b'\n')
+                    .count(),
+                message: "SVG text is not UTF-8".into(),
+            })?;
+            svg::read(text, &svg::ReadOptions { strict })
+        }
+        Format::Obj => obj::read_bytes(bytes),
+        Format::Gltf | Format::Glb => gltf::read(
+            bytes,
+            &gltf::ReadOptions {
+                base_dir: base_dir.map(|d| d.to_path_buf()),
+                ..gltf::ReadOptions::default()
+            },
+        ),
+    }
+}
+
+/// Reads a file, the format chosen by its extension (or by `format` when given).
+pub fn read_file(path: &std::path::Path, format: Option<Format>) -> Result<Document, Error> {
+    let format = format
+        .or_else(|| Format::from_path(path))
+        .ok_or_else(|| Error::Invalid {
+            json_path: String::new(),
+            message: format!(
+                "{}: unknown format; name it .svg, .obj, .gltf or .glb",
+                path.display()
+            ),
+        })?;
+    let len = std::fs::metadata(path)?.len();
+    if len > MAX_INPUT_BYTES {
+        return Err(Error::Invalid {
+            json_path: String::new(),
+            message: format!("{len} bytes; at most {MAX_INPUT_BYTES} are read"),
+        });
+    }
+    let bytes = std::fs::read(path)?;
+    read_bytes(&bytes, format, path.parent(), false)
+}
+
+/// How [`write_bytes`] writes each format.
+#[derive(Clone, Debug, Default)]
+pub struct WriteOptions {
+    /// For SVG.
+    pub svg: svg::WriteOptions,
+    /// For OBJ.
+    pub obj: obj::WriteOptions,
+    /// For glTF and GLB (the layout is chosen by the format: GLB binary, glTF with its
+    /// buffer embedded, so that one file holds everything).
+    pub gltf: gltf::WriteOptions,
+}
+
+/// Writes the paths in the given format into one file's bytes, with the warnings the
+/// writer gave.
+pub fn write_bytes(
+    paths: &[Path],
+    format: Format,
+    opts: &WriteOptions,
+) -> Result<(Vec<u8>, Vec<Warning>), Error> {
+    Ok(match format {
+        Format::Svg => {
+            let (text, warnings) = svg::to_string(paths, &opts.svg)?;
+            (text.into_bytes(), warnings)
+        }
+        Format::Obj => (obj::to_string(paths, &opts.obj)?.into_bytes(), Vec::new()),
+        Format::Gltf | Format::Glb => {
+            let mut o = opts.gltf.clone();
+            o.layout = if format == Format::Glb {
+                gltf::Layout::Binary
+            } else {
+                gltf::Layout::Embedded
+            };
+            (gltf::write(paths, &o)?.main, Vec::new())
+        }
+    })
+}

@@ -1426,3 +1426,26 @@ fn homog(p: &[DVec3]) -> Bezier<DVec4> {
     Bezier::from_slice(&p.iter().map(|q| q.homogenize(1.0)).collect::<Vec<_>>())
         .unwrap_or_else(|_| Bezier::from_slice(&[DVec4::W]).unwrap_or_else(|_| unreachable!()))
 }
+
+/// A triangle mesh as OBJ `v` and `f` lines under `o name`, with relative (negative)
+/// indices, so that it can follow any OBJ text (e.g. [`to_string`]'s) unchanged.
+pub fn mesh_to_string(mesh: &crate::fill::Mesh, name: Option<&str>) -> String {
+    let mut s = String::new();
+    if let Some(n) = name {
+        s.push_str(&format!("o {n}\n"));
+    }
+    for p in &mesh.positions {
+        s.push_str(&format!(
+            "v {} {} {}\n",
+            fmt_f64(p.x),
+            fmt_f64(p.y),
+            fmt_f64(p.z)
+        ));
+    }
+    let n = mesh.positions.len() as i64;
+    for t in &mesh.triangles {
+        let r = |i: u32| i as i64 - n;
+        s.push_str(&format!("f {} {} {}\n", r(t[0]), r(t[1]), r(t[2])));
+    }
+    s
+}

@@ -1,0 +1,265 @@
+//! The command's subcommands and what they share: reading inputs, atomic writes, errors.
+
+pub mod convert;
+pub mod inspect;
+pub mod plot;
+
+use crate::{FormatArg, LevelArg};
+use batten::continuity::Continuity;
+use batten::io::{self, Document, Format};
+use std::fmt;
+use std::io::{IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// A failure, as the command reports it: `file:line:col: message` where the format has
+/// lines, `file: message` otherwise.
+#[derive(Debug)]
+pub struct CliError {
+    /// The file (or `-`).
+    pub file: String,
+    /// What went wrong, with its place in the file first when there is one.
+    pub message: String,
+    /// A usage error (exit code 2) rather than an input or processing error (1).
+    pub usage: bool,
+}
+
+impl CliError {
+    pub fn input(file: impl Into<String>, message: impl Into<String>) -> CliError {
+        CliError {
+            file: file.into(),
+            message: message.into(),
+            usage: false,
+        }
+    }
+
+    pub fn usage(message: impl Into<String>) -> CliError {
+        CliError {
+            file: String::new(),
+            message: message.into(),
+            usage: true,
+        }
+    }
+
+    /// From a reader's or writer's error, placed in `file`.
+    pub fn from_io(file: &str, e: &io::Error) -> CliError {
+        let message = match e {
+            io::Error::Syntax {
+                line,
+                column,
+                message,
+            } => {
+                return CliError::input(format!("{file}:{line}:{column}"), message.clone());
+            }
+            other => other.to_string(),
+        };
+        CliError::input(file, message)
+    }
+
+    pub fn exit_code(&self) -> ExitCode {
+        ExitCode::from(if self.usage { 2 } else { 1 })
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.file.is_empty() {
+            write!(f, "batten: {}", self.message)
+        } else {
+            write!(f, "{}: {}", self.file, self.message)
+        }
+    }
+}
+
+pub fn format_of(arg: Option<FormatArg>) -> Option<Format> {
+    arg.map(|a| match a {
+        FormatArg::Svg => Format::Svg,
+        FormatArg::Obj => Format::Obj,
+        FormatArg::Gltf => Format::Gltf,
+        FormatArg::Glb => Format::Glb,
+    })
+}
+
+pub fn level_of(l: LevelArg) -> Continuity {
+    match l {
+        LevelArg::C0 => Continuity::C0,
+        LevelArg::G1 => Continuity::G1,
+        LevelArg::C1 => Continuity::C1,
+    }
+}
+
+pub fn display(path: &Path) -> String {
+    path.display().to_string()
+}
+
+/// Reads an input file (or standard input for `-`), the format from `from` or the
+/// extension.
+pub fn read_input(
+    path: &Path,
+    from: Option<Format>,
+    strict: bool,
+) -> Result<(Document, Format), CliError> {
+    let name = display(path);
+    let stdin = path == Path::new("-");
+    let format = from
+        .or_else(|| (!stdin).then(|| Format::from_path(path)).flatten())
+        .ok_or_else(|| {
+            if stdin {
+                CliError::usage("reading standard input needs --from svg|obj|gltf|glb")
+            } else {
+                CliError::usage(format!(
+                    "{name}: unknown format; use a .svg, .obj, .gltf or .glb name or --from"
+                ))
+            }
+        })?;
+    let bytes = if stdin {
+        let mut b = Vec::new();
+        std::io::stdin()
+            .take(io::MAX_INPUT_BYTES + 1)
+            .read_to_end(&mut b)
+            .map_err(|e| CliError::input("-", e.to_string()))?;
+        b
+    } else {
+        let len = std::fs::metadata(path)
+            .map_err(|e| CliError::input(&name, e.to_string()))?
+            .len();
+        if len > io::MAX_INPUT_BYTES {
+            return Err(CliError::input(
+                &name,
+                format!("{len} bytes; at most {} are read", io::MAX_INPUT_BYTES),
+            ));
+        }
+        std::fs::read(path).map_err(|e| CliError::input(&name, e.to_string()))?
+    };
+    let base = if stdin { None } else { path.parent() };
+    let doc =
+        io::read_bytes(&bytes, format, base, strict).map_err(|e| CliError::from_io(&name, &e))?;
+    Ok((doc, format))
+}
+
+/// True when `out` names the same file as one of `inputs` (or would, once created).
+fn same_file(out: &Path, inputs: &[PathBuf]) -> bool {
+    let canon = |p: &Path| -> Option<PathBuf> {
+        if let Ok(c) = p.canonicalize() {
+            return Some(c);
+        }
+        let parent = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        Some(parent.canonicalize().ok()?.join(p.file_name()?))
+    };
+    let Some(o) = canon(out) else {
+        return false;
+    };
+    inputs
+        .iter()
+        .filter(|i| i.as_path() != Path::new("-"))
+        .any(|i| canon(i).is_some_and(|c| c == o))
+}
+
+static TEMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
+
+/// Writes `bytes` to `out` atomically: into a temporary file beside it, flushed to disk,
+/// then renamed over `out`. An existing `out` is replaced only once the new file is
+/// complete; on failure the temporary file is removed and `out` is left as it was. `-`
+/// writes to standard output. Refuses to write over an input unless `force`.
+pub fn write_output(
+    out: &Path,
+    bytes: &[u8],
+    inputs: &[PathBuf],
+    force: bool,
+) -> Result<(), CliError> {
+    let name = display(out);
+    if out == Path::new("-") {
+        let mut so = std::io::stdout().lock();
+        return so
+            .write_all(bytes)
+            .and_then(|_| so.flush())
+            .map_err(|e| CliError::input("-", e.to_string()));
+    }
+    if !force && same_file(out, inputs) {
+        return Err(CliError::input(
+            &name,
+            "is an input; refusing to write over it (use --force)",
+        ));
+    }
+    let dir = out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file_name = out
+        .file_name()
+        .ok_or_else(|| CliError::usage(format!("{name}: not a file name")))?;
+    let tmp = dir.join(format!(
+        ".{}.{}-{}.batten-tmp",
+        file_name.to_string_lossy(),
+        std::process::id(),
+        TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        match fail_after() {
+            Some(n) => {
+                f.write_all(&bytes[..n.min(bytes.len())])?;
+                return Err(std::io::Error::other(format!(
+                    "injected failure after {n} bytes"
+                )));
+            }
+            None => f.write_all(bytes)?,
+        }
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, out)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        CliError::input(&name, format!("cannot write: {e}"))
+    })
+}
+
+/// A failure injected part-way through writing the temporary file, for the tests of the
+/// loss guarantees: `BATTEN_FAIL_WRITE_AFTER=N` writes N bytes, then fails.
+fn fail_after() -> Option<usize> {
+    std::env::var("BATTEN_FAIL_WRITE_AFTER").ok()?.parse().ok()
+}
+
+/// Prints to standard output; a closed pipe (`batten inspect x | head`) ends quietly.
+pub fn print_stdout(text: &str) -> Result<(), CliError> {
+    let mut so = std::io::stdout().lock();
+    match so.write_all(text.as_bytes()).and_then(|_| so.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError::input("-", e.to_string()))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A progress bar on standard error when it is a terminal, there are several files, and
+/// the user did not ask for quiet.
+pub fn progress(len: usize, quiet: bool) -> Option<indicatif::ProgressBar> {
+    if quiet || len < 2 || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(len as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}") {
+        bar.set_style(style);
+    }
+    Some(bar)
+}
+
+/// The diagonal of the bounding box of every segment of the document (1 when empty).
+pub fn drawing_size(doc: &Document) -> f64 {
+    let mut lo = batten::DVec3::splat(f64::INFINITY);
+    let mut hi = batten::DVec3::splat(f64::NEG_INFINITY);
+    for p in &doc.paths {
+        for s in p.segments() {
+            let (a, b) = batten::measure::bounds(s);
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+    }
+    let d = (hi - lo).length();
+    if d.is_finite() && d > 0.0 { d } else { 1.0 }
+}
