@@ -220,6 +220,11 @@ pub struct EnforceOptions {
     pub corner_angle_deg: f64,
     /// The tolerances that decide whether a joint already meets the level.
     pub tolerances: Tolerances,
+    /// Lines next to a smooth joint that needs work become cubics (the same straight line,
+    /// handles at its thirds) whose handles can turn, so that a kinked polyline can be made
+    /// G1 or C1. Off by default: lines are rigid, as CAD data expects, and a joint of two
+    /// lines is reported unenforceable.
+    pub bend_lines: bool,
 }
 
 impl Default for EnforceOptions {
@@ -227,6 +232,7 @@ impl Default for EnforceOptions {
         EnforceOptions {
             corner_angle_deg: 10.0,
             tolerances: Tolerances::default(),
+            bend_lines: false,
         }
     }
 }
@@ -367,7 +373,7 @@ pub fn enforce(
             let r = classify_at(sub, i, j);
             if r.continuity < level && r.angle_deg <= opts.corner_angle_deg {
                 for k in [i, j] {
-                    prepared[k] |= prepare(&mut sub.segments[k]);
+                    prepared[k] |= prepare(&mut sub.segments[k], opts.bend_lines);
                 }
             }
         }
@@ -427,6 +433,10 @@ fn max_displacement(before: &[Segment], after: &[Segment]) -> f64 {
             (Segment::Bezier(x), Segment::Bezier(y)) if x.degree() < y.degree() => {
                 Segment::Bezier(x.elevate_to(y.degree()))
             }
+            (Segment::Line([p, q]), Segment::Bezier(y)) => match Bezier::new(vec![*p, *q]) {
+                Ok(x) => Segment::Bezier(x.elevate_to(y.degree())),
+                Err(_) => a.clone(),
+            },
             _ => a.clone(),
         };
         if let (Some(p), Some(q)) = (a.control_points(), b.control_points()) {
@@ -438,9 +448,18 @@ fn max_displacement(before: &[Segment], after: &[Segment]) -> f64 {
     d
 }
 
-/// Elevates a quadratic to a cubic and moves degenerate end handles off their end points
-/// (see [`enforce`]); returns whether anything changed.
-fn prepare(s: &mut Segment) -> bool {
+/// Elevates a quadratic (and with `bend_lines` a line) to a cubic and moves degenerate end
+/// handles off their end points (see [`enforce`]); returns whether anything changed.
+fn prepare(s: &mut Segment, bend_lines: bool) -> bool {
+    if let (Segment::Line([a, b]), true) = (&*s, bend_lines) {
+        let (a, b) = (*a, *b);
+        if a == b {
+            return false;
+        }
+        let d = (b - a) / 3.0;
+        *s = Segment::Bezier(Bezier::new(vec![a, a + d, b - d, b]).expect("finite line"));
+        return true;
+    }
     let Segment::Bezier(b) = s else {
         return false;
     };

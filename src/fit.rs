@@ -303,7 +303,21 @@ fn fit_run(
     while let Some((a, b, ta, tb)) = stack.pop() {
         let run = &pts[a..=b];
         if run.len() == 2 {
-            pieces.push((a, Segment::Line([run[0], run[1]]), 0.0));
+            // Two points: the cubic through both with the run's end tangents (G1 with its
+            // neighbours), or the line when those tangents lie along the chord.
+            let (p, q) = (run[0], run[1]);
+            let c = q - p;
+            let l = c.length();
+            let straight = ta.dot(c) >= l * (1.0 - 1e-12) && -tb.dot(c) >= l * (1.0 - 1e-12);
+            let seg = if straight {
+                Segment::Line([p, q])
+            } else {
+                match crate::Bezier::new(vec![p, p + ta * (l / 3.0), q + tb * (l / 3.0), q]) {
+                    Ok(b) => Segment::Bezier(b),
+                    Err(_) => Segment::Line([p, q]),
+                }
+            };
+            pieces.push((a, seg, 0.0));
             continue;
         }
         let (curve, err, worst) = fit_cubic(run, ta, tb, tol);

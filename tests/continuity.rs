@@ -270,3 +270,56 @@ fn bad_options_are_rejected() {
         Err(Error::BadParameter { .. })
     ));
 }
+
+#[test]
+fn bend_lines_smooths_kinked_polylines_and_keeps_corners() {
+    // A polyline with small kinks (3 and 6 degrees) and one 90-degree corner.
+    let pts = [
+        v(0.0, 0.0),
+        v(10.0, 0.0),
+        v(20.0, 10.0f64.to_radians().tan() * 10.0 * 0.3),
+        v(30.0, 1.0),
+        v(30.0, 20.0),
+    ];
+    let segs: Vec<Segment> = pts
+        .windows(2)
+        .map(|w| Segment::Line([w[0], w[1]]))
+        .collect();
+    let rigid = Subpath::new(segs.clone(), false);
+    let mut a = rigid.clone();
+    let r = enforce(&mut a, Continuity::G1, &EnforceOptions::default()).unwrap();
+    assert_eq!(a, rigid, "lines are rigid by default");
+    assert!(!r.unenforceable.is_empty());
+    let mut b = rigid.clone();
+    let opts = EnforceOptions {
+        bend_lines: true,
+        ..EnforceOptions::default()
+    };
+    let r = enforce(&mut b, Continuity::G1, &opts).unwrap();
+    assert!(r.unenforceable.is_empty(), "{r:?}");
+    assert_eq!(r.corners, [2], "{r:?}");
+    let joints = analyze(&b, &Tolerances::default());
+    for j in &joints {
+        if j.index == 2 {
+            assert!(
+                (j.angle_deg - rigid_angle(&rigid, 2)).abs() < 1e-9,
+                "corner kept"
+            );
+        } else {
+            assert!(j.continuity >= Continuity::G1, "{j:?}");
+        }
+    }
+    // The points the polyline passes through stay where they were.
+    for (s, w) in b.segments.iter().zip(pts.windows(2)) {
+        assert_eq!((s.start(), s.end()), (w[0], w[1]));
+    }
+    assert!(r.max_displacement > 0.0 && r.max_displacement < 10.0);
+    // Enforcing again changes nothing.
+    let again = b.clone();
+    enforce(&mut b, Continuity::G1, &opts).unwrap();
+    assert_eq!(b, again);
+}
+
+fn rigid_angle(s: &Subpath, joint: usize) -> f64 {
+    analyze(s, &Tolerances::default())[joint].angle_deg
+}

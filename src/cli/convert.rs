@@ -103,18 +103,20 @@ pub fn run(a: &ConvertArgs) -> Result<ExitCode, CliError> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let mut failed = 0;
+    // Exit 2 when a file failed for a usage reason (standard input without --from, an
+    // input without a known extension), 1 when one failed for its content.
+    let mut code = 0u8;
     for r in results {
         match r {
             Ok(report) if !a.quiet => eprintln!("{report}"),
             Ok(_) => {}
             Err(e) => {
-                failed += 1;
+                code = code.max(if e.usage { 2 } else { 1 });
                 eprintln!("{e}");
             }
         }
     }
-    Ok(ExitCode::from(u8::from(failed > 0)))
+    Ok(ExitCode::from(code))
 }
 
 fn convert_one(
@@ -225,6 +227,8 @@ fn clean_up(a: &ConvertArgs, doc: &mut Document, notes: &mut Vec<String>) -> Res
         let opts = EnforceOptions {
             corner_angle_deg: a.corner_angle,
             tolerances: Tolerances::for_size(drawing_size(doc)),
+            // A kinked polyline can only become smooth by bending its lines.
+            bend_lines: true,
         };
         let (mut changed, mut corners) = (0, 0);
         for p in &mut doc.paths {
