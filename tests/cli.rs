@@ -28,6 +28,21 @@ fn ok(args: &[&str]) -> Output {
     o
 }
 
+/// Runs batten with a file's bytes on standard input.
+fn with_stdin(args: &[&str], file: &str) -> Output {
+    let mut child = bin()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::Write;
+    let bytes = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join(file)).unwrap();
+    child.stdin.take().unwrap().write_all(&bytes).unwrap();
+    child.wait_with_output().unwrap()
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -403,20 +418,10 @@ fn inspect_json_follows_its_schema() {
         "{t}"
     );
     // --from with standard input.
-    let mut child = bin()
-        .args(["inspect", "-", "--from", "obj", "--json"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    use std::io::Write;
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(&std::fs::read("formats/obj/wave.obj").unwrap())
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = with_stdin(
+        &["inspect", "-", "--from", "obj", "--json"],
+        "formats/obj/wave.obj",
+    );
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["file"], "-");
     assert_eq!(v["paths"][0]["kind"], "catmull-rom");
@@ -676,22 +681,12 @@ fn strict_quiet_stdin_stdout_out_dir() {
     ]);
     assert!(o.stderr.is_empty());
     // Standard input to standard output.
-    let mut child = bin()
-        .args([
+    let o = with_stdin(
+        &[
             "convert", "-", "--from", "obj", "-o", "-", "--to", "svg", "-q",
-        ])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    use std::io::Write;
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(&std::fs::read("formats/obj/wave.obj").unwrap())
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
+        ],
+        "formats/obj/wave.obj",
+    );
     assert!(o.status.success());
     let doc = io::read_bytes(&o.stdout, Format::Svg, None, true).unwrap();
     assert!(max_diff(&sample("obj/wave.obj"), &doc) < 1e-12);
