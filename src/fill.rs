@@ -51,7 +51,8 @@ pub enum FillError {
     },
     /// A coordinate is not finite, or outside the range spade triangulates robustly.
     BadCoordinate(DVec3),
-    /// More outline edges than [`MAX_EDGES`] after flattening.
+    /// More outline edges than [`MAX_EDGES`] after flattening, or more crossings between
+    /// them than [`MAX_CROSSINGS`].
     TooLarge {
         /// The number of edges.
         edges: usize,
@@ -69,7 +70,10 @@ impl core::fmt::Display for FillError {
                 "the outline is not planar: a point lies {deviation:e} from the best plane"
             ),
             FillError::TooLarge { edges } => {
-                write!(f, "{edges} outline edges; at most {MAX_EDGES} are filled")
+                write!(
+                    f,
+                    "{edges} outline edges: over {MAX_EDGES} edges or {MAX_CROSSINGS} crossings"
+                )
             }
             FillError::Triangulation(why) => write!(f, "triangulation failed: {why}"),
             FillError::BadCoordinate(p) => {
@@ -177,7 +181,8 @@ pub fn fill_path(path: &Path, tolerance: f64) -> Result<Mesh, FillError> {
     if edges.len() > MAX_EDGES {
         return Err(FillError::TooLarge { edges: edges.len() });
     }
-    let pieces = split_crossings(&pts2, &edges);
+    let pieces =
+        split_crossings(&pts2, &edges).ok_or(FillError::TooLarge { edges: edges.len() })?;
     // spade has known panics on hostile input (for example "Failed to locate position" on a
     // self-overlapping grid polygon, seen with 2.15.1); a panic there becomes an error here.
     let built = std::panic::catch_unwind(|| {
@@ -281,10 +286,16 @@ fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
+/// The most crossings between outline edges that [`fill_path`] resolves: 2^16. A scribble
+/// of n edges can cross itself n^2 / 2 times; past this it is refused rather than
+/// triangulated for minutes.
+pub const MAX_CROSSINGS: usize = 1 << 16;
+
 /// Splits every edge where another crosses it properly (interiors cross at one point).
 /// Edges are sorted by their lowest x, and each is compared with those whose x-range
-/// overlaps it: quadratic only when many edges overlap in x.
-fn split_crossings(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Pieces {
+/// overlaps it: quadratic only when many edges overlap in x. `None` past
+/// [`MAX_CROSSINGS`].
+fn split_crossings(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<Pieces> {
     let mut splits: Vec<Vec<(f64, usize)>> = vec![Vec::new(); edges.len()];
     let mut out_points = points.to_vec();
     let xr = |e: &[usize; 2]| {
@@ -310,6 +321,9 @@ fn split_crossings(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Pieces {
                 let s = d1 / (d1 - d2);
                 let p = [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
                 let id = out_points.len();
+                if id - points.len() >= MAX_CROSSINGS {
+                    return None;
+                }
                 out_points.push(p);
                 splits[i].push((t, id));
                 splits[j].push((s, id));
@@ -326,8 +340,8 @@ fn split_crossings(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Pieces {
         }
         out_edges.push([prev, e[1]]);
     }
-    Pieces {
+    Some(Pieces {
         points: out_points,
         edges: out_edges,
-    }
+    })
 }

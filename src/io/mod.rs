@@ -109,6 +109,22 @@ pub(crate) fn fmt_f64(x: f64) -> String {
     }
 }
 
+/// The most control points a reader returns for one document: 2^24 (about 400 MB of
+/// points). Readers whose output can outgrow their input (SVG `<use>`, OBJ B-splines
+/// converted to Bezier pieces) fail with an error past it.
+pub const MAX_CONTROL_POINTS: usize = 1 << 24;
+
+/// How many control points a segment holds (lines 2, arcs 3 as a rational quadratic).
+pub(crate) fn control_point_count(s: &crate::path::Segment) -> usize {
+    use crate::path::Segment;
+    match s {
+        Segment::Line(_) => 2,
+        Segment::Bezier(b) => b.degree() + 1,
+        Segment::Rational(r) => r.degree() + 1,
+        Segment::Arc(_) => 3,
+    }
+}
+
 /// The file formats batten reads and writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Format {

@@ -223,6 +223,8 @@ struct Reader {
     vn: usize,
     faces: usize,
     points: usize,
+    /// A bound on the control points of the curves built so far.
+    curve_points: usize,
     object: Option<String>,
     group: Option<String>,
     polylines: Option<Path>,
@@ -678,6 +680,26 @@ impl Reader {
         let Some(curve) = self.curve.take() else {
             return Err(Self::err(l, kw_at, "'end' without a curve to end"));
         };
+        // A curve becomes up to (degree + 1) Bezier points per control point (a B-spline
+        // or a basis matrix of step 1, one segment per point): bound the total before
+        // anything is built. Cardinal curves are cubic whatever `deg` says.
+        let per_point = match self.kind {
+            Some(Kind::Cardinal) => 4,
+            _ => self.degree.unwrap_or(3).min(MAX_DEGREE) + 1,
+        };
+        self.curve_points = self
+            .curve_points
+            .saturating_add(curve.indices.len().saturating_mul(per_point));
+        if self.curve_points > super::MAX_CONTROL_POINTS {
+            return Err(Error::Syntax {
+                line: curve.line,
+                column: curve.column,
+                message: format!(
+                    "the curves so far would hold more than {} control points",
+                    super::MAX_CONTROL_POINTS
+                ),
+            });
+        }
         let path = self.build(&curve).map_err(|message| Error::Syntax {
             line: curve.line,
             column: curve.column,

@@ -20,6 +20,10 @@ use std::collections::HashSet;
 /// error (a reference cycle is reported as soon as it closes).
 pub const MAX_DEPTH: usize = 64;
 
+/// The most elements the reader visits, counting each `<use>` copy again: 2^22. References
+/// to references of empty groups can multiply the work without adding any point.
+pub const MAX_VISITS: usize = 1 << 22;
+
 /// Settings for [`read()`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ReadOptions {
@@ -64,6 +68,8 @@ pub fn read(text: &str, opts: &ReadOptions) -> Result<Document, Error> {
         opts: *opts,
         doc: Document::default(),
         viewport,
+        points: 0,
+        visits: 0,
     };
     let mut visiting = HashSet::new();
     r.element(xml.root_element(), DAffine2::IDENTITY, 0, &mut visiting)?;
@@ -75,6 +81,10 @@ struct Reader<'a, 'i> {
     opts: ReadOptions,
     doc: Document,
     viewport: DVec2,
+    /// Control points read so far (bounded by [`super::MAX_CONTROL_POINTS`]).
+    points: usize,
+    /// Elements visited so far, `<use>` copies included (bounded by [`MAX_VISITS`]).
+    visits: usize,
 }
 
 /// Which viewport dimension a percentage refers to.
@@ -130,6 +140,15 @@ impl<'a, 'i> Reader<'a, 'i> {
         depth: usize,
         visiting: &mut HashSet<roxmltree::NodeId>,
     ) -> Result<(), Error> {
+        self.visits += 1;
+        if self.visits > MAX_VISITS {
+            let (line, column) = self.at(node.range().start);
+            return Err(Error::Syntax {
+                line,
+                column,
+                message: format!("more than {MAX_VISITS} elements visited (through <use> copies?)"),
+            });
+        }
         if depth > MAX_DEPTH {
             let (line, column) = self.at(node.range().start);
             return Err(Error::Syntax {
@@ -184,11 +203,11 @@ impl<'a, 'i> Reader<'a, 'i> {
                     )?;
                 }
                 let subpaths = subpaths_from(&abs);
-                self.push(node, subpaths, m, CurveKind::Bezier);
+                self.push(node, subpaths, m, CurveKind::Bezier)?;
             }
             "rect" | "circle" | "ellipse" | "line" | "polyline" | "polygon" => {
                 if let Some(subpaths) = self.shape(node, name)? {
-                    self.push(node, subpaths, m, CurveKind::Bezier);
+                    self.push(node, subpaths, m, CurveKind::Bezier)?;
                 }
             }
             _ => {}
@@ -249,9 +268,27 @@ impl<'a, 'i> Reader<'a, 'i> {
         subpaths: Vec<Subpath>,
         m: DAffine2,
         kind: CurveKind,
-    ) {
+    ) -> Result<(), Error> {
         if subpaths.is_empty() {
-            return;
+            return Ok(());
+        }
+        // `<use>` multiplies what it references: a few nested references to references
+        // make billions of copies from a small file. The total is bounded.
+        self.points += subpaths
+            .iter()
+            .flat_map(|s| &s.segments)
+            .map(super::control_point_count)
+            .sum::<usize>();
+        if self.points > super::MAX_CONTROL_POINTS {
+            let (line, column) = self.at(node.range().start);
+            return Err(Error::Syntax {
+                line,
+                column,
+                message: format!(
+                    "more than {} control points in the document (through <use> copies?)",
+                    super::MAX_CONTROL_POINTS
+                ),
+            });
         }
         let m3 = to_3d(m);
         let identity = m == DAffine2::IDENTITY;
@@ -277,6 +314,7 @@ impl<'a, 'i> Reader<'a, 'i> {
                 rational: false,
             }),
         });
+        Ok(())
     }
 
     /// The basic shapes, by the SVG 2 rules. `None` when the shape is not rendered.
@@ -665,7 +703,11 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
             match seg {
                 Segment::Line([_, b]) => {
                     let e = b.truncate();
-                    if closing && e == start {
+                    // The closing line is Z when it ends at the start, also when that start
+                    // was computed from an arc's centre form and differs in the last bits.
+                    let near = (e - start).abs().max_element()
+                        <= 8.0 * f64::EPSILON * e.abs().max(start.abs()).max_element();
+                    if closing && near {
                         continue;
                     }
                     if e.y == at.y && e.x != at.x {

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Fuzzes one target for SECONDS (default 600) with the limits of the robustness issue:
+# 1 s per input, 2 GB of memory. Seeds: corpus/<target> (made from ../formats), plus the
+# shared external corpus read in place. Usage: bash fuzz/run.sh TARGET [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")"
+t="$1"; secs="${2:-600}"
+extra=()
+shared="${BATTEN_CORPUS:-../../shared/corpus}"
+case "$t" in
+  svg_document) extra=("$shared/svg") ;;
+  obj|roundtrip) extra=("$shared/obj") ;;
+  gltf_json|glb) extra=("$shared/gltf") ;;
+esac
+mkdir -p "corpus/$t"
+RUSTC_BOOTSTRAP=1 cargo fuzz run -O "$t" "corpus/$t" "${extra[@]}" -- \
+  -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1

@@ -1,0 +1,199 @@
+//! The bodies of the fuzz targets, shared by `cargo fuzz` (fuzz/fuzz_targets/*.rs) and by
+//! `tests/fuzz_regressions.rs`, which replays every saved input under `fuzz/regressions/`.
+//! Each body must neither panic nor hang on any input; where a cheap invariant holds, it is
+//! asserted too.
+
+#![allow(dead_code, clippy::neg_cmp_op_on_partial_ord)]
+
+use batten::continuity::{Continuity, EnforceOptions, Tolerances, enforce};
+use batten::fit::{FitOptions, fit};
+use batten::io::{gltf, obj, svg};
+use batten::{DVec3, Path, Segment, Subpath};
+
+/// SVG path data: parsing never panics, error offsets lie inside the text.
+pub fn svg_path_data(data: &[u8]) {
+    let d = String::from_utf8_lossy(data);
+    let (raw, err) = svg::path_data::parse_raw(&d);
+    if let Some(e) = err {
+        assert!(e.offset <= d.len(), "offset {} past {}", e.offset, d.len());
+    }
+    let abs = svg::path_data::absolutize(&raw);
+    let _ = svg::subpaths_from(&abs);
+}
+
+/// Whole SVG documents, strict and lenient: when strict succeeds, lenient gives the same.
+pub fn svg_document(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let strict = svg::read(text, &svg::ReadOptions { strict: true });
+    let lenient = svg::read(text, &svg::ReadOptions { strict: false });
+    if let (Ok(s), Ok(l)) = (&strict, &lenient) {
+        assert_eq!(s.paths, l.paths);
+    }
+    if strict.is_ok() {
+        assert!(lenient.is_ok());
+    }
+}
+
+/// OBJ text (or bytes).
+pub fn obj(data: &[u8]) {
+    if let Ok(doc) = obj::read_bytes(data) {
+        let _ = obj::to_string(&doc.paths, &obj::WriteOptions::default());
+    }
+}
+
+/// glTF JSON (external buffers are refused: no base directory).
+pub fn gltf_json(data: &[u8]) {
+    let _ = gltf::read(data, &gltf::ReadOptions::default());
+}
+
+/// GLB: the input as it is, and framed as a GLB file whose JSON chunk is the input up to
+/// its first 0xFF byte and whose BIN chunk is the rest.
+pub fn glb(data: &[u8]) {
+    let _ = gltf::read(data, &gltf::ReadOptions::default());
+    let cut = data.iter().position(|&b| b == 0xFF).unwrap_or(data.len());
+    let (json, bin) = (&data[..cut], &data[(cut + 1).min(data.len())..]);
+    let pad = |n: usize| (4 - n % 4) % 4;
+    let (jl, bl) = (json.len() + pad(json.len()), bin.len() + pad(bin.len()));
+    let mut g = b"glTF".to_vec();
+    g.extend(2u32.to_le_bytes());
+    g.extend(((12 + 8 + jl + 8 + bl) as u32).to_le_bytes());
+    g.extend((jl as u32).to_le_bytes());
+    g.extend(b"JSON");
+    g.extend(json);
+    g.resize(g.len() + pad(json.len()), b' ');
+    g.extend((bl as u32).to_le_bytes());
+    g.extend(b"BIN\0");
+    g.extend(bin);
+    g.resize(g.len() + pad(bin.len()), 0);
+    let _ = gltf::read(&g, &gltf::ReadOptions::default());
+}
+
+fn scale(paths: &[Path]) -> f64 {
+    paths
+        .iter()
+        .flat_map(|p| p.segments())
+        .flat_map(|s| [s.start(), s.end()])
+        .map(|p| p.abs().max_element())
+        .fold(1.0, f64::max)
+}
+
+/// Same structure and end points within `rel` of the drawing's magnitude.
+fn same_shape(a: &[Path], b: &[Path], rel: f64, what: &str) {
+    let s = scale(a);
+    if !(s < 1e100) {
+        return;
+    }
+    let ends = |ps: &[Path]| -> Vec<(DVec3, DVec3)> {
+        ps.iter()
+            .flat_map(|p| p.segments())
+            .map(|s| (s.start(), s.end()))
+            .collect()
+    };
+    let (ea, eb) = (ends(a), ends(b));
+    assert_eq!(ea.len(), eb.len(), "{what}: segment count");
+    for ((p, q), (r, t)) in ea.iter().zip(&eb) {
+        assert!(
+            (*p - *r).length() <= rel * s && (*q - *t).length() <= rel * s,
+            "{what}: {p} {q} vs {r} {t}"
+        );
+    }
+}
+
+/// Parse, write, parse again, compare: SVG path data through the SVG writer, and OBJ
+/// through the OBJ writer in each path's own type.
+pub fn roundtrip(data: &[u8]) {
+    let d = String::from_utf8_lossy(data);
+    let (raw, _) = svg::path_data::parse_raw(&d);
+    let subs = svg::subpaths_from(&svg::path_data::absolutize(&raw));
+    let finite = subs
+        .iter()
+        .flat_map(|s| &s.segments)
+        .all(|s| s.start().is_finite() && s.end().is_finite());
+    if !subs.is_empty() && finite {
+        let paths = vec![Path::new(subs)];
+        if let Ok((text, _)) = svg::to_string(&paths, &svg::WriteOptions::default()) {
+            let back = svg::read(&text, &svg::ReadOptions { strict: true })
+                .unwrap_or_else(|e| panic!("batten cannot read its own SVG: {e}\n{text}"));
+            same_shape(&paths, &back.paths, 1e-9, "svg");
+        }
+    }
+    if let Ok(doc) = obj::read_bytes(data) {
+        let opts = obj::WriteOptions {
+            curve_type: obj::CurveType::Source,
+            ..obj::WriteOptions::default()
+        };
+        if let Ok(text) = obj::to_string(&doc.paths, &opts) {
+            let back = obj::read(&text)
+                .unwrap_or_else(|e| panic!("batten cannot read its own OBJ: {e}\n{text}"));
+            same_shape(&doc.paths, &back.paths, 1e-6, "obj");
+        }
+    }
+}
+
+/// Points from bytes: the first byte picks raw f64 bits (NaN, infinities, subnormals and
+/// all) or small integers on a grid (repeats, folds, collinear runs).
+fn points(data: &[u8]) -> Vec<DVec3> {
+    let Some((&mode, rest)) = data.split_first() else {
+        return Vec::new();
+    };
+    if mode & 1 == 0 {
+        rest.chunks_exact(16)
+            .map(|c| {
+                let x = f64::from_le_bytes(c[..8].try_into().unwrap_or([0; 8]));
+                let y = f64::from_le_bytes(c[8..].try_into().unwrap_or([0; 8]));
+                DVec3::new(x, y, 0.0)
+            })
+            .collect()
+    } else {
+        rest.chunks_exact(2)
+            .map(|c| DVec3::new((c[0] as i8) as f64, (c[1] as i8) as f64, 0.0))
+            .collect()
+    }
+}
+
+/// Fitting, enforcement and filling on arbitrary point sets.
+pub fn fit_enforce(data: &[u8]) {
+    let pts = points(data);
+    let mode = data.first().copied().unwrap_or(0);
+    let closed = mode & 2 != 0;
+    let tol = [1e-6, 1e-3, 0.1, 1.0, 10.0][(mode as usize >> 2) % 5];
+    if let Ok(f) = fit(
+        &pts,
+        closed,
+        &FitOptions {
+            tolerance: tol,
+            ..FitOptions::default()
+        },
+    ) {
+        assert!(f.max_error <= tol, "fit error {} over {tol}", f.max_error);
+        for s in &f.subpath.segments {
+            for c in s.control_points().unwrap_or_default() {
+                assert!(c.is_finite(), "non-finite control point {c}");
+            }
+        }
+    }
+    if pts.len() >= 2 && pts.iter().all(|p| p.is_finite()) {
+        let segs: Vec<Segment> = pts
+            .windows(2)
+            .map(|w| Segment::Line([w[0], w[1]]))
+            .collect();
+        let mut sub = Subpath::new(segs, closed);
+        let opts = EnforceOptions {
+            bend_lines: mode & 0x40 != 0,
+            tolerances: Tolerances::for_size(1.0),
+            ..EnforceOptions::default()
+        };
+        for level in [Continuity::C0, Continuity::G1, Continuity::C1] {
+            let _ = enforce(&mut sub, level, &opts);
+        }
+        let poly = Path::new(vec![Subpath::new(
+            pts.windows(2)
+                .map(|w| Segment::Line([w[0], w[1]]))
+                .collect(),
+            true,
+        )]);
+        let _ = batten::fill::fill_path(&poly, tol);
+    }
+}
