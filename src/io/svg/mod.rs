@@ -324,11 +324,9 @@ impl<'a, 'i> Reader<'a, 'i> {
     /// normalized diagonal for radii). Other units: `None`.
     fn length(&self, node: roxmltree::Node, attr: &str, axis: Axis) -> Option<f64> {
         let s = node.attribute(attr)?.trim();
-        let split = s
-            .find(|c: char| c.is_ascii_alphabetic() || c == '%')
-            .unwrap_or(s.len());
-        let (num, unit) = s.split_at(split);
-        let x: f64 = num.trim().parse().ok()?;
+        // An SVG number (exponents included: "1e3px"), then the unit.
+        let (x, used) = path_data::parse_number(s).ok()?;
+        let unit = s[used..].trim();
         let font = || {
             node.ancestors()
                 .find_map(|n| {
@@ -361,6 +359,22 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 
     fn shape(&mut self, node: roxmltree::Node, name: &str) -> Result<Option<Vec<Subpath>>, Error> {
+        // A length that is present but not a finite number in a known unit (NaN, inf, 1e999,
+        // "3furlongs") counts as missing, as renderers do; say so.
+        for a in [
+            "x", "y", "width", "height", "rx", "ry", "cx", "cy", "r", "x1", "y1", "x2", "y2",
+        ] {
+            if node.attribute(a).is_some() && self.length(node, a, Axis::Diagonal).is_none() {
+                let (line, _) = self.at(node.range().start);
+                self.doc.warnings.push(Warning {
+                    line: Some(line),
+                    message: format!(
+                        "<{name}> {a}={:?} is not a finite length; read as missing",
+                        node.attribute(a).unwrap_or("")
+                    ),
+                });
+            }
+        }
         let num = |a: &str| {
             let axis = match a {
                 "x" | "cx" | "x1" | "x2" | "width" | "rx" => Axis::X,
