@@ -103,7 +103,7 @@ fn gltf_numbers() {
     // Subnormal f32 values survive (f32 subnormals are exact in f64); -0 is zero.
     let small = f32::from_bits(1) as f64;
     let p = line(DVec3::new(small, -0.0, 1.0));
-    let out = gltf::write(&[p.clone()], &gltf::WriteOptions::default()).unwrap();
+    let out = gltf::write(std::slice::from_ref(&p), &gltf::WriteOptions::default()).unwrap();
     let back = gltf::read(&out.main, &gltf::ReadOptions::default()).unwrap();
     let e = back.paths[0].subpaths[0].segments[0].end();
     assert_eq!(e.x, small);
