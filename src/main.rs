@@ -195,6 +195,7 @@ pub struct PlotArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    cli::install_interrupt_handler();
     let result = match cli.command {
         Command::Convert(a) => cli::convert::run(&a),
         Command::Inspect(a) => cli::inspect::run(&a),

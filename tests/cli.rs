@@ -911,3 +911,48 @@ fn help_shows_examples_for_every_subcommand() {
     let t = String::from_utf8(ok(&["--help"]).stdout).unwrap();
     assert!(t.contains("Exit codes"));
 }
+
+#[test]
+fn an_interrupted_write_leaves_the_old_output_and_no_temp_file() {
+    let d = scratch("interrupt");
+    let out = d.join("wave.svg");
+    ok(&["convert", "formats/obj/wave.obj", "-o", s(&out)]);
+    let before = std::fs::read(&out).unwrap();
+    let mut child = bin()
+        .args(["convert", "formats/obj/bezier.obj", "-o", s(&out)])
+        .env("BATTEN_PAUSE_BEFORE_RENAME_MS", "20000")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the temporary file is complete and the command waits to rename it.
+    let started = std::time::Instant::now();
+    let tmp_exists = || {
+        std::fs::read_dir(&d).unwrap().any(|e| {
+            e.unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains("batten-tmp")
+        })
+    };
+    while !tmp_exists() {
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "no temporary file appeared"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    let st = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        before,
+        "old output byte for byte"
+    );
+    no_temp_files(&d);
+}

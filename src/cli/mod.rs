@@ -161,6 +161,33 @@ fn same_file(out: &Path, inputs: &[PathBuf]) -> bool {
 
 static TEMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
 
+/// Temporary files being written, removed by the interrupt handler.
+static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// On Ctrl-C or SIGTERM: remove the temporary files being written and exit 130. Outputs are
+/// only ever renamed into place when complete, so nothing partial remains.
+pub fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| {
+        if let Ok(list) = PENDING.lock() {
+            for p in list.iter() {
+                let _ = std::fs::remove_file(p);
+            }
+        }
+        std::process::exit(130);
+    });
+}
+
+fn pending(add: Option<&Path>, remove: Option<&Path>) {
+    if let Ok(mut list) = PENDING.lock() {
+        if let Some(p) = add {
+            list.push(p.to_path_buf());
+        }
+        if let Some(p) = remove {
+            list.retain(|q| q != p);
+        }
+    }
+}
+
 /// Writes `bytes` to `out` atomically: into a temporary file beside it, flushed to disk,
 /// then renamed over `out`. An existing `out` is replaced only once the new file is
 /// complete; on failure the temporary file is removed and `out` is left as it was. `-`
@@ -198,6 +225,7 @@ pub fn write_output(
         std::process::id(),
         TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
     ));
+    pending(Some(&tmp), None);
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         match fail_after() {
@@ -211,12 +239,15 @@ pub fn write_output(
         }
         f.sync_all()?;
         drop(f);
+        pause_point();
         std::fs::rename(&tmp, out)
     })();
-    result.map_err(|e| {
+    let result = result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         CliError::input(&name, format!("cannot write: {e}"))
-    })
+    });
+    pending(None, Some(&tmp));
+    result
 }
 
 /// A failure injected part-way through writing the temporary file, for the tests of the
@@ -233,6 +264,17 @@ pub fn print_stdout(text: &str) -> Result<(), CliError> {
             Err(CliError::input("-", e.to_string()))
         }
         _ => Ok(()),
+    }
+}
+
+/// A pause between writing the temporary file and renaming it, for the interrupt test:
+/// `BATTEN_PAUSE_BEFORE_RENAME_MS=N`.
+fn pause_point() {
+    if let Some(ms) = std::env::var("BATTEN_PAUSE_BEFORE_RENAME_MS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        std::thread::sleep(std::time::Duration::from_millis(ms));
     }
 }
 
