@@ -918,7 +918,7 @@ fn an_interrupted_write_leaves_the_old_output_and_no_temp_file() {
     let out = d.join("wave.svg");
     ok(&["convert", "formats/obj/wave.obj", "-o", s(&out)]);
     let before = std::fs::read(&out).unwrap();
-    let mut child = bin()
+    let child = bin()
         .args(["convert", "formats/obj/bezier.obj", "-o", s(&out)])
         .env("BATTEN_PAUSE_BEFORE_RENAME_MS", "20000")
         .stderr(Stdio::piped())
