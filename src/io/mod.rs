@@ -273,3 +273,22 @@ pub fn write_bytes(
         }
     })
 }
+
+/// Writes the paths to a file in the format its extension names (glTF with its buffer
+/// embedded). The file is written in place; the `batten` command writes atomically.
+pub fn write_file(
+    path: &std::path::Path,
+    paths: &[Path],
+    opts: &WriteOptions,
+) -> Result<Vec<Warning>, Error> {
+    let format = Format::from_path(path).ok_or_else(|| Error::Unrepresentable {
+        path: 0,
+        message: format!(
+            "{}: unknown format; name it .svg, .obj, .gltf or .glb",
+            path.display()
+        ),
+    })?;
+    let (bytes, warnings) = write_bytes(paths, format, opts)?;
+    std::fs::write(path, bytes)?;
+    Ok(warnings)
+}
