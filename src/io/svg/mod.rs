@@ -721,7 +721,8 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                     // was computed from an arc's centre form and differs in the last bits.
                     let near = (e - start).abs().max_element()
                         <= 8.0 * f64::EPSILON * e.abs().max(start.abs()).max_element();
-                    if closing && near {
+                    // (Not when it is the only segment: "M p L p Z" is a dot, "M p Z" nothing.)
+                    if closing && near && n > 1 {
                         continue;
                     }
                     if e.y == at.y && e.x != at.x {
