@@ -719,10 +719,13 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                     let e = b.truncate();
                     // The closing line is Z when it ends at the start, also when that start
                     // was computed from an arc's centre form and differs in the last bits.
-                    let near = (e - start).abs().max_element()
-                        <= 8.0 * f64::EPSILON * e.abs().max(start.abs()).max_element();
-                    // (Not when it is the only segment: "M p L p Z" is a dot, "M p Z" nothing.)
-                    if closing && near && n > 1 {
+                    let near = |p: DVec2, q: DVec2| {
+                        (p - q).abs().max_element()
+                            <= 8.0 * f64::EPSILON * p.abs().max(q.abs()).max_element()
+                    };
+                    // Not when the line has no length: Z adds a closing line only across a
+                    // gap, so "M p L p Z" (a dot) must keep its L.
+                    if closing && near(e, start) && !near(at, start) {
                         continue;
                     }
                     if e.y == at.y && e.x != at.x {
