@@ -712,6 +712,14 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
         let start = s;
         let start_read = at;
         let n = sub.segments.len();
+        let scale = sub
+            .segments
+            .iter()
+            .map(|g| match g {
+                Segment::Arc(a) => a.center.abs().max_element() + a.u.length() + a.v.length(),
+                g => g.start().abs().max(g.end().abs()).max_element(),
+            })
+            .fold(f64::MIN_POSITIVE, f64::max);
         for (k, seg) in sub.segments.iter().enumerate() {
             let closing = sub.closed && k + 1 == n;
             match seg {
@@ -719,9 +727,10 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                     let e = b.truncate();
                     // The closing line is Z when it ends at the start, also when that start
                     // was computed from an arc's centre form and differs in the last bits.
+                    // Within rounding of the subpath's own scale: an arc's end points come
+                    // from its centre form, off by a few ulps of its radius.
                     let near = |p: DVec2, q: DVec2| {
-                        (p - q).abs().max_element()
-                            <= 8.0 * f64::EPSILON * p.abs().max(q.abs()).max_element()
+                        (p - q).abs().max_element() <= 64.0 * f64::EPSILON * scale
                     };
                     // Not when the line has no length: Z adds a closing line only across a
                     // gap, so "M p L p Z" (a dot) must keep its L.
