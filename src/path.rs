@@ -64,7 +64,9 @@ impl Arc {
     /// parameterization as the SVG implementation notes prescribe (SVG 1.1 appendix F.6.5),
     /// with out-of-range radii scaled up (F.6.6). `rotation` is in degrees. Returns `None`
     /// when the arc is not drawn as an arc: equal end points (no segment at all) or a zero
-    /// radius (a straight line), or non-finite input.
+    /// radius (a straight line), or non-finite input; also (a straight line) when the radii
+    /// are so large against the chord that the centre form cannot reproduce the end points
+    /// to 1e-6 of the chord in f64.
     pub fn from_svg_endpoint(
         from: [f64; 2],
         radii: [f64; 2],
@@ -110,13 +112,23 @@ impl Arc {
         } else if sweep && delta < 0.0 {
             delta += tau;
         }
-        Some(Arc {
+        let arc = Arc {
             center: DVec3::new(cx, cy, 0.0),
             u: DVec3::new(cos, sin, 0.0) * rx,
             v: DVec3::new(-sin, cos, 0.0) * ry,
             start,
             sweep: delta,
-        })
+        };
+        // Radii many orders of magnitude beyond the chord put the centre so far away that
+        // f64 cannot bring the end points back from it: such an arc is, to the precision
+        // of its end points, the straight line between them (its sagitta is below 1e-10 of
+        // the chord when the end points are off by 1e-6 of it).
+        let chord = ((from[0] - to[0]).powi(2) + (from[1] - to[1]).powi(2)).sqrt();
+        let off = |p: DVec3, q: [f64; 2]| (p.x - q[0]).abs().max((p.y - q[1]).abs());
+        if off(arc.eval(0.0), from).max(off(arc.eval(1.0), to)) > 1e-6 * chord {
+            return None;
+        }
+        Some(arc)
     }
 
     /// The arc in SVG endpoint form, for an arc in a plane parallel to XY: radii and x-axis
