@@ -70,12 +70,17 @@ pub fn glb(data: &[u8]) {
     let _ = gltf::read(&g, &gltf::ReadOptions::default());
 }
 
+/// The drawing's magnitude: its end points, and for arcs their centre and radii, because
+/// an arc's end points come from its centre form and are only as precise as that is (a few
+/// ulps of `|centre| + radius`; exact end points in `Arc` would remove this).
 fn scale(paths: &[Path]) -> f64 {
     paths
         .iter()
         .flat_map(|p| p.segments())
-        .flat_map(|s| [s.start(), s.end()])
-        .map(|p| p.abs().max_element())
+        .map(|s| match s {
+            Segment::Arc(a) => a.center.abs().max_element() + a.u.length() + a.v.length(),
+            s => s.start().abs().max(s.end().abs()).max_element(),
+        })
         .fold(1.0, f64::max)
 }
 
