@@ -70,16 +70,23 @@ pub fn glb(data: &[u8]) {
     let _ = gltf::read(&g, &gltf::ReadOptions::default());
 }
 
-/// The drawing's magnitude: its end points, and for arcs their centre and radii, because
-/// an arc's end points come from its centre form and are only as precise as that is (a few
-/// ulps of `|centre| + radius`; exact end points in `Arc` would remove this).
+/// The drawing's magnitude: its control points (basis changes round relative to them, so a
+/// curve with one control point at 1e120 has end points only good to about 1e104), and for
+/// arcs their centre and radii, because an arc's end points come from its centre form and
+/// are only as precise as that is (a few ulps of `|centre| + radius`; exact end points in
+/// `Arc` would remove this).
 fn scale(paths: &[Path]) -> f64 {
     paths
         .iter()
         .flat_map(|p| p.segments())
         .map(|s| match s {
             Segment::Arc(a) => a.center.abs().max_element() + a.u.length() + a.v.length(),
-            s => s.start().abs().max(s.end().abs()).max_element(),
+            s => s
+                .control_points()
+                .unwrap_or_default()
+                .iter()
+                .map(|p| p.abs().max_element())
+                .fold(0.0, f64::max),
         })
         .fold(1.0, f64::max)
 }
