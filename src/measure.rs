@@ -554,3 +554,56 @@ impl Subpath {
             .sum()
     }
 }
+
+/// The segment as cubic Bezier pieces within `tolerance`, each with the parameter interval
+/// `[a, b]` of the segment it covers: the cubic Hermite interpolant of the segment's ends and
+/// end derivatives over that interval, halved until it fits. For polynomial segments the
+/// deviation is bounded exactly (the control points of the difference, after degree
+/// elevation, bound it); for arcs and rational segments it is measured at 65 parameters and
+/// a piece is accepted at half the tolerance. At most 2^24 pieces (depth 24).
+pub fn cubic_pieces(seg: &Segment, tolerance: f64) -> Vec<((f64, f64), [DVec3; 4])> {
+    let mut stack = vec![(0.0f64, 1.0f64, 0u32)];
+    let mut pieces = Vec::new();
+    while let Some((a, b, depth)) = stack.pop() {
+        let h = b - a;
+        let p0 = seg.eval(a);
+        let p3 = seg.eval(b);
+        let c = [
+            p0,
+            p0 + seg.eval_derivative(a) * (h / 3.0),
+            p3 - seg.eval_derivative(b) * (h / 3.0),
+            p3,
+        ];
+        let err = match seg {
+            Segment::Bezier(bz) => {
+                let sub = bz.subsegment(a, b);
+                match Bezier::new(c.to_vec()).map(|cb| cb.elevate_to(sub.degree())) {
+                    Ok(cb) => sub
+                        .points()
+                        .iter()
+                        .zip(cb.points())
+                        .map(|(p, q)| (*p - *q).length())
+                        .fold(0.0, f64::max),
+                    Err(_) => f64::INFINITY,
+                }
+            }
+            _ => {
+                let cb = CubicBez { points: c };
+                (0..=64)
+                    .map(|k| {
+                        let t = k as f64 / 64.0;
+                        (seg.eval(a + h * t) - cb.eval(t)).length() * 2.0
+                    })
+                    .fold(0.0, f64::max)
+            }
+        };
+        if err <= tolerance || depth >= 24 || !err.is_finite() {
+            pieces.push(((a, b), c));
+        } else {
+            let m = 0.5 * (a + b);
+            stack.push((m, b, depth + 1));
+            stack.push((a, m, depth + 1));
+        }
+    }
+    pieces
+}

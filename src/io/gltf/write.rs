@@ -2,7 +2,6 @@
 //! `CUBICSPLINE` translation animation plus a flattened preview, JSON through `gltf-json`.
 
 use super::{EXTRAS_KEY, glb};
-use crate::bezier::Bezier;
 use crate::io::Error;
 use crate::path::{CurveKind, CurveSource, Path, Segment, Subpath};
 use glam::DVec3;
@@ -221,65 +220,6 @@ fn cubic_from(points: &[DVec3]) -> [DVec3; 4] {
     }
 }
 
-/// Splits a segment into cubics within `tol`: each piece is the cubic Hermite interpolant of
-/// the segment's ends and end derivatives over its parameter interval. For polynomial
-/// segments the deviation is bounded exactly (the difference's Bezier control points, after
-/// degree elevation, bound it); for arcs and rational segments it is measured at 64
-/// parameters and a piece is accepted at half the tolerance.
-fn approximate(seg: &Segment, index: usize, tol: f64, out: &mut Vec<Piece>) {
-    let mut stack = vec![(0.0f64, 1.0f64, 0u32)];
-    let mut pieces = Vec::new();
-    while let Some((a, b, depth)) = stack.pop() {
-        let h = b - a;
-        let p0 = seg.eval(a);
-        let p3 = seg.eval(b);
-        let c = [
-            p0,
-            p0 + seg.eval_derivative(a) * (h / 3.0),
-            p3 - seg.eval_derivative(b) * (h / 3.0),
-            p3,
-        ];
-        let err = match seg {
-            Segment::Bezier(bz) => {
-                let sub = bz.subsegment(a, b);
-                let n = sub.degree();
-                let cubic = Bezier::new(c.to_vec()).map(|cb| cb.elevate_to(n));
-                match cubic {
-                    Ok(cb) => sub
-                        .points()
-                        .iter()
-                        .zip(cb.points())
-                        .map(|(p, q)| (*p - *q).length())
-                        .fold(0.0, f64::max),
-                    Err(_) => f64::INFINITY,
-                }
-            }
-            _ => {
-                let cb = crate::bezier::CubicBez { points: c };
-                (0..=64)
-                    .map(|k| {
-                        let t = k as f64 / 64.0;
-                        (seg.eval(a + h * t) - cb.eval(t)).length() * 2.0
-                    })
-                    .fold(0.0, f64::max)
-            }
-        };
-        if err <= tol || depth >= 24 || !err.is_finite() {
-            pieces.push(Piece {
-                points: c,
-                degree: 3,
-                span: (a, b),
-                segment: index,
-            });
-        } else {
-            let m = 0.5 * (a + b);
-            stack.push((m, b, depth + 1));
-            stack.push((a, m, depth + 1));
-        }
-    }
-    out.extend(pieces);
-}
-
 fn pieces_of(sub: &Subpath, tol: f64) -> Vec<Piece> {
     let mut out = Vec::new();
     for (i, seg) in sub.segments.iter().enumerate() {
@@ -294,7 +234,14 @@ fn pieces_of(sub: &Subpath, tol: f64) -> Vec<Piece> {
             Segment::Bezier(b) if b.degree() <= 3 => {
                 out.push(whole(cubic_from(b.points()), b.degree().max(1) as u64))
             }
-            _ => approximate(seg, i, tol, &mut out),
+            _ => out.extend(crate::measure::cubic_pieces(seg, tol).into_iter().map(
+                |(span, points)| Piece {
+                    points,
+                    degree: 3,
+                    span,
+                    segment: i,
+                },
+            )),
         }
     }
     out
