@@ -52,13 +52,9 @@ pub fn simplify_points(points: &[DVec3], tolerance: f64) -> Vec<DVec3> {
 /// returned unchanged. A closed polyline is split at the point farthest from its start, so
 /// that both halves keep their shape. Knots are dropped when points are.
 pub fn simplify_subpath(sub: &Subpath, tolerance: f64) -> Subpath {
-    let lines =
-        !sub.segments.is_empty() && sub.segments.iter().all(|s| matches!(s, Segment::Line(_)));
-    if !lines {
+    let Some(pts) = sub.polyline_points() else {
         return sub.clone();
-    }
-    let mut pts = vec![sub.segments[0].start()];
-    pts.extend(sub.segments.iter().map(Segment::end));
+    };
     let kept = if sub.closed && pts.len() > 3 {
         let far = (1..pts.len() - 1)
             .max_by(|&i, &j| pts[i].distance(pts[0]).total_cmp(&pts[j].distance(pts[0])))

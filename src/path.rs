@@ -394,6 +394,19 @@ impl Subpath {
         })
     }
 
+    /// The vertices of a polyline: every segment is a [`Segment::Line`] (and there is at
+    /// least one); `None` otherwise. The first segment's start, then every segment's end.
+    pub fn polyline_points(&self) -> Option<Vec<DVec3>> {
+        let first = self.segments.first()?;
+        if !self.segments.iter().all(|s| matches!(s, Segment::Line(_))) {
+            return None;
+        }
+        let mut pts = Vec::with_capacity(self.segments.len() + 1);
+        pts.push(first.start());
+        pts.extend(self.segments.iter().map(Segment::end));
+        Some(pts)
+    }
+
     /// The knots, if any were given.
     pub fn knots(&self) -> Option<&[f64]> {
         self.knots.as_deref()

@@ -165,15 +165,6 @@ fn convert_one(
     Ok(report)
 }
 
-fn polyline_points(s: &Subpath) -> Option<Vec<batten::DVec3>> {
-    if s.segments.is_empty() || !s.segments.iter().all(|x| matches!(x, Segment::Line(_))) {
-        return None;
-    }
-    let mut pts = vec![s.segments[0].start()];
-    pts.extend(s.segments.iter().map(Segment::end));
-    Some(pts)
-}
-
 const BEZIER3: CurveSource = CurveSource {
     kind: CurveKind::Bezier,
     degree: 3,
@@ -208,7 +199,7 @@ fn clean_up(a: &ConvertArgs, doc: &mut Document, notes: &mut Vec<String>) -> Res
         for p in &mut doc.paths {
             let mut changed = false;
             for s in &mut p.subpaths {
-                if let Some(pts) = polyline_points(s) {
+                if let Some(pts) = s.polyline_points() {
                     if let Ok(f) = fit(&pts, s.closed, &opts) {
                         segs += f.subpath.segments.len();
                         *s = f.subpath;
@@ -254,7 +245,7 @@ fn clean_up(a: &ConvertArgs, doc: &mut Document, notes: &mut Vec<String>) -> Res
     if let Some(tol) = a.flatten {
         for p in &mut doc.paths {
             for s in &mut p.subpaths {
-                if polyline_points(s).is_none() && !s.segments.is_empty() {
+                if s.polyline_points().is_none() && !s.segments.is_empty() {
                     let pts = s.flatten(tol);
                     let segs = pts
                         .windows(2)

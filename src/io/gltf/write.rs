@@ -336,7 +336,8 @@ impl Writer {
         node
     }
 
-    fn line_primitive(
+    /// A primitive of the given mode over one POSITION accessor.
+    fn primitive(
         &mut self,
         pos: Index<json::Accessor>,
         mode: json::mesh::Mode,
@@ -396,7 +397,7 @@ impl Writer {
                     e["source"] = source_to_json(s);
                 }
                 let pos = self.positions(&pts, pi)?;
-                lines.push(self.line_primitive(pos, mode, extras(e)));
+                lines.push(self.primitive(pos, mode, extras(e)));
             } else {
                 self.animated(pi, sub, e, path, opts)?;
             }
@@ -431,7 +432,7 @@ impl Writer {
                     normalized: false,
                     sparse: None,
                 });
-                let mut prim = self.line_primitive(
+                let mut prim = self.primitive(
                     pos,
                     json::mesh::Mode::Triangles,
                     extras(js!({ "fill": pi })),
@@ -470,7 +471,8 @@ impl Writer {
         if let Some(s) = &path.source {
             e["source"] = source_to_json(s);
         }
-        let all_lines = sub.segments.iter().all(|s| matches!(s, Segment::Line(_)));
+        let polyline = sub.polyline_points();
+        let all_lines = polyline.is_some();
         let pieces = if all_lines {
             Vec::new()
         } else {
@@ -503,9 +505,7 @@ impl Writer {
             }
             t32.push(v);
         }
-        let (values, interpolation) = if all_lines {
-            let mut pts = vec![sub.segments[0].start()];
-            pts.extend(sub.segments.iter().map(Segment::end));
+        let (values, interpolation) = if let Some(pts) = polyline {
             (pts, json::animation::Interpolation::Linear)
         } else {
             e["degrees"] = js!(pieces.iter().map(|p| p.degree).collect::<Vec<_>>());
@@ -561,7 +561,7 @@ impl Writer {
             let pts = sub.flatten(opts.tolerance);
             if pts.len() >= 2 {
                 let pos = self.positions(&pts, pi)?;
-                let prim = self.line_primitive(
+                let prim = self.primitive(
                     pos,
                     json::mesh::Mode::LineStrip,
                     extras(js!({ "preview": pi })),

@@ -101,6 +101,16 @@ impl<'a, 'i> Reader<'a, 'i> {
         (p.row as usize, p.col as usize)
     }
 
+    /// An error at the start of an element.
+    fn error_at(&self, node: roxmltree::Node, message: String) -> Error {
+        let (line, column) = self.at(node.range().start);
+        Error::Syntax {
+            line,
+            column,
+            message,
+        }
+    }
+
     /// A problem in an attribute: an error when strict, else a warning.
     fn problem(
         &mut self,
@@ -142,20 +152,16 @@ impl<'a, 'i> Reader<'a, 'i> {
     ) -> Result<(), Error> {
         self.visits += 1;
         if self.visits > MAX_VISITS {
-            let (line, column) = self.at(node.range().start);
-            return Err(Error::Syntax {
-                line,
-                column,
-                message: format!("more than {MAX_VISITS} elements visited (through <use> copies?)"),
-            });
+            return Err(self.error_at(
+                node,
+                format!("more than {MAX_VISITS} elements visited (through <use> copies?)"),
+            ));
         }
         if depth > MAX_DEPTH {
-            let (line, column) = self.at(node.range().start);
-            return Err(Error::Syntax {
-                line,
-                column,
-                message: format!("elements or <use> references nested deeper than {MAX_DEPTH}"),
-            });
+            return Err(self.error_at(
+                node,
+                format!("elements or <use> references nested deeper than {MAX_DEPTH}"),
+            ));
         }
         let name = node.tag_name().name();
         if name == "defs" || name == "symbol" {
@@ -240,12 +246,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             return Ok(());
         };
         if !visiting.insert(target.id()) {
-            let (line, column) = self.at(node.range().start);
-            return Err(Error::Syntax {
-                line,
-                column,
-                message: format!("<use> reference cycle through '{id}'"),
-            });
+            return Err(self.error_at(node, format!("<use> reference cycle through '{id}'")));
         }
         let x = self.length(node, "x", Axis::X).unwrap_or(0.0);
         let y = self.length(node, "y", Axis::Y).unwrap_or(0.0);
@@ -280,15 +281,13 @@ impl<'a, 'i> Reader<'a, 'i> {
             .map(super::control_point_count)
             .sum::<usize>();
         if self.points > super::MAX_CONTROL_POINTS {
-            let (line, column) = self.at(node.range().start);
-            return Err(Error::Syntax {
-                line,
-                column,
-                message: format!(
+            return Err(self.error_at(
+                node,
+                format!(
                     "more than {} control points in the document (through <use> copies?)",
                     super::MAX_CONTROL_POINTS
                 ),
-            });
+            ));
         }
         let m3 = to_3d(m);
         let identity = m == DAffine2::IDENTITY;
