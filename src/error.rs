@@ -67,6 +67,16 @@ pub enum Error {
         /// source's control point would have to move.
         deviation: f64,
     },
+    /// A B-spline knot vector broke one of its rules (non-decreasing, multiplicity at most
+    /// degree + 1, a non-empty domain).
+    BadKnotVector {
+        /// The index of the knot where the rule fails.
+        index: usize,
+        /// The knot's value.
+        value: f64,
+        /// The rule, e.g. "knots must not decrease".
+        rule: &'static str,
+    },
     /// A matrix given as a basis is singular (or too ill-conditioned to invert).
     SingularBasis {
         /// The smallest pivot met during elimination.
@@ -112,6 +122,9 @@ impl fmt::Display for Error {
                 f,
                 "not representable as a {target}: joint {joint} is off by {deviation:e}"
             ),
+            Error::BadKnotVector { index, value, rule } => {
+                write!(f, "knot {index} ({value}): {rule}")
+            }
             Error::SingularBasis { pivot } => write!(
                 f,
                 "basis matrix is singular or ill-conditioned (smallest pivot {pivot:e})"

@@ -40,6 +40,7 @@
 //! - [`vector`]: the [`Vector`] trait over glam's `DVec2`, `DVec3`, `DVec4`;
 //! - [`basis`]: 4x4 basis matrices, the lecture's `T_BH` and `T_CH`, and [`Conversion`];
 //! - [`bezier`]: [`Bezier`] (any degree), [`CubicBez`], [`RationalBezier`];
+//! - [`bspline`]: [`BSpline`], B-splines and NURBS on any knot vector;
 //! - [`lagrange`]: [`Lagrange`] interpolation;
 //! - [`path`]: the interchange model, [`Path`], [`Subpath`], [`Segment`], [`Arc`];
 //! - [`spline`]: spline construction through points and conversion between spline forms;
@@ -52,6 +53,7 @@
 
 pub mod basis;
 pub mod bezier;
+pub mod bspline;
 pub mod clean;
 pub mod continuity;
 mod dd;
@@ -68,6 +70,7 @@ pub mod vector;
 
 pub use basis::{Basis, Conversion, CustomBasis, Matrix4, T_BH, T_CH, Tension};
 pub use bezier::{Bezier, CubicBez, RationalBezier};
+pub use bspline::BSpline;
 pub use error::{Error, Result};
 pub use lagrange::Lagrange;
 pub use path::{Arc, CurveKind, CurveSource, Path, Segment, Subpath};
