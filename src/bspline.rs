@@ -466,6 +466,11 @@ impl<V: Homogeneous> BSpline<V> {
         &self.points
     }
 
+    /// The control points, for editing inside the crate (callers keep them finite).
+    pub(crate) fn points_mut(&mut self) -> &mut [V] {
+        &mut self.points
+    }
+
     /// The weights of a NURBS curve; `None` for a polynomial B-spline.
     pub fn weights(&self) -> Option<&[f64]> {
         self.weights.as_deref()

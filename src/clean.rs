@@ -173,12 +173,12 @@ pub fn snap(paths: &mut Vec<Path>, tolerance: f64) -> SnapReport {
             }
             let target = s / n as f64;
             let d = target - ends[end];
-            if d != DVec3::ZERO {
+            let sub = &mut paths[pi].subpaths[si];
+            let idx = if at_end { sub.segments.len() - 1 } else { 0 };
+            // Rigid segments (arcs, rational, unclamped B-splines) stay; their gap remains.
+            if d != DVec3::ZERO && sub.segments[idx].move_end(at_end, target) {
                 report.moved += 1;
                 report.max_move = report.max_move.max(d.length());
-                let sub = &mut paths[pi].subpaths[si];
-                let idx = if at_end { sub.segments.len() - 1 } else { 0 };
-                move_end(&mut sub.segments[idx], at_end, target);
             }
         }
     }
@@ -284,25 +284,4 @@ fn next_piece(
         members[0]
     };
     (other / 2 != end / 2).then_some((other / 2, other))
-}
-
-/// Moves a segment's start (or end) to `target`, moving the neighbouring control point by
-/// the same offset so that the tangent direction is kept.
-fn move_end(s: &mut Segment, at_end: bool, target: DVec3) {
-    match s {
-        Segment::Line(p) => p[usize::from(at_end)] = target,
-        Segment::Bezier(b) => {
-            let pts = b.points_mut();
-            let n = pts.len() - 1;
-            let (i, j) = if at_end { (n, n - 1) } else { (0, 1) };
-            let d = target - pts[i];
-            pts[i] = target;
-            if n > 1 {
-                pts[j] += d;
-            }
-        }
-        // Arcs and rational segments are rigid: they stay as they are, and the gap they
-        // leave is within the tolerance.
-        Segment::Arc(_) | Segment::Rational(_) => {}
-    }
 }

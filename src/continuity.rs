@@ -212,6 +212,36 @@ pub fn analyze(sub: &Subpath, tol: &Tolerances) -> Vec<JointReport> {
         .collect()
 }
 
+/// Classifies the joints inside a B-spline: one report per interior breakpoint, between the
+/// Bezier pieces that meet there, with derivatives taken with respect to the spline's own
+/// parameter (the pieces' knot intervals), exactly as [`analyze`] does for a Bezier chain
+/// with knots. `index` is the breakpoint's position among the interior ones (`incoming`
+/// and `outgoing` the pieces). The measured class is at least what the knot's multiplicity
+/// guarantees (see [`crate::bspline::BSpline::knot_continuity`]); it is higher where the
+/// control points happen to make the curve smoother.
+pub fn analyze_knots(b: &crate::bspline::BSpline<DVec3>, tol: &Tolerances) -> Vec<JointReport> {
+    let seg = Segment::BSpline(b.clone());
+    let pieces = seg.pieces();
+    let breaks = b.breakpoints();
+    (1..pieces.len())
+        .map(|j| {
+            let r = classify(
+                &pieces[j - 1],
+                breaks[j] - breaks[j - 1],
+                &pieces[j],
+                breaks[j + 1] - breaks[j],
+                tol,
+            );
+            JointReport {
+                index: j - 1,
+                incoming: j - 1,
+                outgoing: j,
+                ..r
+            }
+        })
+        .collect()
+}
+
 /// Settings for [`enforce`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EnforceOptions {
@@ -283,32 +313,6 @@ fn set_handle(s: &mut Segment, at_end: bool, to: DVec3) {
         let pts = b.points_mut();
         let i = if at_end { pts.len() - 2 } else { 1 };
         pts[i] = to;
-    }
-}
-
-/// Moves an end point (and its handle with it, keeping the tangent) to `to`; arcs and
-/// rational segments do not move.
-fn move_end(s: &mut Segment, at_end: bool, to: DVec3) {
-    match s {
-        Segment::Line(p) => {
-            let i = if at_end { 1 } else { 0 };
-            p[i] = to;
-        }
-        Segment::Bezier(b) => {
-            let pts = b.points_mut();
-            let n = pts.len();
-            let (e, h) = if at_end {
-                (n - 1, n.saturating_sub(2))
-            } else {
-                (0, 1.min(n - 1))
-            };
-            let delta = to - pts[e];
-            pts[e] = to;
-            if h != e && n > 2 {
-                pts[h] += delta;
-            }
-        }
-        Segment::Rational(_) | Segment::Arc(_) => {}
     }
 }
 
@@ -400,8 +404,8 @@ pub fn enforce(
                 report.unenforceable.push(index);
                 continue;
             };
-            move_end(&mut sub.segments[i], true, m);
-            move_end(&mut sub.segments[j], false, m);
+            sub.segments[i].move_end(true, m);
+            sub.segments[j].move_end(false, m);
             changed = true;
         }
         if level >= Continuity::G1 {
@@ -483,7 +487,11 @@ fn prepare(s: &mut Segment, bend_lines: bool) -> bool {
 }
 
 fn movable_end(s: &Segment) -> bool {
-    matches!(s, Segment::Line(_) | Segment::Bezier(_))
+    match s {
+        Segment::Line(_) | Segment::Bezier(_) => true,
+        Segment::BSpline(b) => b.is_clamped(),
+        _ => false,
+    }
 }
 
 /// Aligns (G1) or equalizes (C1) the handles at joint (i, j).

@@ -137,7 +137,8 @@ pub struct ConvertArgs {
     /// Also write closed planar paths as triangle meshes (glTF and OBJ).
     #[arg(long)]
     pub fill: bool,
-    /// How far glTF approximations (arcs, rational, high degree) and previews may deviate.
+    /// How far approximations may deviate (absolute, in drawing units): glTF curve pieces
+    /// and previews, and curves SVG cannot hold (degree > 3, non-conic rational).
     #[arg(long, default_value_t = 1e-3, value_name = "TOL")]
     pub tolerance: f64,
     /// Decimal places in SVG output (default: the shortest exact form).

@@ -48,6 +48,18 @@ fn integrate<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64, accuracy: f64) -> f64 {
 /// which is reliable for smooth speed; at a cusp (zero speed) the rule subdivides until
 /// its depth limit.
 pub fn arc_length(s: &Segment, t0: f64, t1: f64, accuracy: f64) -> f64 {
+    if let Some(parts) = spline_parts(s) {
+        let (lo, hi) = (t0.min(t1), t0.max(t1));
+        let n = parts.len() as f64;
+        return parts
+            .iter()
+            .filter(|(a, b, _)| *b > lo && *a < hi)
+            .map(|(a, b, piece)| {
+                let (x, y) = (((lo - a) / (b - a)).max(0.0), ((hi - a) / (b - a)).min(1.0));
+                arc_length(piece, x, y, accuracy / n)
+            })
+            .sum();
+    }
     match s {
         Segment::Line([a, b]) => a.distance(*b) * (t1 - t0).abs(),
         Segment::Bezier(b) => {
@@ -99,6 +111,18 @@ pub fn parameter_at_length(s: &Segment, length: f64, accuracy: f64) -> f64 {
 /// best samples, and compared with both end points. A minimum narrower than the sample
 /// spacing can be missed; refine by splitting the segment where that matters.
 pub fn nearest(s: &Segment, q: DVec3) -> (f64, f64) {
+    if let Some(parts) = spline_parts(s) {
+        return parts
+            .iter()
+            .map(|(a, b, piece)| {
+                let (t, d) = nearest(piece, q);
+                (a + (b - a) * t, d)
+            })
+            .fold(
+                (0.0, f64::INFINITY),
+                |best, r| if r.1 < best.1 { r } else { best },
+            );
+    }
     if let Segment::Line([a, b]) = s {
         let d = *b - *a;
         let l2 = d.length_squared();
@@ -183,7 +207,29 @@ pub fn bounds(s: &Segment) -> (DVec3, DVec3) {
                 .fold((p[0], p[0]), |(lo, hi), q| (lo.min(*q), hi.max(*q)))
         }
         Segment::Arc(a) => arc_bounds(a),
+        Segment::BSpline(_) => s
+            .pieces()
+            .iter()
+            .map(bounds)
+            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+            .unwrap_or((s.start(), s.start())),
     }
+}
+
+/// The Bezier pieces of a B-spline segment with the segment-parameter interval each covers;
+/// `None` for the other kinds.
+fn spline_parts(s: &Segment) -> Option<Vec<(f64, f64, Segment)>> {
+    if !matches!(s, Segment::BSpline(_)) {
+        return None;
+    }
+    let t = s.piece_parameters();
+    Some(
+        s.pieces()
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| (t[i], t[i + 1], p))
+            .collect(),
+    )
 }
 
 fn arc_bounds(a: &Arc) -> (DVec3, DVec3) {
@@ -479,6 +525,11 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
 pub fn flatten(s: &Segment, tolerance: f64, out: &mut Vec<DVec3>) {
     match s {
         Segment::Line([_, b]) => out.push(*b),
+        Segment::BSpline(_) => {
+            for piece in s.pieces() {
+                flatten(&piece, tolerance, out);
+            }
+        }
         Segment::Bezier(b) => flatten_bezier(b.points(), tolerance, out),
         Segment::Rational(r) => {
             // Flatten the rational curve by its own hull: subdivide the homogeneous curve.
@@ -562,6 +613,16 @@ impl Subpath {
 /// elevation, bound it); for arcs and rational segments it is measured at 65 parameters and
 /// a piece is accepted at half the tolerance. At most 2^24 pieces (depth 24).
 pub fn cubic_pieces(seg: &Segment, tolerance: f64) -> Vec<((f64, f64), [DVec3; 4])> {
+    if let Some(parts) = spline_parts(seg) {
+        return parts
+            .iter()
+            .flat_map(|(a, b, piece)| {
+                cubic_pieces(piece, tolerance)
+                    .into_iter()
+                    .map(move |((x, y), c)| ((a + (b - a) * x, a + (b - a) * y), c))
+            })
+            .collect();
+    }
     let mut stack = vec![(0.0f64, 1.0f64, 0u32)];
     let mut pieces = Vec::new();
     while let Some((a, b, depth)) = stack.pop() {
@@ -606,4 +667,58 @@ pub fn cubic_pieces(seg: &Segment, tolerance: f64) -> Vec<((f64, f64), [DVec3; 4
         }
     }
     pieces
+}
+
+/// The segment as segments that SVG path data can hold (lines, Bezier curves up to cubics,
+/// elliptic arcs), with the largest deviation of the result from the segment (0 when the
+/// conversion is exact up to rounding).
+///
+/// Exact: lines, Bezier curves up to degree 3 and arcs as they are; rational curves whose
+/// weights are all equal as Bezier curves; rational quadratics that are elliptic or
+/// circular arcs (see [`Arc::from_rational`]) as arcs; B-splines piece by piece. The rest
+/// (Bezier curves above degree 3, other rational curves) become cubic pieces within
+/// `tolerance` ([`cubic_pieces`]), and the deviation returned is measured at 33 parameters of
+/// each piece.
+pub fn cubic_or_arc(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
+    match seg {
+        Segment::Line(_) | Segment::Arc(_) => (vec![seg.clone()], 0.0),
+        Segment::Bezier(b) if b.degree() <= 3 => (vec![seg.clone()], 0.0),
+        Segment::Rational(r) if r.is_polynomial() && r.degree() <= 3 => {
+            match Bezier::new(r.points()) {
+                Ok(b) => (vec![Segment::Bezier(b)], 0.0),
+                Err(_) => approximate(seg, tolerance),
+            }
+        }
+        Segment::Rational(r) => match Arc::from_rational(r) {
+            Some(a) => (vec![Segment::Arc(a)], 0.0),
+            None => approximate(seg, tolerance),
+        },
+        Segment::BSpline(_) => {
+            let mut out = Vec::new();
+            let mut dev = 0.0f64;
+            for piece in seg.pieces() {
+                let (s, d) = cubic_or_arc(&piece, tolerance);
+                out.extend(s);
+                dev = dev.max(d);
+            }
+            (out, dev)
+        }
+        Segment::Bezier(_) => approximate(seg, tolerance),
+    }
+}
+
+fn approximate(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
+    let mut dev = 0.0f64;
+    let mut out = Vec::new();
+    for ((a, b), c) in cubic_pieces(seg, tolerance) {
+        let cb = CubicBez { points: c };
+        for k in 0..=32 {
+            let t = k as f64 / 32.0;
+            dev = dev.max(seg.eval(a + (b - a) * t).distance(cb.eval(t)));
+        }
+        if let Ok(b) = Bezier::new(c.to_vec()) {
+            out.push(Segment::Bezier(b));
+        }
+    }
+    (out, dev)
 }

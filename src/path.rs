@@ -6,6 +6,7 @@
 //! `z = 0` and write back exactly.
 
 use crate::bezier::{Bezier, RationalBezier};
+use crate::bspline::BSpline;
 use crate::error::{Error, Result, check_knots, check_points};
 use crate::vector::{DVec3, Vector};
 use glam::DAffine3;
@@ -193,6 +194,45 @@ impl Arc {
             .collect()
     }
 
+    /// The elliptic (or circular) arc that a rational quadratic Bezier curve traces, when it
+    /// is one: weights `(w0, w1, w2)` with `w1 / sqrt(w0 w2) < 1` (an ellipse; `= 1` is a
+    /// parabola, `> 1` a hyperbola) and control points not collinear. `None` otherwise.
+    ///
+    /// In standard form (end weights 1, middle weight `w`) the curve is the affine image of a
+    /// circular arc of sweep `2 acos(w)`, so with `M = (P0 + P2) / 2` the centre is
+    /// `C = (M - w^2 P1) / (1 - w^2)`, `u = P0 - C`, and `v` follows from
+    /// `P2 = C + u cos(s) + v sin(s)`. Exact up to rounding; the parameterization is not
+    /// kept (an arc's angle is not the rational curve's parameter), only the point set and
+    /// its direction.
+    pub fn from_rational(r: &RationalBezier<DVec3>) -> Option<Arc> {
+        if r.degree() != 2 {
+            return None;
+        }
+        let (p, w) = (r.points(), r.weights());
+        let wm = w[1] / (w[0] * w[2]).sqrt();
+        if !(wm > 0.0 && wm < 1.0) {
+            return None;
+        }
+        let m = (p[0] + p[2]) * 0.5;
+        let w2 = wm * wm;
+        let center = (m - p[1] * w2) / (1.0 - w2);
+        let sweep = 2.0 * wm.acos();
+        let u = p[0] - center;
+        let v = (p[2] - center - u * sweep.cos()) / sweep.sin();
+        let arc = Arc {
+            center,
+            u,
+            v,
+            start: 0.0,
+            sweep,
+        };
+        let ok = [center, u, v].iter().all(|x| x.is_finite())
+            && u.cross(v).length() > 0.0
+            && arc.eval(0.5).distance(r.eval(0.5))
+                <= 1e-9 * (p[0].abs().max(p[1].abs()).max(p[2].abs()).max_element()).max(1e-300);
+        ok.then_some(arc)
+    }
+
     fn angle(&self, t: f64) -> f64 {
         self.start + self.sweep * t
     }
@@ -227,6 +267,10 @@ pub enum Segment {
     Rational(RationalBezier<DVec3>),
     /// An elliptical arc.
     Arc(Arc),
+    /// A B-spline or NURBS curve kept as the file gave it (degree, knots, weights, control
+    /// points); the segment's parameter `t` in [0, 1] runs linearly over the spline's
+    /// domain. Algorithms that need Bezier form use [`Segment::pieces`].
+    BSpline(BSpline<DVec3>),
 }
 
 impl Segment {
@@ -258,6 +302,7 @@ impl Segment {
             Segment::Bezier(b) => b.eval(t),
             Segment::Rational(r) => r.eval(t),
             Segment::Arc(a) => a.eval(t),
+            Segment::BSpline(b) => b.eval(spline_parameter(b, t)),
         }
     }
 
@@ -268,6 +313,10 @@ impl Segment {
             Segment::Bezier(b) => b.eval_derivative(t),
             Segment::Rational(r) => r.eval_derivative(t),
             Segment::Arc(a) => a.eval_derivative(t),
+            Segment::BSpline(b) => {
+                let (lo, hi) = b.domain();
+                b.eval_derivative(spline_parameter(b, t)) * (hi - lo)
+            }
         }
     }
 
@@ -284,17 +333,67 @@ impl Segment {
                 (r.eval_derivative(b) - r.eval_derivative(a)) / (b - a)
             }
             Segment::Arc(a) => a.eval_second_derivative(t),
+            Segment::BSpline(b) => {
+                let (lo, hi) = b.domain();
+                b.derivatives(spline_parameter(b, t), 2)[2] * ((hi - lo) * (hi - lo))
+            }
         }
     }
 
     /// The control points of a polynomial or rational segment, or the end points of a line;
-    /// `None` for an arc.
+    /// `None` for an arc. For a B-spline these are its Bezier pieces' control points in
+    /// order (the first and last are the curve's end points); its own control polygon is
+    /// [`BSpline::points`].
     pub fn control_points(&self) -> Option<Vec<DVec3>> {
         match self {
             Segment::Line(p) => Some(p.to_vec()),
             Segment::Bezier(b) => Some(b.points().to_vec()),
             Segment::Rational(r) => Some(r.points()),
             Segment::Arc(_) => None,
+            Segment::BSpline(b) => {
+                let mut out = Vec::new();
+                for (i, piece) in b.rational_pieces().iter().enumerate() {
+                    let pts = piece.points();
+                    out.extend_from_slice(if i == 0 { &pts } else { &pts[1..] });
+                }
+                Some(out)
+            }
+        }
+    }
+
+    /// The segment as segments without B-splines: a B-spline becomes its Bezier pieces
+    /// (rational pieces for a NURBS curve), one per non-empty knot span in order, meeting at
+    /// the parameters of [`Segment::piece_parameters`]; every other kind is itself.
+    pub fn pieces(&self) -> Vec<Segment> {
+        match self {
+            Segment::BSpline(b) if b.is_rational() => b
+                .rational_pieces()
+                .into_iter()
+                .map(Segment::Rational)
+                .collect(),
+            Segment::BSpline(b) => b.bezier_pieces().into_iter().map(Segment::Bezier).collect(),
+            other => vec![other.clone()],
+        }
+    }
+
+    /// The segment parameters (in [0, 1]) at which the pieces of [`Segment::pieces`] meet,
+    /// both ends included: `[0, 1]` for every kind but a B-spline.
+    pub fn piece_parameters(&self) -> Vec<f64> {
+        match self {
+            Segment::BSpline(b) => {
+                let (lo, hi) = b.domain();
+                let n = b.breakpoints();
+                let last = n.len() - 1;
+                n.iter()
+                    .enumerate()
+                    .map(|(i, u)| match i {
+                        0 => 0.0,
+                        i if i == last => 1.0,
+                        _ => (u - lo) / (hi - lo),
+                    })
+                    .collect()
+            }
+            _ => vec![0.0, 1.0],
         }
     }
 
@@ -326,6 +425,37 @@ impl Segment {
             })
     }
 
+    /// Moves the start (`at_end = false`) or the end to `to`, moving the neighbouring
+    /// control point by the same offset so that the tangent direction is kept. Arcs,
+    /// rational segments and unclamped B-splines are rigid and stay as they are; returns
+    /// whether the segment moved.
+    pub fn move_end(&mut self, at_end: bool, to: DVec3) -> bool {
+        let shift = |pts: &mut [DVec3]| {
+            let n = pts.len();
+            let (e, h) = if at_end { (n - 1, n - 2) } else { (0, 1) };
+            let delta = to - pts[e];
+            pts[e] = to;
+            if n > 2 {
+                pts[h] += delta;
+            }
+        };
+        match self {
+            Segment::Line(p) => {
+                p[usize::from(at_end)] = to;
+                true
+            }
+            Segment::Bezier(b) if b.degree() >= 1 => {
+                shift(b.points_mut());
+                true
+            }
+            Segment::BSpline(b) if b.is_clamped() => {
+                shift(b.points_mut());
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// The segment traversed backwards.
     pub fn reversed(&self) -> Segment {
         match self {
@@ -337,6 +467,7 @@ impl Segment {
                 sweep: -a.sweep,
                 ..*a
             }),
+            Segment::BSpline(b) => Segment::BSpline(b.reversed()),
         }
     }
 
@@ -354,8 +485,15 @@ impl Segment {
                 v: m.transform_vector3(a.v),
                 ..*a
             }),
+            Segment::BSpline(b) => Segment::BSpline(b.map_points(p)),
         }
     }
+}
+
+/// The B-spline parameter for the segment parameter `t` (exact at the ends).
+fn spline_parameter(b: &BSpline<DVec3>, t: f64) -> f64 {
+    let (lo, hi) = b.domain();
+    if t == 1.0 { hi } else { lo + (hi - lo) * t }
 }
 
 /// A chain of segments, open or closed, with optional knots at the joints.
@@ -482,11 +620,9 @@ pub enum CurveKind {
         /// How many control points each segment advances.
         step: usize,
     },
-    /// A B-spline with its knot vector.
-    BSpline {
-        /// The knots.
-        knots: Vec<f64>,
-    },
+    /// A B-spline or NURBS curve (its degree, knots and weights are in the
+    /// [`Segment::BSpline`] segments themselves).
+    BSpline,
     /// Hermite segments (values and tangents), as glTF CUBICSPLINE samplers carry them.
     Hermite,
 }

@@ -149,11 +149,7 @@ fn basis_chooses_the_obj_curve_type() {
         ),
         ("cardinal", "cstype cardinal", CurveKind::CatmullRom),
         ("taylor", "cstype taylor", CurveKind::Taylor),
-        (
-            "bspline",
-            "cstype bspline",
-            CurveKind::BSpline { knots: vec![] },
-        ),
+        ("bspline", "cstype bspline", CurveKind::BSpline),
     ] {
         let out = d.join(format!("{basis}.obj"));
         ok(&[
@@ -171,10 +167,22 @@ fn basis_chooses_the_obj_curve_type() {
             std::mem::discriminant(&back.paths[0].source.as_ref().unwrap().kind),
             std::mem::discriminant(&kind)
         );
-        let b = back.paths[0].segments().count();
+        let b: usize = back.paths[0].segments().map(|s| s.pieces().len()).sum();
         let a = original.paths[0].segments().count();
-        // A B-spline comes back with one Bezier piece per knot span: same count here.
+        // A B-spline is one segment with one Bezier piece per knot span: same count here.
         assert_eq!(a, b, "{basis}");
+        if basis == "bspline" {
+            // The Catmull-Rom spline is C1: its minimal cubic B-spline has every interior
+            // knot twice, not three times (the Bezier-knot form).
+            let Some(batten::Segment::BSpline(sp)) = back.paths[0].segments().next() else {
+                panic!("bspline: not read as a B-spline");
+            };
+            assert!(
+                sp.knot_continuity().iter().all(|k| k.multiplicity == 2),
+                "{:?}",
+                sp.knots()
+            );
+        }
     }
     // Without --basis, the path's own type (cardinal) is kept.
     let out = d.join("same.obj");

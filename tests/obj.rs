@@ -211,10 +211,12 @@ fn our_samples_read_as_documented() {
     let c = &circle.paths[0];
     assert!(matches!(
         c.source.as_ref().unwrap().kind,
-        CurveKind::BSpline { .. }
+        CurveKind::BSpline
     ));
     assert!(c.source.as_ref().unwrap().rational);
-    assert_eq!(c.subpaths[0].segments.len(), 4);
+    // One NURBS segment of four quadratic spans, kept as the file gives it.
+    assert_eq!(c.subpaths[0].segments.len(), 1);
+    assert_eq!(c.subpaths[0].segments[0].pieces().len(), 4);
     for k in 0..=100 {
         let p = at(c, k as f64 / 100.0);
         assert!((p.length() - 1.0).abs() <= 1e-15, "{p}");

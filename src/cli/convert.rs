@@ -131,6 +131,7 @@ fn convert_one(
     clean_up(a, &mut doc, &mut notes).map_err(|m| CliError::input(&name, m))?;
     let mut opts = io::WriteOptions::default();
     opts.svg.precision = a.precision;
+    opts.svg.approximate = Some(a.tolerance);
     opts.obj.curve_type = match a.basis {
         None => CurveType::Source,
         Some(BasisArg::Bezier) => CurveType::Bezier,

@@ -60,13 +60,22 @@ pub fn run(a: &InspectArgs) -> Result<ExitCode, CliError> {
 }
 
 fn kind_name(p: &Path, s: &Subpath) -> &'static str {
+    if s.segments
+        .iter()
+        .any(|x| matches!(x, Segment::BSpline(b) if b.is_rational()))
+    {
+        return "nurbs";
+    }
+    if s.segments.iter().any(|x| matches!(x, Segment::BSpline(_))) {
+        return "bspline";
+    }
     match p.source.as_ref().map(|s| &s.kind) {
         Some(CurveKind::Polyline) => "polyline",
         Some(CurveKind::Bezier) => "bezier",
         Some(CurveKind::CatmullRom) => "catmull-rom",
         Some(CurveKind::Taylor) => "taylor",
         Some(CurveKind::BasisMatrix { .. }) => "bmatrix",
-        Some(CurveKind::BSpline { .. }) => "bspline",
+        Some(CurveKind::BSpline) => "bspline",
         Some(CurveKind::Hermite) => "hermite",
         None if s.segments.iter().all(|x| matches!(x, Segment::Line(_))) => "polyline",
         None => "curve",
@@ -79,7 +88,45 @@ fn degree(s: &Segment) -> usize {
         Segment::Bezier(b) => b.degree(),
         Segment::Rational(r) => r.degree(),
         Segment::Arc(_) => 2,
+        Segment::BSpline(b) => b.degree(),
     }
+}
+
+/// The B-spline segments of a subpath: degree, knots, weights and the continuity at each
+/// interior knot (guaranteed by its multiplicity, and measured).
+fn bsplines(s: &Subpath, tol: &Tolerances, corner_angle: f64) -> Vec<Value> {
+    s.segments
+        .iter()
+        .enumerate()
+        .filter_map(|(i, seg)| match seg {
+            Segment::BSpline(b) => {
+                let measured = batten::continuity::analyze_knots(b, tol);
+                let knots: Vec<Value> = b
+                    .knot_continuity()
+                    .iter()
+                    .zip(&measured)
+                    .map(|(k, j)| {
+                        let mut v = joint(j, corner_angle);
+                        v["knot"] = json!(k.knot);
+                        v["multiplicity"] = json!(k.multiplicity);
+                        v["guaranteed"] = json!(k.continuity.map(|c| format!("C{c}")));
+                        v
+                    })
+                    .collect();
+                Some(json!({
+                    "segment": i,
+                    "degree": b.degree(),
+                    "rational": b.is_rational(),
+                    "clamped": b.is_clamped(),
+                    "control_points": b.points().len(),
+                    "knot_count": b.knots().len(),
+                    "domain": [b.domain().0, b.domain().1],
+                    "knots": knots,
+                }))
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 fn v3(p: DVec3) -> Value {
@@ -135,6 +182,7 @@ pub fn report(doc: &Document, format: Format, file: &str, corner_angle: f64) -> 
                 "length": s.length(1e-9 * size),
                 "bounds": bounds,
                 "joints": joints,
+                "bsplines": bsplines(s, &tol, corner_angle),
             }));
         }
     }
@@ -173,6 +221,32 @@ fn table(r: &Value) -> String {
         );
         if let Some(b) = e["bounds"].as_array() {
             let _ = writeln!(out, "  bounds {} .. {}", b[0], b[1]);
+        }
+        for b in e["bsplines"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  segment {}: {} of degree {}, {} control points, {} knots, domain {}",
+                b["segment"],
+                if b["rational"].as_bool() == Some(true) {
+                    "NURBS"
+                } else {
+                    "B-spline"
+                },
+                b["degree"],
+                b["control_points"],
+                b["knot_count"],
+                b["domain"],
+            );
+            for k in b["knots"].as_array().into_iter().flatten() {
+                let _ = writeln!(
+                    out,
+                    "    knot {} (multiplicity {}): guaranteed {}, measured {}",
+                    k["knot"],
+                    k["multiplicity"],
+                    k["guaranteed"].as_str().unwrap_or("none (a break)"),
+                    k["continuity"].as_str().unwrap_or(""),
+                );
+            }
         }
         let joints = e["joints"].as_array().cloned().unwrap_or_default();
         if !joints.is_empty() {

@@ -122,6 +122,7 @@ pub(crate) fn control_point_count(s: &crate::path::Segment) -> usize {
         Segment::Bezier(b) => b.degree() + 1,
         Segment::Rational(r) => r.degree() + 1,
         Segment::Arc(_) => 3,
+        Segment::BSpline(b) => b.points().len(),
     }
 }
 

@@ -740,9 +740,7 @@ impl Reader {
                 matrix: self.bmat.clone().unwrap_or_default(),
                 step: self.step.unwrap_or(0),
             },
-            Kind::BSpline => CurveKind::BSpline {
-                knots: parm.clone(),
-            },
+            Kind::BSpline => CurveKind::BSpline,
         };
         let points: Vec<DVec4> = c
             .indices
@@ -756,6 +754,22 @@ impl Reader {
                 }
             })
             .collect();
+        if kind == Kind::BSpline {
+            let b = bspline(&points, degree, &parm, c.u0, c.u1, self.rational)?;
+            let (lo, hi) = b.domain();
+            let sub = Subpath::with_knots(vec![Segment::BSpline(b)], false, vec![lo, hi])
+                .map_err(|e| format!("parameter values: {e}"))?;
+            return Ok(Path {
+                name,
+                subpaths: vec![sub],
+                metadata,
+                source: Some(CurveSource {
+                    kind: source_kind,
+                    degree,
+                    rational: self.rational,
+                }),
+            });
+        }
         let spec = Spec {
             kind,
             degree,
@@ -827,9 +841,6 @@ impl Spec<'_> {
     fn pieces<V: Vector>(&self, p: &[V]) -> Result<(Vec<Bezier<V>>, Vec<f64>), String> {
         let n = self.degree;
         let k_pts = p.len();
-        if self.kind == Kind::BSpline {
-            return bspline_pieces(p, n, self.parm, self.u0, self.u1);
-        }
         // Segments and the control points each uses.
         let (segments, stride, width) = match self.kind {
             Kind::Bezier => {
@@ -870,7 +881,7 @@ impl Spec<'_> {
                 }
                 ((k_pts - n - 1) / s + 1, s, n + 1)
             }
-            Kind::BSpline => unreachable!("handled above"),
+            Kind::BSpline => return Err("bspline curves are read by `bspline`".into()),
         };
         if self.parm.len() != segments + 1 {
             return Err(format!(
@@ -947,17 +958,19 @@ fn clip<V: Vector>(
     Ok((out, out_knots))
 }
 
-/// B-spline to Bezier pieces: each non-empty knot span inside `[u0, u1]` becomes one
-/// Bezier piece, whose control points are blossom values (de Boor's algorithm with one
-/// parameter per level), i.e. knot insertion to full multiplicity.
-fn bspline_pieces<V: Vector>(
-    d: &[V],
+/// The B-spline of a `cstype [rat] bspline` curve as the file gives it, checked against
+/// the specification's conditions (knots = points + degree + 1, non-decreasing, multiplicity
+/// at most `degree + 1` at the ends and `degree` inside, the `curv` range inside the knots'
+/// domain), cut to the `curv` range where that is smaller than the domain.
+fn bspline(
+    points: &[DVec4],
     n: usize,
     x: &[f64],
     u0: f64,
     u1: f64,
-) -> Result<(Vec<Bezier<V>>, Vec<f64>), String> {
-    let k = d.len();
+    rational: bool,
+) -> Result<crate::bspline::BSpline<DVec3>, String> {
+    let k = points.len();
     if k < n + 1 {
         return Err(format!(
             "bspline curve of degree {n} with {k} control points: needs at least {}",
@@ -981,12 +994,8 @@ fn bspline_pieces<V: Vector>(
     // Multiplicity at most n + 1 at the ends and n inside (specification conditions 2-4).
     let mut i = 0;
     while i < x.len() {
-        let mut j = i;
-        while j + 1 < x.len() && x[j + 1] == x[i] {
-            j += 1;
-        }
-        let m = j - i + 1;
-        let end = i == 0 || j == x.len() - 1;
+        let m = x[i..].iter().take_while(|v| **v == x[i]).count();
+        let end = i == 0 || i + m == x.len();
         if m > n + 1 || (!end && m > n) {
             return Err(format!(
                 "bspline knot {} has multiplicity {m}: at most {} allowed {}",
@@ -995,48 +1004,34 @@ fn bspline_pieces<V: Vector>(
                 if end { "at an end" } else { "inside" }
             ));
         }
-        i = j + 1;
+        i += m;
     }
     let (lo, hi) = (x[n], x[k]);
-    if !(u0 >= lo && u1 <= hi) {
+    if !(u0.is_nan() || u0 >= lo && u1 <= hi) {
         return Err(format!(
             "curv range [{u0}, {u1}] must lie inside the knot range [{lo}, {hi}] (specification condition 5)"
         ));
     }
-    let mut pieces = Vec::new();
-    let mut knots = Vec::new();
-    for j in n..k {
-        let (a, b) = (x[j].max(u0), x[j + 1].min(u1));
-        if !(x[j] < x[j + 1]) || a >= b {
-            continue;
-        }
-        let blossom = |us: &[f64]| {
-            let mut c: Vec<V> = d[j - n..=j].to_vec();
-            for r in 1..=n {
-                for i in (r..=n).rev() {
-                    let g = j - n + i;
-                    let alpha = (us[r - 1] - x[g]) / (x[g + n + 1 - r] - x[g]);
-                    c[i] = c[i - 1] * (1.0 - alpha) + c[i] * alpha;
-                }
-            }
-            c[n]
-        };
-        let pts: Vec<V> = (0..=n)
-            .map(|i| {
-                let us: Vec<f64> = (0..n).map(|q| if q < n - i { a } else { b }).collect();
-                blossom(&us)
-            })
-            .collect();
-        if knots.is_empty() {
-            knots.push(a);
-        }
-        knots.push(b);
-        pieces.push(Bezier::new(pts).map_err(|e| format!("span [{a}, {b}]: {e}"))?);
+    if let Some(i) = points.iter().position(|p| rational && !(p.w > 0.0)) {
+        return Err(format!(
+            "control point {} has weight {}: rational weights must be positive",
+            i + 1,
+            points[i].w
+        ));
     }
-    if pieces.is_empty() {
-        return Err("bspline curve has no non-empty knot span inside its curv range".into());
+    let pts = points.iter().map(|p| p.truncate()).collect();
+    let weights = rational.then(|| points.iter().map(|p| p.w).collect());
+    let mut b = crate::bspline::BSpline::new(n, x.to_vec(), pts, weights)
+        .map_err(|e| format!("bspline curve: {e}"))?;
+    if !u0.is_nan() {
+        if u1 < hi {
+            b = b.split_at(u1).map_err(|e| format!("curv range: {e}"))?.0;
+        }
+        if u0 > lo {
+            b = b.split_at(u0).map_err(|e| format!("curv range: {e}"))?.1;
+        }
     }
-    Ok((pieces, knots))
+    Ok(b)
 }
 
 fn name_of(args: &[Tok]) -> String {
@@ -1083,8 +1078,10 @@ pub enum CurveType {
         /// The step.
         step: usize,
     },
-    /// `cstype bspline`: the Bezier control points with knots of multiplicity `n` at the
-    /// joints (exact for any C0 chain).
+    /// `cstype bspline`: a B-spline segment as it is (its degree, knots, weights and
+    /// control points); other curves as one B-spline through their pieces with the minimal
+    /// knot vector (knots removed where the joints' continuity allows, within the
+    /// tolerance).
     BSpline,
 }
 
@@ -1144,7 +1141,7 @@ pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<String, Error> {
             CurveType::Source => match path.source.as_ref().map(|s| &s.kind) {
                 Some(CurveKind::CatmullRom) => CurveType::Cardinal,
                 Some(CurveKind::Taylor) => CurveType::Taylor,
-                Some(CurveKind::BSpline { .. }) => CurveType::BSpline,
+                Some(CurveKind::BSpline) => CurveType::BSpline,
                 Some(CurveKind::Hermite) => CurveType::Hermite,
                 Some(CurveKind::BasisMatrix { matrix, step }) if !matrix.is_empty() => {
                     CurveType::BasisMatrix {
@@ -1194,6 +1191,32 @@ impl Writer {
         self.vertices
     }
 
+    /// `cstype [rat] bspline` with the curve's own degree, knots, weights and control
+    /// points (weight 1 written for a polynomial curve when `rational`).
+    fn bspline(&mut self, b: &crate::bspline::BSpline<DVec3>, rational: bool) {
+        let rational = rational || b.is_rational();
+        let idx: Vec<String> = b
+            .points()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let w = rational.then(|| b.weights().map_or(1.0, |w| w[i]));
+                self.vertex(*p, w).to_string()
+            })
+            .collect();
+        let (lo, hi) = b.domain();
+        let parm: Vec<String> = b.knots().iter().map(|x| fmt_f64(*x)).collect();
+        self.text.push_str(&format!(
+            "cstype {}bspline\ndeg {}\ncurv {} {} {}\nparm u {}\nend\n",
+            if rational { "rat " } else { "" },
+            b.degree(),
+            fmt_f64(lo),
+            fmt_f64(hi),
+            idx.join(" "),
+            parm.join(" ")
+        ));
+    }
+
     fn polyline(&mut self, sub: &Subpath) {
         let first = self.vertex(sub.segments[0].start(), None);
         let mut idx = vec![first];
@@ -1218,6 +1241,12 @@ impl Writer {
         keep_rat: bool,
         tol: f64,
     ) -> Result<(), String> {
+        // A B-spline written as a B-spline is written as it is: same degree, knots, weights
+        // and control points.
+        if let ([Segment::BSpline(b)], CurveType::BSpline) = (sub.segments.as_slice(), ty) {
+            self.bspline(b, keep_rat);
+            return Ok(());
+        }
         // Homogeneous Bezier pieces with their parameter intervals.
         let mut pieces: Vec<(Bezier<DVec4>, f64, f64)> = Vec::new();
         for (i, s) in sub.segments.iter().enumerate() {
@@ -1225,23 +1254,35 @@ impl Writer {
                 Some(k) => (k[i], k[i + 1]),
                 None => (i as f64, i as f64 + 1.0),
             };
-            let hs: Vec<Bezier<DVec4>> = match s {
-                Segment::Line([p, q]) => vec![homog(&[*p, *q])],
-                Segment::Bezier(bz) => vec![homog(bz.points())],
-                Segment::Rational(r) => vec![r.homogeneous().clone()],
-                Segment::Arc(arc) => arc
-                    .to_rational()
-                    .iter()
-                    .map(|r| r.homogeneous().clone())
-                    .collect(),
+            let hs: Vec<(Bezier<DVec4>, f64, f64)> = match s {
+                Segment::Line([p, q]) => vec![(homog(&[*p, *q]), 0.0, 1.0)],
+                Segment::Bezier(bz) => vec![(homog(bz.points()), 0.0, 1.0)],
+                Segment::Rational(r) => vec![(r.homogeneous().clone(), 0.0, 1.0)],
+                Segment::Arc(arc) => {
+                    let rs = arc.to_rational();
+                    let m = rs.len().max(1) as f64;
+                    rs.iter()
+                        .enumerate()
+                        .map(|(j, r)| (r.homogeneous().clone(), j as f64 / m, (j + 1) as f64 / m))
+                        .collect()
+                }
+                Segment::BSpline(_) => {
+                    let t = s.piece_parameters();
+                    s.pieces()
+                        .iter()
+                        .enumerate()
+                        .map(|(j, piece)| {
+                            let h = match piece {
+                                Segment::Rational(r) => r.homogeneous().clone(),
+                                other => homog(&other.control_points().unwrap_or_default()),
+                            };
+                            (h, t[j], t[j + 1])
+                        })
+                        .collect()
+                }
             };
-            let m = hs.len().max(1) as f64;
-            for (j, h) in hs.into_iter().enumerate() {
-                pieces.push((
-                    h,
-                    a + (b - a) * j as f64 / m,
-                    a + (b - a) * (j + 1) as f64 / m,
-                ));
+            for (h, x, y) in hs {
+                pieces.push((h, a + (b - a) * x, a + (b - a) * y));
             }
         }
         let rational = keep_rat
@@ -1313,6 +1354,14 @@ impl Writer {
     ) -> Result<(), String> {
         let mut knots: Vec<f64> = vec![run[0].1];
         knots.extend(run.iter().map(|r| r.2));
+        if *ty == CurveType::BSpline {
+            // One B-spline through the pieces, with the knots the joints' continuity allows
+            // removed (within the tolerance): the minimal knot vector.
+            if let Some(b) = minimal_bspline(run, &knots, rational, tol) {
+                self.bspline(&b, rational);
+                return Ok(());
+            }
+        }
         let (name, ctrl, parm, extra): (&str, Vec<DVec4>, Vec<f64>, String) = match ty {
             CurveType::Source | CurveType::Bezier | CurveType::BSpline => {
                 let mut c = vec![run[0].0.points()[0]];
@@ -1431,6 +1480,33 @@ impl Writer {
         ));
         Ok(())
     }
+}
+
+/// The B-spline through homogeneous Bezier pieces (all of one degree, meeting) over the
+/// breakpoints, with every removable knot removed within `tol`.
+fn minimal_bspline(
+    run: &[(Bezier<DVec4>, f64, f64)],
+    breaks: &[f64],
+    rational: bool,
+    tol: f64,
+) -> Option<crate::bspline::BSpline<DVec3>> {
+    use crate::bspline::BSpline;
+    let b = if rational {
+        let rs: Vec<RationalBezier<DVec3>> = run
+            .iter()
+            .map(|(h, _, _)| RationalBezier::from_homogeneous(h.clone()))
+            .collect::<Result<_, _>>()
+            .ok()?;
+        BSpline::from_rational_pieces(&rs, breaks).ok()?
+    } else {
+        let bs: Vec<Bezier<DVec3>> = run
+            .iter()
+            .map(|(h, _, _)| Bezier::new(h.points().iter().map(|p| p.truncate()).collect()))
+            .collect::<Result<_, _>>()
+            .ok()?;
+        BSpline::from_bezier(&bs, breaks).ok()?
+    };
+    Some(b.remove_knots(tol))
 }
 
 /// Helpers on homogeneous pieces.

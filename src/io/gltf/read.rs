@@ -197,6 +197,87 @@ impl<'a> Reader<'a> {
         });
     }
 
+    /// Puts back the B-splines that batten's writer recorded in a node's extras
+    /// (`bsplines`: segment, piece range, degree, knots, points, weights) in place of the
+    /// cubic pieces that approximate them, merging the pieces' key times. An entry that does
+    /// not fit the animation (wrong range, a B-spline the checked constructor refuses, or one
+    /// whose ends are not where the pieces' are) is passed over with a warning and the
+    /// pieces are kept.
+    fn restore_bsplines(
+        &mut self,
+        list: &Value,
+        to_world: &DMat4,
+        segments: &mut Vec<Segment>,
+        times: &mut Vec<f64>,
+        sjp: &str,
+    ) {
+        let Some(list) = list.as_array() else {
+            return;
+        };
+        // Last first, so that earlier piece ranges stay valid.
+        let mut entries: Vec<(usize, usize, crate::bspline::BSpline<DVec3>)> = Vec::new();
+        for (k, e) in list.iter().enumerate() {
+            let range = e
+                .get("pieces")
+                .and_then(|r| serde_json::from_value::<[usize; 2]>(r.clone()).ok());
+            let degree = e.get("degree").and_then(Value::as_u64);
+            let knots = e
+                .get("knots")
+                .and_then(|r| serde_json::from_value::<Vec<f64>>(r.clone()).ok());
+            let points = e
+                .get("points")
+                .and_then(|r| serde_json::from_value::<Vec<[f64; 3]>>(r.clone()).ok());
+            let weights = e
+                .get("weights")
+                .and_then(|r| serde_json::from_value::<Option<Vec<f64>>>(r.clone()).ok());
+            let why = match (range, degree, knots, points, weights) {
+                (Some([first, count]), Some(p), Some(knots), Some(points), Some(weights))
+                    if count > 0
+                        && first
+                            .checked_add(count)
+                            .is_some_and(|e| e <= segments.len()) =>
+                {
+                    let pts = points
+                        .iter()
+                        .map(|a| to_world.transform_point3(DVec3::from_array(*a)))
+                        .collect();
+                    match crate::bspline::BSpline::new(p as usize, knots, pts, weights) {
+                        Ok(b) => {
+                            let size = b.hull_size().max(f64::MIN_POSITIVE);
+                            let (lo, hi) = b.domain();
+                            let (s, t) =
+                                (segments[first].start(), segments[first + count - 1].end());
+                            // The pieces are f32 approximations of the B-spline.
+                            if b.eval(lo).distance(s) <= 1e-5 * size
+                                && b.eval(hi).distance(t) <= 1e-5 * size
+                            {
+                                entries.push((first, count, b));
+                                continue;
+                            }
+                            "its ends are not where the animation's pieces are".to_string()
+                        }
+                        Err(e) => e.to_string(),
+                    }
+                }
+                _ => {
+                    "its piece range, degree, knots, points or weights are missing or out of range"
+                        .to_string()
+                }
+            };
+            self.warn(format!("{sjp}: extras bsplines[{k}] passed over: {why}"));
+        }
+        entries.sort_by_key(|e| std::cmp::Reverse(e.0));
+        let mut last_start = usize::MAX;
+        for (first, count, b) in entries {
+            if first + count > last_start {
+                continue; // overlapping ranges: keep the later one
+            }
+            last_start = first;
+            segments.splice(first..first + count, [Segment::BSpline(b)]);
+            times.drain(first + 1..first + count);
+        }
+    }
+
     /// The position of a subpath within the path batten wrote it from.
     fn order_key(&self, extras: &Option<Value>) -> u64 {
         extras
@@ -952,6 +1033,10 @@ impl<'a> Reader<'a> {
                         "{cjp}: STEP interpolation jumps from key to key; read as the polyline through its keys"
                     ));
                 }
+                let mut times: Vec<f64> = times.to_vec();
+                if let Some(list) = extras.as_ref().and_then(|e| e.get("bsplines")) {
+                    self.restore_bsplines(list, &to_world, &mut segments, &mut times, &sjp);
+                }
                 let closed = extras
                     .as_ref()
                     .and_then(|e| e.get("closed"))
@@ -1072,9 +1157,7 @@ pub(crate) fn source_from_json(v: &Value) -> CurveSource {
             matrix: floats("matrix"),
             step: v.get("step").and_then(Value::as_u64).unwrap_or(1) as usize,
         },
-        "bspline" => CurveKind::BSpline {
-            knots: floats("knots"),
-        },
+        "bspline" => CurveKind::BSpline,
         _ => CurveKind::Bezier,
     };
     CurveSource {

@@ -185,10 +185,7 @@ pub(crate) fn source_to_json(s: &CurveSource) -> Value {
             v["step"] = js!(step);
             "bmatrix"
         }
-        CurveKind::BSpline { knots } => {
-            v["knots"] = js!(knots);
-            "bspline"
-        }
+        CurveKind::BSpline => "bspline",
     };
     v["kind"] = js!(kind);
     v
@@ -480,6 +477,32 @@ impl Writer {
         };
         if sub.knots().is_none() && (all_lines || pieces.len() == n) {
             e["uniform"] = js!(true);
+        }
+        // B-splines keep their degree, knots, weights and control points in extras, with
+        // the range of animation pieces that approximate them, so that a reader gives back
+        // the same B-spline.
+        let splines: Vec<Value> = sub
+            .segments
+            .iter()
+            .enumerate()
+            .filter_map(|(i, seg)| match seg {
+                Segment::BSpline(b) => {
+                    let first = pieces.iter().position(|p| p.segment == i)?;
+                    let count = pieces.iter().filter(|p| p.segment == i).count();
+                    Some(js!({
+                        "segment": i,
+                        "pieces": [first, count],
+                        "degree": b.degree(),
+                        "knots": b.knots(),
+                        "points": b.points().iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+                        "weights": b.weights(),
+                    }))
+                }
+                _ => None,
+            })
+            .collect();
+        if !splines.is_empty() {
+            e["bsplines"] = js!(splines);
         }
         // Key times in f32, as a reader will see them; tangents are scaled by these
         // rounded intervals so that `P1 - P0 = b t_d / 3` holds for the stored numbers.

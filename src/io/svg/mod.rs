@@ -560,7 +560,7 @@ fn bez(points: Vec<DVec3>) -> Option<Segment> {
 }
 
 /// Settings for [`write()`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WriteOptions {
     /// Significant digits for coordinates; `None` (the default) writes the shortest form
     /// that reads back to the same f64.
@@ -568,6 +568,13 @@ pub struct WriteOptions {
     /// Relative commands (`l`, `c`, ...) instead of absolute ones. Relative coordinates
     /// are differences, so they read back exactly only where those differences are exact.
     pub relative: bool,
+    /// What SVG cannot hold exactly (Bezier curves above degree 3, rational curves that are
+    /// not elliptic arcs, B-splines with such pieces): `None` (the default) refuses them
+    /// with an error; `Some(tol)` writes cubic pieces within the absolute tolerance `tol`
+    /// and warns, naming the path and the largest deviation. What SVG holds exactly is
+    /// always written exactly: B-spline pieces up to cubics, rational quadratics that are
+    /// circular or elliptic arcs (as `A`), rational curves with equal weights.
+    pub approximate: Option<f64>,
 }
 
 /// Writes a standalone SVG document: a `viewBox` from the bounds, one `<path>` per path
@@ -604,7 +611,8 @@ pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<(String, Vec<War
                 message: format!("path {pi}: 3D curve projected to XY (z dropped)"),
             });
         }
-        let d = path_data(path, opts)
+        let lowered = lower(path, pi, opts.approximate, &mut warnings)?;
+        let d = path_data(&lowered, opts)
             .map_err(|message| Error::Unrepresentable { path: pi, message })?;
         let id = path
             .name
@@ -622,6 +630,78 @@ pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<(String, Vec<War
         num(size.x.max(size.y) / 500.0, Some(3)),
     );
     Ok((text, warnings))
+}
+
+/// The path with every segment in a form SVG holds (see [`WriteOptions::approximate`]).
+fn lower(
+    path: &Path,
+    pi: usize,
+    approximate: Option<f64>,
+    warnings: &mut Vec<Warning>,
+) -> Result<Path, Error> {
+    let simple = |s: &Segment| match s {
+        Segment::Line(_) | Segment::Arc(_) => true,
+        Segment::Bezier(b) => b.degree() <= 3,
+        _ => false,
+    };
+    if path.segments().all(simple) {
+        return Ok(path.clone());
+    }
+    let mut out = path.clone();
+    let mut worst = 0.0f64;
+    for sub in &mut out.subpaths {
+        let mut segs = Vec::with_capacity(sub.segments.len());
+        for seg in &sub.segments {
+            if simple(seg) {
+                segs.push(seg.clone());
+                continue;
+            }
+            let (exact, dev) = crate::measure::cubic_or_arc(seg, 0.0);
+            if dev == 0.0 {
+                segs.extend(exact);
+                continue;
+            }
+            let Some(tol) = approximate else {
+                let what = match seg {
+                    Segment::Bezier(b) => format!("a Bezier segment of degree {}", b.degree()),
+                    Segment::Rational(r) => format!(
+                        "a rational segment of degree {} that is not an elliptic arc",
+                        r.degree()
+                    ),
+                    _ => {
+                        "a B-spline with pieces above degree 3 or rational pieces that are not arcs"
+                            .to_string()
+                    }
+                };
+                return Err(Error::Unrepresentable {
+                    path: pi,
+                    message: format!(
+                        "{what} has no SVG command (SVG stops at cubics and elliptic arcs); give a tolerance to approximate it"
+                    ),
+                });
+            };
+            let (approx, dev) = crate::measure::cubic_or_arc(seg, tol);
+            worst = worst.max(dev);
+            segs.extend(approx);
+        }
+        // Segments changed in number: the knots no longer line up with them.
+        let closed = sub.closed;
+        *sub = crate::path::Subpath::new(segs, closed);
+    }
+    if worst > 0.0 {
+        let name = path
+            .name
+            .as_deref()
+            .map(|n| format!(" ({n})"))
+            .unwrap_or_default();
+        warnings.push(Warning {
+            line: None,
+            message: format!(
+                "path {pi}{name}: curves SVG cannot hold approximated by cubics, largest deviation {worst:e}"
+            ),
+        });
+    }
+    Ok(out)
 }
 
 fn has_z(s: &Segment) -> bool {
@@ -807,7 +887,9 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                         );
                     }
                 }
-                Segment::Rational(_) => return Err("a rational segment has no SVG command".into()),
+                Segment::Rational(_) | Segment::BSpline(_) => {
+                    return Err("a rational or B-spline segment has no SVG command".into());
+                }
             }
         }
         if sub.closed {
