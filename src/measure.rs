@@ -637,7 +637,9 @@ pub fn cubic_pieces(seg: &Segment, tolerance: f64) -> Vec<((f64, f64), [DVec3; 4
         ];
         let err = match seg {
             Segment::Bezier(bz) => {
-                let sub = bz.subsegment(a, b);
+                // Both at one degree (quadratics and lines raised to cubics), so that the
+                // control points of the difference bound it.
+                let sub = bz.subsegment(a, b).elevate_to(bz.degree().max(3));
                 match Bezier::new(c.to_vec()).map(|cb| cb.elevate_to(sub.degree())) {
                     Ok(cb) => sub
                         .points()

@@ -369,3 +369,97 @@ fn removal_error_by_degree() {
         assert!(*w <= removal_bound(p), "degree {p}: {w:e}");
     }
 }
+
+/// The 2D test spline lifted to 3D (z from a fixed scatter), as a path read from OBJ.
+fn as_path(c: &BSpline<DVec2>) -> batten::Path {
+    let pts: Vec<DVec3> = c
+        .points()
+        .iter()
+        .enumerate()
+        .map(|(i, p)| p.extend(((i * 31) % 17) as f64 * 1000.0 - 8000.0))
+        .collect();
+    let b = BSpline::new(
+        c.degree(),
+        c.knots().to_vec(),
+        pts,
+        c.weights().map(|w| w.to_vec()),
+    )
+    .unwrap();
+    let (lo, hi) = b.domain();
+    let sub = batten::Subpath::with_knots(vec![batten::Segment::BSpline(b)], false, vec![lo, hi])
+        .unwrap();
+    let mut path = batten::Path::new(vec![sub]);
+    path.source = Some(batten::CurveSource {
+        kind: batten::CurveKind::BSpline,
+        degree: c.degree(),
+        rational: c.is_rational(),
+    });
+    path
+}
+
+fn the_bspline(doc: &batten::io::Document) -> BSpline<DVec3> {
+    assert_eq!(doc.paths.len(), 1);
+    let segs = &doc.paths[0].subpaths[0].segments;
+    assert_eq!(segs.len(), 1, "one B-spline segment");
+    match &segs[0] {
+        batten::Segment::BSpline(b) => b.clone(),
+        other => panic!("not a B-spline: {other:?}"),
+    }
+}
+
+fn same_spline(a: &BSpline<DVec3>, b: &BSpline<DVec3>) -> Result<(), TestCaseError> {
+    prop_assert_eq!(a.degree(), b.degree());
+    prop_assert_eq!(a.knots(), b.knots());
+    prop_assert_eq!(a.points().len(), b.points().len());
+    let size = a.hull_size().max(1.0);
+    for (x, y) in a.points().iter().zip(b.points()) {
+        prop_assert!(x.distance(*y) <= 1e-12 * size, "{} vs {}", x, y);
+    }
+    match (a.weights(), b.weights()) {
+        (None, None) => {}
+        (Some(u), Some(v)) => {
+            for (x, y) in u.iter().zip(v) {
+                prop_assert!((x - y).abs() <= 1e-12 * x.abs(), "weight {} vs {}", x, y);
+            }
+        }
+        _ => prop_assert!(false, "rational in one, not in the other"),
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn obj_to_obj_keeps_the_spline(c in spline()) {
+        use batten::io::obj;
+        let path = as_path(&c);
+        let text = obj::to_string(std::slice::from_ref(&path), &obj::WriteOptions {
+            curve_type: obj::CurveType::Source,
+            ..obj::WriteOptions::default()
+        }).unwrap();
+        let cstype = if c.is_rational() { "cstype rat bspline" } else { "cstype bspline" };
+        prop_assert!(text.contains(cstype), "{}", text);
+        let doc = obj::read(&text).unwrap();
+        let kind = &doc.paths[0].source.as_ref().unwrap().kind;
+        prop_assert_eq!(kind, &batten::CurveKind::BSpline);
+        let batten::Segment::BSpline(original) = &path.subpaths[0].segments[0] else { unreachable!() };
+        same_spline(original, &the_bspline(&doc))?;
+    }
+
+    #[test]
+    fn obj_to_gltf_to_obj_keeps_the_spline(c in spline()) {
+        use batten::io::{gltf, obj};
+        let path = as_path(&c);
+        let out = gltf::write(std::slice::from_ref(&path), &gltf::WriteOptions::default()).unwrap();
+        let doc = gltf::read(&out.main, &gltf::ReadOptions::default()).unwrap();
+        let batten::Segment::BSpline(original) = &path.subpaths[0].segments[0] else { unreachable!() };
+        let back = the_bspline(&doc);
+        same_spline(original, &back)?;
+        let text = obj::to_string(&doc.paths, &obj::WriteOptions {
+            curve_type: obj::CurveType::Source,
+            ..obj::WriteOptions::default()
+        }).unwrap();
+        same_spline(original, &the_bspline(&obj::read(&text).unwrap()))?;
+    }
+}

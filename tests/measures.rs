@@ -234,3 +234,24 @@ fn transforms_and_reversal_keep_the_geometry() {
         Subpath::with_knots(sub.segments.clone(), false, vec![0.0, 1.0, 1.0, 2.0, 3.0]).is_err()
     );
 }
+
+#[test]
+fn cubic_pieces_of_a_quadratic_is_its_exact_elevation() {
+    // Regression: the error bound compared a quadratic's three control points with the
+    // cubic's four, so it never fell below the tolerance and the pieces ran to 2^24.
+    let q = batten::Segment::bezier(vec![
+        DVec3::new(609651.0, 335743.0, -8000.0),
+        DVec3::new(-484597.0, -321433.0, 6000.0),
+        DVec3::new(-437004.1666666667, -253821.33333333337, 5500.0),
+    ])
+    .unwrap();
+    let pieces = batten::measure::cubic_pieces(&q, 0.25);
+    assert_eq!(pieces.len(), 1);
+    let c = batten::CubicBez {
+        points: pieces[0].1,
+    };
+    for k in 0..=16 {
+        let t = k as f64 / 16.0;
+        assert!(c.eval(t).distance(q.eval(t)) < 1e-9, "t = {t}");
+    }
+}

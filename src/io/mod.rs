@@ -270,7 +270,10 @@ pub fn write_bytes(
             } else {
                 gltf::Layout::Embedded
             };
-            (gltf::write(paths, &o)?.main, Vec::new())
+            {
+                let out = gltf::write(paths, &o)?;
+                (out.main, out.warnings)
+            }
         }
     })
 }

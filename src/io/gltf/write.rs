@@ -2,7 +2,7 @@
 //! `CUBICSPLINE` translation animation plus a flattened preview, JSON through `gltf-json`.
 
 use super::{EXTRAS_KEY, glb};
-use crate::io::Error;
+use crate::io::{Error, Warning};
 use crate::path::{CurveKind, CurveSource, Path, Segment, Subpath};
 use glam::DVec3;
 use gltf_json as json;
@@ -59,6 +59,9 @@ pub struct Output {
     pub main: Vec<u8>,
     /// The separate buffer, for [`Layout::External`] (none when there is no binary data).
     pub bin: Option<Vec<u8>>,
+    /// What the writer changed to make the file possible (tolerances raised to what f32
+    /// can hold at a path's magnitude).
+    pub warnings: Vec<Warning>,
 }
 
 /// Writes the paths as glTF in memory.
@@ -95,9 +98,35 @@ pub fn write(paths: &[Path], opts: &WriteOptions) -> Result<Output, Error> {
         channels: Vec::new(),
         samplers: Vec::new(),
         scene_nodes: Vec::new(),
+        warnings: Vec::new(),
     };
     for (i, path) in paths.iter().enumerate() {
-        w.path(i, path, opts)?;
+        // glTF stores f32: a tolerance below its resolution at the path's magnitude (2 ulp)
+        // buys nothing and, far from the origin, unbounded work. Raise it, and say so.
+        let size = path
+            .segments()
+            .map(|s| {
+                let (a, b) = crate::measure::bounds(s);
+                a.abs().max(b.abs()).max_element()
+            })
+            .fold(0.0f64, f64::max);
+        let floor = size * f64::from(f32::EPSILON) * 2.0;
+        if opts.tolerance < floor {
+            w.warnings.push(Warning {
+                line: None,
+                message: format!(
+                    "path {i}: tolerance {} is below f32 resolution at its magnitude {size:e}; {floor:e} used",
+                    opts.tolerance
+                ),
+            });
+            let raised = WriteOptions {
+                tolerance: floor,
+                ..opts.clone()
+            };
+            w.path(i, path, &raised)?;
+        } else {
+            w.path(i, path, opts)?;
+        }
     }
     w.finish(opts)
 }
@@ -149,6 +178,7 @@ struct Writer {
     channels: Vec<json::animation::Channel>,
     samplers: Vec<json::animation::Sampler>,
     scene_nodes: Vec<Index<json::scene::Node>>,
+    warnings: Vec<Warning>,
 }
 
 fn unrepresentable(path: usize, message: String) -> Error {
@@ -647,14 +677,17 @@ impl Writer {
             Layout::Binary => Output {
                 main: glb::join(&text, has_data.then_some(&self.bin[..]))?,
                 bin: None,
+                warnings: std::mem::take(&mut self.warnings),
             },
             Layout::Embedded => Output {
                 main: text,
                 bin: None,
+                warnings: std::mem::take(&mut self.warnings),
             },
             Layout::External { .. } => Output {
                 main: text,
                 bin: has_data.then_some(self.bin),
+                warnings: std::mem::take(&mut self.warnings),
             },
         })
     }
