@@ -781,6 +781,22 @@ impl<V: Homogeneous> RationalBezier<V> {
         (V::weighted_part(dh) - V::project(h) * V::weight_of(dh)) / w
     }
 
+    /// The second derivative `P'' = (A'' - 2 w' P' - w'' P) / w`, with `A = w P`.
+    pub fn eval_second_derivative(&self, t: f64) -> V {
+        let h = self.homogeneous.eval(t);
+        let d1 = self.homogeneous.derivative();
+        let dh = d1.eval(t);
+        let ddh = if d1.degree() >= 1 {
+            d1.eval_derivative(t)
+        } else {
+            V::H::ZERO
+        };
+        let w = V::weight_of(h);
+        let p = V::project(h);
+        let p1 = (V::weighted_part(dh) - p * V::weight_of(dh)) / w;
+        (V::weighted_part(ddh) - p1 * (2.0 * V::weight_of(dh)) - p * V::weight_of(ddh)) / w
+    }
+
     /// Splits at `t`; both pieces keep positive weights for `t` in [0, 1].
     pub fn subdivide(&self, t: f64) -> (Self, Self) {
         let (a, b) = self.homogeneous.subdivide(t);

@@ -611,7 +611,8 @@ impl Subpath {
 /// end derivatives over that interval, halved until it fits. For polynomial segments the
 /// deviation is bounded exactly (the control points of the difference, after degree
 /// elevation, bound it); for arcs and rational segments it is measured at 65 parameters and
-/// a piece is accepted at half the tolerance. At most 2^24 pieces (depth 24).
+/// a piece is accepted at half the tolerance. At most 2^24 pieces (depth 24). A tolerance
+/// below 8 ulps of the segment's largest coordinate is raised to that.
 pub fn cubic_pieces(seg: &Segment, tolerance: f64) -> Vec<((f64, f64), [DVec3; 4])> {
     if let Some(parts) = spline_parts(seg) {
         return parts
@@ -623,6 +624,10 @@ pub fn cubic_pieces(seg: &Segment, tolerance: f64) -> Vec<((f64, f64), [DVec3; 4
             })
             .collect();
     }
+    // Below the f64 resolution at the segment's magnitude a tolerance cannot be met (and
+    // would subdivide to the depth limit): raise it to a few ulps of the coordinates.
+    let (lo, hi) = bounds(seg);
+    let tolerance = tolerance.max(lo.abs().max(hi.abs()).max_element() * 8.0 * f64::EPSILON);
     let mut stack = vec![(0.0f64, 1.0f64, 0u32)];
     let mut pieces = Vec::new();
     while let Some((a, b, depth)) = stack.pop() {
@@ -682,20 +687,9 @@ pub fn cubic_pieces(seg: &Segment, tolerance: f64) -> Vec<((f64, f64), [DVec3; 4
 /// `tolerance` ([`cubic_pieces`]), and the deviation returned is measured at 33 parameters of
 /// each piece.
 pub fn cubic_or_arc(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
-    match seg {
-        Segment::Line(_) | Segment::Arc(_) => (vec![seg.clone()], 0.0),
-        Segment::Bezier(b) if b.degree() <= 3 => (vec![seg.clone()], 0.0),
-        Segment::Rational(r) if r.is_polynomial() && r.degree() <= 3 => {
-            match Bezier::new(r.points()) {
-                Ok(b) => (vec![Segment::Bezier(b)], 0.0),
-                Err(_) => approximate(seg, tolerance),
-            }
-        }
-        Segment::Rational(r) => match Arc::from_rational(r) {
-            Some(a) => (vec![Segment::Arc(a)], 0.0),
-            None => approximate(seg, tolerance),
-        },
-        Segment::BSpline(_) => {
+    match exact_cubic_or_arc(seg) {
+        Some(exact) => (exact, 0.0),
+        None if matches!(seg, Segment::BSpline(_)) => {
             let mut out = Vec::new();
             let mut dev = 0.0f64;
             for piece in seg.pieces() {
@@ -705,7 +699,28 @@ pub fn cubic_or_arc(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
             }
             (out, dev)
         }
-        Segment::Bezier(_) => approximate(seg, tolerance),
+        None => approximate(seg, tolerance),
+    }
+}
+
+/// The exact part of [`cubic_or_arc`]: the segment as lines, Bezier curves up to cubics and
+/// elliptic arcs, or `None` when that needs an approximation.
+pub fn exact_cubic_or_arc(seg: &Segment) -> Option<Vec<Segment>> {
+    match seg {
+        Segment::Line(_) | Segment::Arc(_) => Some(vec![seg.clone()]),
+        Segment::Bezier(b) if b.degree() <= 3 => Some(vec![seg.clone()]),
+        Segment::Bezier(_) => None,
+        Segment::Rational(r) if r.is_polynomial() && r.degree() <= 3 => Bezier::new(r.points())
+            .ok()
+            .map(|b| vec![Segment::Bezier(b)]),
+        Segment::Rational(r) => Arc::from_rational(r).map(|a| vec![Segment::Arc(a)]),
+        Segment::BSpline(_) => {
+            let mut out = Vec::new();
+            for piece in seg.pieces() {
+                out.extend(exact_cubic_or_arc(&piece)?);
+            }
+            Some(out)
+        }
     }
 }
 

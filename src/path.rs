@@ -320,18 +320,13 @@ impl Segment {
         }
     }
 
-    /// The second derivative with respect to the segment's own parameter. For rational
-    /// curves it is a central difference of the exact first derivative (step 1e-5 inside
-    /// [0, 1]), accurate to about 1e-9 relative.
+    /// The second derivative with respect to the segment's own parameter (for rational
+    /// curves by the quotient rule on the homogeneous derivatives).
     pub fn eval_second_derivative(&self, t: f64) -> DVec3 {
         match self {
             Segment::Line(_) => DVec3::ZERO,
             Segment::Bezier(b) => b.derivative().eval_derivative(t),
-            Segment::Rational(r) => {
-                let h = 1e-5;
-                let (a, b) = ((t - h).max(0.0), (t + h).min(1.0));
-                (r.eval_derivative(b) - r.eval_derivative(a)) / (b - a)
-            }
+            Segment::Rational(r) => r.eval_second_derivative(t),
             Segment::Arc(a) => a.eval_second_derivative(t),
             Segment::BSpline(b) => {
                 let (lo, hi) = b.domain();

@@ -463,3 +463,27 @@ proptest! {
         same_spline(original, &the_bspline(&obj::read(&text).unwrap()))?;
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The rational Bezier pieces' exact second derivative (quotient rule) agrees with the
+    /// B-spline's, scaled by the span length (inside each span and at its start: at its end
+    /// de Boor takes the next span, where derivatives may jump).
+    #[test]
+    fn rational_piece_derivatives_agree_with_de_boor(c in spline(), at in 0u32..8) {
+        let b = c.breakpoints();
+        let pieces = c.rational_pieces();
+        let t = at as f64 / 8.0;
+        for (j, piece) in pieces.iter().enumerate() {
+            let h = b[j + 1] - b[j];
+            let d = c.derivatives(b[j] + h * t, 2);
+            // Relative to the derivative's own size (weights of 1/4..4 make it up to ~100x
+            // the polygon's size over the span).
+            let (e1, e2) = ((piece.eval_derivative(t) / h - d[1]).length(), (piece.eval_second_derivative(t) / (h * h) - d[2]).length());
+            let s1 = size(&c) / h;
+            prop_assert!(e1 <= 1e-11 * d[1].length().max(s1), "first: {} of {}", e1, d[1].length());
+            prop_assert!(e2 <= 1e-10 * d[2].length().max(s1 / h), "second: {} of {}", e2, d[2].length());
+        }
+    }
+}

@@ -656,8 +656,7 @@ fn lower(
                 segs.push(seg.clone());
                 continue;
             }
-            let (exact, dev) = crate::measure::cubic_or_arc(seg, 0.0);
-            if dev == 0.0 {
+            if let Some(exact) = crate::measure::exact_cubic_or_arc(seg) {
                 segs.extend(exact);
                 continue;
             }
