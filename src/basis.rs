@@ -561,3 +561,64 @@ impl Conversion {
 pub fn convert<V: Vector>(g: &[V; 4], from: &Basis, to: &Basis) -> [V; 4] {
     Conversion::new(from, to).apply(g)
 }
+
+/// Basis matrices of any degree in OBJ layout (`(n + 1)^2` entries, row `i` = control point,
+/// column `j` = power `t^j` ascending, column index fastest), as `cstype bmatrix` gives them.
+///
+/// The monomial coefficients of one segment from its control points:
+/// `a_j = sum_i M[i][j] p_i`.
+pub fn matrix_to_monomial<V: Vector>(points: &[V], matrix: &[f64]) -> Vec<V> {
+    let n = points.len();
+    (0..n)
+        .map(|j| (0..n).fold(V::ZERO, |acc, i| acc + points[i] * matrix[i * n + j]))
+        .collect()
+}
+
+/// The control points of one segment from its monomial coefficients, for a basis matrix in
+/// OBJ layout (see [`matrix_to_monomial`]): solves `M^T p = a` by Gaussian elimination with
+/// partial pivoting. `None` when the matrix is singular or the sizes disagree.
+pub fn monomial_to_matrix<V: Vector>(coeffs: &[V], matrix: &[f64]) -> Option<Vec<V>> {
+    let n = coeffs.len();
+    if matrix.len() != n * n {
+        return None;
+    }
+    let mt: Vec<f64> = (0..n)
+        .flat_map(|j| (0..n).map(move |i| (i, j)))
+        .map(|(i, j)| matrix[i * n + j])
+        .collect();
+    let mut p = coeffs.to_vec();
+    crate::linalg::dense(&mt, n, &mut p).then_some(p)
+}
+
+/// Joins the control polygons of segments that share control points, as cardinal
+/// (Catmull-Rom, `step` 1) and basis-matrix curves (`step` below the polygon size) do:
+/// segment `s` uses points `s * step ..` of the result. A point that two segments share
+/// must agree within `tolerance`; otherwise the error names the segment (the joint) and the
+/// distance. Returns the joined points.
+pub fn join_overlapping<V: Vector>(
+    segments: &[Vec<V>],
+    step: usize,
+    tolerance: f64,
+    target: &'static str,
+) -> Result<Vec<V>> {
+    let mut out: Vec<V> = Vec::new();
+    for (s, g) in segments.iter().enumerate() {
+        let base = s * step;
+        for (i, q) in g.iter().enumerate() {
+            let at = base + i;
+            if at < out.len() {
+                let deviation = out[at].distance(*q);
+                if !(deviation <= tolerance) {
+                    return Err(Error::NotRepresentable {
+                        target,
+                        joint: s,
+                        deviation,
+                    });
+                }
+            } else {
+                out.push(*q);
+            }
+        }
+    }
+    Ok(out)
+}

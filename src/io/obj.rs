@@ -25,7 +25,6 @@
 use super::{Document, Error, Warning, fmt_f64};
 use crate::basis::{Basis, Conversion};
 use crate::bezier::{Bezier, RationalBezier};
-use crate::linalg;
 use crate::path::{CurveKind, CurveSource, Path, Segment, Subpath};
 use crate::vector::{DVec3, DVec4, Homogeneous, Vector};
 use std::borrow::Cow;
@@ -906,13 +905,10 @@ impl Spec<'_> {
                 Kind::Bezier => Bezier::from_slice(g),
                 Kind::Cardinal => Bezier::from_slice(&cr.apply(&[g[0], g[1], g[2], g[3]])),
                 Kind::Taylor => Bezier::from_monomial(g),
-                _ => {
-                    let m = self.bmat.unwrap_or(&[]);
-                    let a: Vec<V> = (0..=n)
-                        .map(|j| (0..=n).fold(V::ZERO, |acc, i| acc + g[i] * m[i * (n + 1) + j]))
-                        .collect();
-                    Bezier::from_monomial(&a)
-                }
+                _ => Bezier::from_monomial(&crate::basis::matrix_to_monomial(
+                    g,
+                    self.bmat.unwrap_or(&[]),
+                )),
             }
             .map_err(|e| format!("segment {s}: {e}"))?;
             pieces.push(b);
@@ -1385,25 +1381,15 @@ impl Writer {
             }
             CurveType::Cardinal => {
                 let conv = Conversion::new(&Basis::Bezier, &Basis::CatmullRom);
-                let segs: Vec<[DVec4; 4]> = run
+                let segs: Vec<Vec<DVec4>> = run
                     .iter()
                     .map(|(h, _, _)| {
                         let p = h.points();
-                        conv.apply(&[p[0], p[1], p[2], p[3]])
+                        conv.apply(&[p[0], p[1], p[2], p[3]]).to_vec()
                     })
                     .collect();
-                let mut c = segs[0].to_vec();
-                for (i, g) in segs.iter().enumerate().skip(1) {
-                    let dev = g[0]
-                        .distance(segs[i - 1][1])
-                        .max(g[2].distance(segs[i - 1][3]));
-                    if !(dev <= tol) {
-                        return Err(format!(
-                            "not representable as a cardinal (Catmull-Rom) curve: joint {i} is off by {dev:e}"
-                        ));
-                    }
-                    c.push(g[3]);
-                }
+                let c = crate::basis::join_overlapping(&segs, 1, tol, "cardinal (Catmull-Rom) curve")
+                    .map_err(|e| e.to_string())?;
                 ("cardinal", c, knots.clone(), String::new())
             }
             CurveType::Hermite | CurveType::BasisMatrix { .. } => {
@@ -1414,32 +1400,18 @@ impl Writer {
                 if step == 0 || step > n + 1 {
                     return Err(format!("bmatrix step {step} must be 1 to {}", n + 1));
                 }
-                // Control points per segment: a_j = sum_i M[i][j] p_i, so p = (M^T)^-1 a.
-                let mt: Vec<f64> = (0..=n)
-                    .flat_map(|j| (0..=n).map(move |i| (i, j)))
-                    .map(|(i, j)| matrix[i * (n + 1) + j])
-                    .collect();
-                let mut c: Vec<DVec4> = Vec::new();
-                for (s, (h, _, _)) in run.iter().enumerate() {
-                    let mut p = h.to_monomial();
-                    if !linalg::dense(&mt, n + 1, &mut p) {
-                        return Err("the basis matrix is singular".into());
-                    }
-                    let base = s * step;
-                    for (i, q) in p.into_iter().enumerate() {
-                        let at = base + i;
-                        if at < c.len() {
-                            let dev = c[at].distance(q);
-                            if !(dev <= tol) {
-                                return Err(format!(
-                                    "not representable with this basis matrix and step {step}: joint {s} is off by {dev:e}"
-                                ));
-                            }
-                        } else {
-                            c.push(q);
-                        }
-                    }
-                }
+                let segs: Vec<Vec<DVec4>> = run
+                    .iter()
+                    .map(|(h, _, _)| crate::basis::monomial_to_matrix(&h.to_monomial(), &matrix))
+                    .collect::<Option<_>>()
+                    .ok_or("the basis matrix is singular")?;
+                let c = crate::basis::join_overlapping(
+                    &segs,
+                    step,
+                    tol,
+                    "curve with this basis matrix and step",
+                )
+                .map_err(|e| e.to_string())?;
                 let rows: Vec<String> = matrix.iter().map(|x| fmt_f64(*x)).collect();
                 (
                     "bmatrix",
