@@ -89,17 +89,20 @@ fn find_span(knots: &[f64], p: usize, n: usize, u: f64) -> usize {
         }
         return k;
     }
-    // Binary search over [p, n): the last k with knots[k] <= u.
-    let (mut a, mut b) = (p, n);
-    while b - a > 1 {
-        let m = (a + b) / 2;
-        if knots[m] <= u {
-            a = m;
+    // The last k in [p, n) with knots[k] <= u. CAD knot vectors are near uniform, so guess
+    // by interpolation and walk a few spans; otherwise binary search (O(log n)).
+    let guess = p + (((u - lo) / (hi - lo)) * (n - p) as f64) as usize;
+    let mut k = guess.clamp(p, n - 1);
+    for _ in 0..4 {
+        if knots[k] > u {
+            k -= 1;
+        } else if knots[k + 1] <= u {
+            k += 1;
         } else {
-            b = m;
+            return k;
         }
     }
-    a
+    p + knots[p + 1..n].partition_point(|&x| x <= u)
 }
 
 /// Small buffer for the de Boor triangle: on the stack up to degree 15.
@@ -129,16 +132,24 @@ fn de_boor<W: Vector>(knots: &[f64], p: usize, ctrl: &[W], k: usize, u: f64) -> 
 /// The blossom `b(us[0], ..., us[p-1])` of the polynomial on span `k` (de Boor with one
 /// parameter per level).
 fn blossom<W: Vector>(knots: &[f64], p: usize, ctrl: &[W], k: usize, us: &[f64]) -> W {
-    let mut d: Vec<W> = ctrl[k - p..=k].to_vec();
-    for r in 1..=p {
-        let u = us[r - 1];
-        for j in (r..=p).rev() {
-            let lo = knots[j + k - p];
-            let alpha = (u - lo) / (knots[j + 1 + k - r] - lo);
-            d[j] = d[j - 1] * (1.0 - alpha) + d[j] * alpha;
+    let run = |d: &mut [W]| {
+        d.copy_from_slice(&ctrl[k - p..=k]);
+        for r in 1..=p {
+            let u = us[r - 1];
+            for j in (r..=p).rev() {
+                let lo = knots[j + k - p];
+                let alpha = (u - lo) / (knots[j + 1 + k - r] - lo);
+                d[j] = d[j - 1] * (1.0 - alpha) + d[j] * alpha;
+            }
         }
+        d[p]
+    };
+    if p < STACK {
+        let mut buf = [W::ZERO; STACK];
+        run(&mut buf[..=p])
+    } else {
+        run(&mut vec![W::ZERO; p + 1])
     }
-    d[p]
 }
 
 /// Boehm's algorithm: inserts `u` once into the knot vector (span `k`, `u` already of
@@ -559,12 +570,20 @@ impl<V: Homogeneous> BSpline<V> {
             None => de_boor(&self.knots, self.degree, &self.points, k, u),
             Some(w) => {
                 let p = self.degree;
-                let h: Vec<V::H> = (k - p..=k)
-                    .map(|i| self.points[i].homogenize(w[i]))
-                    .collect();
-                // de_boor reads ctrl[k - p ..= k]; pass the window with a shifted span.
                 let pad = k - p;
-                V::project(de_boor(&self.knots[pad..], p, &h, p, u))
+                let window = |h: &mut [V::H]| {
+                    for (j, q) in h.iter_mut().enumerate() {
+                        *q = self.points[pad + j].homogenize(w[pad + j]);
+                    }
+                    // de_boor reads ctrl[k - p ..= k]; pass the window with a shifted span.
+                    V::project(de_boor(&self.knots[pad..], p, h, p, u))
+                };
+                if p < STACK {
+                    let mut buf = [V::H::ZERO; STACK];
+                    window(&mut buf[..=p])
+                } else {
+                    window(&mut vec![V::H::ZERO; p + 1])
+                }
             }
         }
     }
@@ -661,13 +680,31 @@ impl<V: Homogeneous> BSpline<V> {
         self.rebuild(knots, h)
     }
 
-    /// Inserts every knot of `new_knots` (each inside the domain): knot refinement.
+    /// Inserts every knot of `new_knots` (each inside the domain, multiplicities kept within
+    /// the limits of [`BSpline::insert_knot`]): knot refinement, one Boehm step per knot in
+    /// homogeneous coordinates, O(n) each.
     pub fn refine(&self, new_knots: &[f64]) -> Result<Self> {
-        let mut out = self.clone();
+        let (lo, hi) = self.domain();
+        let mut knots = self.knots.clone();
+        let mut h = self.homogeneous_points();
         for &u in new_knots {
-            out = out.insert_knot(u, 1)?;
+            self.check_inside(u)?;
+            let limit = if u == lo || u == hi {
+                self.degree + 1
+            } else {
+                self.degree
+            };
+            let m = knots.iter().filter(|x| **x == u).count();
+            if m + 1 > limit {
+                return Err(Error::BadParameter {
+                    name: "knot multiplicity",
+                    value: (m + 1) as f64,
+                    expected: "at most the degree inside the domain",
+                });
+            }
+            h = boehm(&mut knots, self.degree, &h, u);
         }
-        Ok(out)
+        self.rebuild(knots, h)
     }
 
     /// The same curve on a clamped knot vector over the same domain (knots outside the

@@ -1388,8 +1388,9 @@ impl Writer {
                         conv.apply(&[p[0], p[1], p[2], p[3]]).to_vec()
                     })
                     .collect();
-                let c = crate::basis::join_overlapping(&segs, 1, tol, "cardinal (Catmull-Rom) curve")
-                    .map_err(|e| e.to_string())?;
+                let c =
+                    crate::basis::join_overlapping(&segs, 1, tol, "cardinal (Catmull-Rom) curve")
+                        .map_err(|e| e.to_string())?;
                 ("cardinal", c, knots.clone(), String::new())
             }
             CurveType::Hermite | CurveType::BasisMatrix { .. } => {
