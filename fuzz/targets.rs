@@ -8,7 +8,7 @@
 use batten::continuity::{Continuity, EnforceOptions, Tolerances, enforce};
 use batten::fit::{FitOptions, fit};
 use batten::io::{gltf, obj, svg};
-use batten::{DVec3, Path, Segment, Subpath};
+use batten::{DVec2, DVec3, Path, Segment, Subpath};
 
 /// SVG path data: parsing never panics, error offsets lie inside the text.
 pub fn svg_path_data(data: &[u8]) {
@@ -140,6 +140,12 @@ pub fn roundtrip(data: &[u8]) {
             let back = obj::read(&text)
                 .unwrap_or_else(|e| panic!("batten cannot read its own OBJ: {e}\n{text}"));
             same_shape(&doc.paths, &back.paths, 1e-6, "obj");
+            // B-splines come back as they were read: degree, knots, weights, points.
+            for (a, b) in doc.paths.iter().flat_map(|p| p.segments()).zip(back.paths.iter().flat_map(|p| p.segments())) {
+                if let (Segment::BSpline(x), Segment::BSpline(y)) = (a, b) {
+                    assert_eq!(x, y, "obj: a B-spline changed through write and read");
+                }
+            }
         }
     }
 }
@@ -207,5 +213,84 @@ pub fn fit_enforce(data: &[u8]) {
             true,
         )]);
         let _ = batten::fill::fill_path(&poly, tol);
+    }
+}
+
+/// A B-spline from bytes: degree, point count, knot steps (zero steps make multiplicities),
+/// coordinates and weights; the first byte's bit 0 picks raw f64 bits (NaN, infinities,
+/// subnormals, huge) over small grid values.
+fn bspline_from(data: &[u8]) -> Option<batten::BSpline<DVec2>> {
+    let (&mode, rest) = data.split_first()?;
+    let (&deg, rest) = rest.split_first()?;
+    let (&count, rest) = rest.split_first()?;
+    let p = 1 + deg as usize % 8;
+    let n = p + 1 + count as usize % 12;
+    let raw = mode & 1 == 0;
+    let mut bytes = rest.iter().copied();
+    let mut value = |small: f64| -> f64 {
+        if raw {
+            let mut b = [0u8; 8];
+            for x in &mut b {
+                *x = bytes.next().unwrap_or(0);
+            }
+            f64::from_le_bytes(b)
+        } else {
+            bytes.next().map_or(small, |b| (b as i8) as f64)
+        }
+    };
+    let mut knots = Vec::with_capacity(n + p + 1);
+    let mut k = 0.0;
+    for _ in 0..n + p + 1 {
+        k += (value(1.0).abs() % 4.0) * 0.25;
+        knots.push(k);
+    }
+    let pts: Vec<DVec2> = (0..n).map(|_| DVec2::new(value(0.0), value(0.0))).collect();
+    let weights = (mode & 2 != 0).then(|| (0..n).map(|_| value(1.0).abs() % 8.0).collect());
+    batten::BSpline::new(p, knots, pts, weights).ok()
+}
+
+/// Every B-spline operation on arbitrary (valid) B-splines: no panic, and conversions that
+/// must keep the curve keep it.
+pub fn bspline(data: &[u8]) {
+    let Some(c) = bspline_from(data) else {
+        return;
+    };
+    let (lo, hi) = c.domain();
+    let size = c.hull_size();
+    let sane = size.is_finite() && size < 1e100 && (hi - lo) > 1e-100;
+    let pieces = c.rational_pieces();
+    assert_eq!(pieces.len() + 1, c.breakpoints().len(), "one piece per span");
+    for i in 0..=8 {
+        let u = lo + (hi - lo) * i as f64 / 8.0;
+        let _ = c.derivatives(u, 3);
+        if let Ok(r) = c.insert_knot(u, 1) {
+            if sane && c.eval(u).is_finite() {
+                let d = r.eval(u).distance(c.eval(u));
+                assert!(d <= 1e-6 * size.max(1.0), "insertion moved the curve by {d}");
+            }
+            let _ = r.remove_knots(1e-9 * size);
+        }
+        let _ = c.split_at(u);
+    }
+    let _ = c.eval(lo - 1.0);
+    let _ = c.eval(hi + 1.0);
+    let _ = c.clamped();
+    let _ = c.reversed();
+    let _ = c.elevate(1);
+    let _ = c.knot_continuity();
+    let _ = c.bounds();
+    let lifted = batten::BSpline::new(
+        c.degree(),
+        c.knots().to_vec(),
+        c.points().iter().map(|p| p.extend(0.0)).collect(),
+        c.weights().map(|w| w.to_vec()),
+    );
+    let Ok(lifted) = lifted else {
+        panic!("a valid 2D B-spline is valid in 3D");
+    };
+    let seg = Segment::BSpline(lifted);
+    let _ = batten::measure::exact_cubic_or_arc(&seg);
+    if sane {
+        let _ = batten::measure::cubic_or_arc(&seg, 1e-3 * size.max(1e-9));
     }
 }

@@ -59,3 +59,8 @@ fn roundtrip() {
 fn fit_enforce() {
     replay("fit_enforce", targets::fit_enforce);
 }
+
+#[test]
+fn bspline() {
+    replay("bspline", targets::bspline);
+}
