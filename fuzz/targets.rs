@@ -141,7 +141,12 @@ pub fn roundtrip(data: &[u8]) {
                 .unwrap_or_else(|e| panic!("batten cannot read its own OBJ: {e}\n{text}"));
             same_shape(&doc.paths, &back.paths, 1e-6, "obj");
             // B-splines come back as they were read: degree, knots, weights, points.
-            for (a, b) in doc.paths.iter().flat_map(|p| p.segments()).zip(back.paths.iter().flat_map(|p| p.segments())) {
+            for (a, b) in doc
+                .paths
+                .iter()
+                .flat_map(|p| p.segments())
+                .zip(back.paths.iter().flat_map(|p| p.segments()))
+            {
                 if let (Segment::BSpline(x), Segment::BSpline(y)) = (a, b) {
                     assert_eq!(x, y, "obj: a B-spline changed through write and read");
                 }
@@ -259,14 +264,21 @@ pub fn bspline(data: &[u8]) {
     let size = c.hull_size();
     let sane = size.is_finite() && size < 1e100 && (hi - lo) > 1e-100;
     let pieces = c.rational_pieces();
-    assert_eq!(pieces.len() + 1, c.breakpoints().len(), "one piece per span");
+    assert_eq!(
+        pieces.len() + 1,
+        c.breakpoints().len(),
+        "one piece per span"
+    );
     for i in 0..=8 {
         let u = lo + (hi - lo) * i as f64 / 8.0;
         let _ = c.derivatives(u, 3);
         if let Ok(r) = c.insert_knot(u, 1) {
             if sane && c.eval(u).is_finite() {
                 let d = r.eval(u).distance(c.eval(u));
-                assert!(d <= 1e-6 * size.max(1.0), "insertion moved the curve by {d}");
+                assert!(
+                    d <= 1e-6 * size.max(1.0),
+                    "insertion moved the curve by {d}"
+                );
             }
             let _ = r.remove_knots(1e-9 * size);
         }

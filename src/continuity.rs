@@ -284,7 +284,43 @@ pub struct EnforceReport {
 /// Whether a segment end has a handle that may move (the control point next to the end of
 /// a polynomial Bezier of degree >= 3, after quadratics are elevated).
 fn flexible(s: &Segment) -> bool {
-    matches!(s, Segment::Bezier(b) if b.degree() >= 3)
+    match s {
+        Segment::Bezier(b) => b.degree() >= 3,
+        // A clamped B-spline's second and last-but-one control points are its end handles
+        // (distinct when it has at least four).
+        Segment::BSpline(b) => b.is_clamped() && b.degree() >= 2 && b.points().len() >= 4,
+        _ => false,
+    }
+}
+
+/// The handle next to an end of a flexible segment (see [`effective_handle`]), and the
+/// factor `n` with `P'(end) = n (end - handle)` in the segment's own parameter (sign taken
+/// towards the direction of travel): the degree for a Bezier curve, `p (b - a) / (u_{p+1} -
+/// a)` at the start of a clamped B-spline over `[a, b]` (and its mirror at the end).
+fn handle_of(s: &Segment, at_end: bool) -> Option<(DVec3, f64)> {
+    match s {
+        Segment::Bezier(bz) if flexible(s) => {
+            Some((effective_handle(bz, at_end)?, bz.degree() as f64))
+        }
+        Segment::BSpline(b) if flexible(s) => {
+            let (pts, k, p) = (b.points(), b.knots(), b.degree());
+            let (lo, hi) = b.domain();
+            let n = pts.len();
+            let (end, handle, span) = if at_end {
+                (pts[n - 1], pts[n - 2], hi - k[n - 1])
+            } else {
+                (pts[0], pts[1], k[p + 1] - lo)
+            };
+            (handle != end && span > 0.0).then_some((handle, p as f64 * (hi - lo) / span))
+        }
+        _ => None,
+    }
+}
+
+/// The derivative factor of a segment end for the C1 formula: as [`handle_of`], 1 for
+/// segments without a handle.
+fn derivative_factor(s: &Segment, at_end: bool) -> f64 {
+    handle_of(s, at_end).map_or(1.0, |(_, n)| n)
 }
 
 /// The handle next to an end and the "effective" handle used for directions: for a
@@ -309,11 +345,13 @@ fn effective_handle(b: &Bezier<DVec3>, at_end: bool) -> Option<DVec3> {
 }
 
 fn set_handle(s: &mut Segment, at_end: bool, to: DVec3) {
-    if let Segment::Bezier(b) = s {
-        let pts = b.points_mut();
-        let i = if at_end { pts.len() - 2 } else { 1 };
-        pts[i] = to;
-    }
+    let pts = match s {
+        Segment::Bezier(b) => b.points_mut(),
+        Segment::BSpline(b) => b.points_mut(),
+        _ => return,
+    };
+    let i = if at_end { pts.len() - 2 } else { 1 };
+    pts[i] = to;
 }
 
 /// Brings every joint of `sub` to `level` (C0, G1 or C1), keeping corners that bend more
@@ -505,23 +543,9 @@ fn smooth_handles(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> O
     let a = &sub.segments[i];
     let b = &sub.segments[j];
     let p = a.end();
-    let (fa, fb) = (flexible(a), flexible(b));
-    let hand_a = match a {
-        Segment::Bezier(bz) if fa => effective_handle(bz, true),
-        _ => None,
-    };
-    let hand_b = match b {
-        Segment::Bezier(bz) if fb => effective_handle(bz, false),
-        _ => None,
-    };
-    let na = match a {
-        Segment::Bezier(bz) => bz.degree() as f64,
-        _ => 1.0,
-    };
-    let nb = match b {
-        Segment::Bezier(bz) => bz.degree() as f64,
-        _ => 1.0,
-    };
+    let hand_a = handle_of(a, true).map(|h| h.0);
+    let hand_b = handle_of(b, false).map(|h| h.0);
+    let (na, nb) = (derivative_factor(a, true), derivative_factor(b, false));
     let (u, w) = (ha / na, hb / nb);
     let (new_a, new_b) = match (hand_a, hand_b) {
         (Some(qa), Some(qb)) => {

@@ -487,3 +487,102 @@ proptest! {
         }
     }
 }
+
+/// A clamped B-spline next to a Bezier curve with a 5-degree kink, and a closed B-spline
+/// kinked at its closure: enforcement moves the B-spline's end handles (its second and
+/// last-but-one control points) and keeps it a B-spline with the same knots.
+#[test]
+fn enforcement_moves_bspline_handles_and_keeps_the_spline() {
+    use batten::continuity::{Continuity, EnforceOptions, Tolerances, analyze, enforce};
+    use batten::{Segment, Subpath};
+    let pts: Vec<DVec3> = [
+        (0.0, 0.0),
+        (1.0, 2.0),
+        (3.0, 3.0),
+        (5.0, 1.0),
+        (7.0, 2.0),
+        (8.0, 0.0),
+    ]
+    .iter()
+    .map(|&(x, y)| DVec3::new(x, y, 0.0))
+    .collect();
+    let knots = vec![0.0, 0.0, 0.0, 0.0, 1.0, 3.0, 4.0, 4.0, 4.0, 4.0];
+    let b = BSpline::new(3, knots.clone(), pts.clone(), None).unwrap();
+    // The outgoing Bezier leaves the end at 5 degrees off the spline's end tangent.
+    let end = pts[5];
+    let dir = (pts[5] - pts[4]).normalize();
+    let turned = DVec3::new(
+        dir.x * 5f64.to_radians().cos() - dir.y * 5f64.to_radians().sin(),
+        dir.x * 5f64.to_radians().sin() + dir.y * 5f64.to_radians().cos(),
+        0.0,
+    );
+    let next = Segment::bezier(vec![
+        end,
+        end + turned,
+        end + turned * 2.0 + DVec3::Y,
+        end + DVec3::new(3.0, 1.0, 0.0),
+    ])
+    .unwrap();
+    for level in [Continuity::G1, Continuity::C1] {
+        let mut sub = Subpath::with_knots(
+            vec![Segment::BSpline(b.clone()), next.clone()],
+            false,
+            vec![0.0, 4.0, 5.0],
+        )
+        .unwrap();
+        let tol = Tolerances::for_size(10.0);
+        assert!(analyze(&sub, &tol)[0].continuity < Continuity::G1);
+        let report = enforce(
+            &mut sub,
+            level,
+            &EnforceOptions {
+                tolerances: tol,
+                ..EnforceOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(report.unenforceable.is_empty(), "{report:?}");
+        assert!(
+            analyze(&sub, &tol)[0].continuity >= level,
+            "{level:?}: {:?}",
+            analyze(&sub, &tol)
+        );
+        let Segment::BSpline(after) = &sub.segments[0] else {
+            panic!("no longer a B-spline")
+        };
+        assert_eq!(after.knots(), &knots[..]);
+        assert_eq!(after.points()[5], pts[5], "end points stay");
+        assert_eq!(&after.points()[..4], &pts[..4], "only the end handle moves");
+    }
+    // Closed: a periodic-looking loop whose closure is kinked.
+    let ring: Vec<DVec3> = [
+        (0.0, 0.0),
+        (2.0, -1.0),
+        (4.0, 1.0),
+        (3.0, 4.0),
+        (-1.6, 0.95),
+        (0.0, 0.0),
+    ]
+    .iter()
+    .map(|&(x, y)| DVec3::new(x, y, 0.0))
+    .collect();
+    let loop_ = BSpline::new(3, knots.clone(), ring, None).unwrap();
+    let mut sub = Subpath::new(vec![Segment::BSpline(loop_)], true);
+    let tol = Tolerances::for_size(5.0);
+    let before = analyze(&sub, &tol)[0];
+    assert!(
+        before.continuity < Continuity::G1 && before.angle_deg < 10.0,
+        "{before:?}"
+    );
+    enforce(
+        &mut sub,
+        Continuity::G1,
+        &EnforceOptions {
+            tolerances: tol,
+            ..EnforceOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(analyze(&sub, &tol)[0].continuity >= Continuity::G1);
+    assert!(matches!(sub.segments[0], Segment::BSpline(_)));
+}
