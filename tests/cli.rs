@@ -964,3 +964,43 @@ fn an_interrupted_write_leaves_the_old_output_and_no_temp_file() {
     );
     no_temp_files(&d);
 }
+
+#[test]
+fn inspect_names_a_bspline_with_its_knots() {
+    let v = inspect_json("formats/obj/bspline.obj", &[]);
+    let e = &v["paths"][0];
+    assert_eq!(e["kind"], "bspline");
+    let b = &e["bsplines"][0];
+    assert_eq!(b["degree"], 3);
+    assert_eq!(b["knot_count"], 10);
+    assert_eq!(b["control_points"], 6);
+    assert_eq!(b["clamped"], true);
+    let knots = b["knots"].as_array().unwrap();
+    assert_eq!(knots.len(), 2);
+    for (k, at) in knots.iter().zip([1.0, 3.0]) {
+        assert_eq!(k["knot"], at);
+        assert_eq!(k["multiplicity"], 1);
+        assert_eq!(k["guaranteed"], "C2");
+        assert_eq!(k["continuity"], "C2");
+    }
+    let v = inspect_json("formats/obj/nurbs.obj", &[]);
+    let b = &v["paths"][0]["bsplines"][0];
+    assert_eq!(v["paths"][0]["kind"], "nurbs");
+    assert_eq!(b["rational"], true);
+    assert_eq!(b["knots"][1]["multiplicity"], 2);
+    assert_eq!(b["knots"][1]["guaranteed"], "C1");
+    // The table names it too.
+    let out = Command::new(env!("CARGO_BIN_EXE_batten"))
+        .args(["inspect", "formats/obj/nurbs.obj"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("NURBS of degree 3, 7 control points, 11 knots"),
+        "{text}"
+    );
+    assert!(
+        text.contains("knot 2.0 (multiplicity 2): guaranteed C1"),
+        "{text}"
+    );
+}

@@ -567,6 +567,14 @@ fn writes_files_for_the_validator() {
         })
         .collect();
     paths.push(Path::new(vec![Subpath::new(lines, false)]));
+    // The B-spline and NURBS samples (their splines go into extras).
+    for f in ["bspline.obj", "nurbs.obj", "circle.obj", "quintic.obj"] {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("formats/obj")
+            .join(f);
+        let doc = batten::io::obj::read(&std::fs::read_to_string(file).unwrap()).unwrap();
+        paths.extend(doc.paths);
+    }
     for (name, layout) in [
         ("all.glb", Layout::Binary),
         ("all-embedded.gltf", Layout::Embedded),
