@@ -141,7 +141,8 @@ pub struct ConvertArgs {
     /// and previews, and curves SVG cannot hold (degree > 3, non-conic rational).
     #[arg(long, default_value_t = 1e-3, value_name = "TOL")]
     pub tolerance: f64,
-    /// Decimal places in SVG output (default: the shortest exact form).
+    /// Decimal places in SVG output (default: the shortest exact form); each coordinate moves
+    /// by at most half a unit of the last place.
     #[arg(long, value_name = "N")]
     pub precision: Option<usize>,
     /// Stop at the first problem in SVG path data instead of keeping what precedes it.

@@ -1165,8 +1165,24 @@ pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<String, Error> {
     Ok(w.text)
 }
 
+/// A name as one OBJ word that reads back as written: runs of whitespace and control
+/// characters become `_`, and so do `#` (a comment to the end of the line) and `\` (a
+/// trailing one continues the line).
 fn one_word(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join("_")
+    let mut out = String::with_capacity(s.len());
+    let mut gap = false;
+    for c in s.chars() {
+        if c.is_whitespace() || c.is_control() {
+            gap = !out.is_empty();
+            continue;
+        }
+        if gap {
+            out.push('_');
+            gap = false;
+        }
+        out.push(if c == '#' || c == '\\' { '_' } else { c });
+    }
+    out
 }
 
 struct Writer {

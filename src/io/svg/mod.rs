@@ -562,8 +562,9 @@ fn bez(points: Vec<DVec3>) -> Option<Segment> {
 /// Settings for [`write()`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WriteOptions {
-    /// Significant digits for coordinates; `None` (the default) writes the shortest form
-    /// that reads back to the same f64.
+    /// Decimal places for coordinates (at most 20; each moves by at most half a unit of
+    /// the last place written); `None` (the default) writes the shortest form that reads
+    /// back to the same f64.
     pub precision: Option<usize>,
     /// Relative commands (`l`, `c`, ...) instead of absolute ones. Relative coordinates
     /// are differences, so they read back exactly only where those differences are exact.
@@ -614,11 +615,21 @@ pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<(String, Vec<War
         let lowered = lower(path, pi, opts.approximate, &mut warnings)?;
         let d = path_data(&lowered, opts)
             .map_err(|message| Error::Unrepresentable { path: pi, message })?;
-        let id = path
-            .name
-            .as_ref()
-            .map(|n| format!(" id=\"{}\"", escape(n)))
-            .unwrap_or_default();
+        let id = match &path.name {
+            Some(n) => {
+                let (text, replaced) = xml_attribute(n);
+                if replaced > 0 {
+                    warnings.push(Warning {
+                        line: None,
+                        message: format!(
+                            "path {pi}: {replaced} character(s) of its name that XML 1.0 forbids replaced by U+FFFD in the id"
+                        ),
+                    });
+                }
+                format!(" id=\"{text}\"")
+            }
+            None => String::new(),
+        };
         body.push_str(&format!("  <path{id} d=\"{d}\"/>\n"));
     }
     let text = format!(
@@ -627,7 +638,7 @@ pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<(String, Vec<War
         f(lo.y),
         f(size.x),
         f(size.y),
-        num(size.x.max(size.y) / 500.0, Some(3)),
+        significant(size.x.max(size.y) / 500.0, 3),
     );
     Ok((text, warnings))
 }
@@ -712,23 +723,51 @@ fn has_z(s: &Segment) -> bool {
     }
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('"', "&quot;")
-        .replace('<', "&lt;")
+/// Text for an attribute value: `&`, `<`, `"` escaped; tab, line feed and carriage return
+/// as character references (a parser would turn them into spaces); characters that XML 1.0
+/// forbids even as references (other C0 controls, U+FFFE, U+FFFF) replaced by U+FFFD.
+/// Returns the text and the number of characters replaced.
+fn xml_attribute(s: &str) -> (String, usize) {
+    let mut out = String::with_capacity(s.len());
+    let mut replaced = 0;
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '"' => out.push_str("&quot;"),
+            '\t' => out.push_str("&#9;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => {
+                out.push('\u{FFFD}');
+                replaced += 1;
+            }
+            c => out.push(c),
+        }
+    }
+    (out, replaced)
 }
 
+/// A coordinate: the shortest form that reads back to the same f64, or rounded to
+/// `precision` decimal places (at most 20), so that it moves by at most half a unit of the
+/// last place written.
 fn num(x: f64, precision: Option<usize>) -> String {
     let x = if x == 0.0 { 0.0 } else { x }; // no "-0"
     match precision {
         None => fmt_f64(x),
         Some(p) => {
-            let p = p.clamp(1, 17);
-            let s = format!("{:.*e}", p - 1, x);
+            let s = format!("{:.*}", p.min(20), x);
             let back: f64 = s.parse().unwrap_or(x);
-            fmt_f64(back)
+            fmt_f64(if back == 0.0 { 0.0 } else { back })
         }
     }
+}
+
+/// A number rounded to `digits` significant digits (for the stroke width, which must not
+/// round to zero on a small drawing).
+fn significant(x: f64, digits: usize) -> String {
+    let s = format!("{:.*e}", digits.clamp(1, 17) - 1, x);
+    fmt_f64(s.parse().unwrap_or(x))
 }
 
 /// The `d` attribute of a path.
