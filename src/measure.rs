@@ -582,7 +582,73 @@ fn flatten_rational(
     }
 }
 
+/// The most segments [`Subpath::flatten_bounded`] produces for one subpath: 2^24.
+pub const MAX_FLATTEN_SEGMENTS: f64 = 16_777_216.0;
+
+/// About how many chords flattening `s` within `tolerance` takes: for each Bezier piece of
+/// degree `n`, `sqrt(n (n - 1) max|D2| / (8 tol))` with `D2` the second differences of the
+/// control points (the count that uniform subdivision needs; the adaptive flattener needs
+/// no more), summed over the pieces; arcs by their chord rule. Infinite where the control
+/// points are not finite.
+pub fn flatten_estimate(s: &Segment, tolerance: f64) -> f64 {
+    let tol = tolerance.max(f64::MIN_POSITIVE);
+    match s {
+        Segment::Line(_) => 1.0,
+        Segment::Arc(a) => {
+            let r = a.u.length().max(a.v.length());
+            if r <= tol {
+                1.0
+            } else {
+                (a.sweep.abs() / (2.0 * (1.0 - tol / r).acos()))
+                    .ceil()
+                    .max(1.0)
+            }
+        }
+        _ => s
+            .pieces()
+            .iter()
+            .map(|piece| {
+                let pts = piece.control_points().unwrap_or_default();
+                let n = pts.len().saturating_sub(1) as f64;
+                // A quarter of the second differences, each coordinate's magnitude (no
+                // overflow near the f64 limit): |D2| <= 4 sqrt(3) q.
+                let q = pts
+                    .windows(3)
+                    .map(|w| (w[0] * 0.25 - w[1] * 0.5 + w[2] * 0.25).abs().max_element())
+                    .fold(0.0, f64::max);
+                if !q.is_finite() || pts.iter().any(|p| !p.is_finite()) {
+                    return f64::INFINITY;
+                }
+                (n * (n - 1.0) * 3f64.sqrt() / (2.0 * tol) * q)
+                    .sqrt()
+                    .ceil()
+                    .max(1.0)
+            })
+            .sum(),
+    }
+}
+
 impl Subpath {
+    /// [`Subpath::flatten`] with its work bounded: fails, before flattening anything, when
+    /// [`flatten_estimate`] says the polyline would need more than [`MAX_FLATTEN_SEGMENTS`]
+    /// segments (a tolerance far below the data's magnitude, or coordinates near the f64
+    /// limit), or when the tolerance is not positive and finite.
+    pub fn flatten_bounded(&self, tolerance: f64) -> crate::Result<Vec<DVec3>> {
+        let total: f64 = self
+            .segments
+            .iter()
+            .map(|s| flatten_estimate(s, tolerance))
+            .sum();
+        if !(tolerance > 0.0 && tolerance.is_finite()) || !(total <= MAX_FLATTEN_SEGMENTS) {
+            return Err(crate::Error::BadParameter {
+                name: "flattening tolerance",
+                value: tolerance,
+                expected: "a positive tolerance that needs at most 2^24 segments at the data's magnitude",
+            });
+        }
+        Ok(self.flatten(tolerance))
+    }
+
     /// The polyline through the subpath within `tolerance`, starting at the first segment's
     /// start (see [`flatten`]). Empty for a subpath without segments.
     pub fn flatten(&self, tolerance: f64) -> Vec<DVec3> {

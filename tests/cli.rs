@@ -1004,3 +1004,30 @@ fn inspect_names_a_bspline_with_its_knots() {
         "{text}"
     );
 }
+
+#[test]
+fn flatten_at_a_hopeless_tolerance_fails_fast_with_a_message() {
+    let d = scratch("hopeless");
+    let input = d.join("far.svg");
+    std::fs::write(
+        &input,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\"><path d=\"M0 0C1e308 0 0 1 1 1\"/></svg>",
+    )
+    .unwrap();
+    let start = std::time::Instant::now();
+    let o = run(&[
+        "convert",
+        s(&input),
+        "-o",
+        s(&d.join("out.obj")),
+        "--flatten",
+        "0.01",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--flatten: path 0 subpath 0") && err.contains("2^24"),
+        "{err}"
+    );
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+}

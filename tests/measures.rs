@@ -255,3 +255,28 @@ fn cubic_pieces_of_a_quadratic_is_its_exact_elevation() {
         assert!(c.eval(t).distance(q.eval(t)) < 1e-9, "t = {t}");
     }
 }
+
+#[test]
+fn bounded_flattening_refuses_work_beyond_its_cap() {
+    use batten::{Segment, Subpath};
+    // A cubic with one control point at 1e20 (or 1e308) would need ~1e11 chords at 0.01.
+    for far in [1e20, 1e308] {
+        let c = Segment::bezier(vec![
+            DVec3::ZERO,
+            DVec3::new(far, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+        ])
+        .unwrap();
+        let sub = Subpath::new(vec![c], false);
+        let e = sub.flatten_bounded(0.01).unwrap_err();
+        assert!(e.to_string().contains("2^24"), "{e}");
+        // At a tolerance suited to the magnitude the estimate allows it.
+        assert!(batten::measure::flatten_estimate(&sub.segments[0], far * 1e-9) < 1e6);
+    }
+    // An ordinary curve flattens as flatten does.
+    let c = Segment::bezier(vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::ONE]).unwrap();
+    let sub = Subpath::new(vec![c], false);
+    assert_eq!(sub.flatten_bounded(1e-3).unwrap(), sub.flatten(1e-3));
+    assert!(Subpath::new(vec![], false).flatten_bounded(0.0).is_err());
+}

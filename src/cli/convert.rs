@@ -244,10 +244,12 @@ fn clean_up(a: &ConvertArgs, doc: &mut Document, notes: &mut Vec<String>) -> Res
         ));
     }
     if let Some(tol) = a.flatten {
-        for p in &mut doc.paths {
-            for s in &mut p.subpaths {
+        for (pi, p) in doc.paths.iter_mut().enumerate() {
+            for (si, s) in p.subpaths.iter_mut().enumerate() {
                 if s.polyline_points().is_none() && !s.segments.is_empty() {
-                    let pts = s.flatten(tol);
+                    let pts = s
+                        .flatten_bounded(tol)
+                        .map_err(|e| format!("--flatten: path {pi} subpath {si}: {e}"))?;
                     let segs = pts
                         .windows(2)
                         .map(|w| Segment::Line([w[0], w[1]]))
