@@ -639,7 +639,7 @@ impl Subpath {
             .iter()
             .map(|s| flatten_estimate(s, tolerance))
             .sum();
-        if !(tolerance > 0.0 && tolerance.is_finite()) || !(total <= MAX_FLATTEN_SEGMENTS) {
+        if !(tolerance > 0.0 && tolerance.is_finite() && total <= MAX_FLATTEN_SEGMENTS) {
             return Err(crate::Error::BadParameter {
                 name: "flattening tolerance",
                 value: tolerance,
