@@ -23,6 +23,11 @@ fn replay(target: &str, body: fn(&[u8])) {
         n += 1;
     }
     eprintln!("{target}: {n} inputs replayed");
+    assert!(
+        n > 0,
+        "{}: no input to replay (keep at least one seed)",
+        dir.display()
+    );
 }
 
 #[test]

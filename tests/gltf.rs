@@ -57,7 +57,7 @@ fn positions_by_hand(gltf: &std::path::Path) -> Vec<DVec3> {
 #[test]
 fn asset_generator_line_modes_give_the_described_polylines() {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: glTF corpus tests skipped");
+        common::corpus_missing("glTF corpus tests");
         return;
     };
     let dir = dir.join("gltf/Mesh_PrimitiveMode");
@@ -113,7 +113,7 @@ fn asset_generator_line_modes_give_the_described_polylines() {
 #[test]
 fn degenerate_primitives_give_clear_errors() {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: glTF corpus tests skipped");
+        common::corpus_missing("glTF corpus tests");
         return;
     };
     let dir = dir.join("gltf/DegeneratePrimitives");
@@ -144,7 +144,7 @@ fn degenerate_primitives_give_clear_errors() {
 #[test]
 fn every_corpus_file_loads_and_variants_agree() {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: glTF corpus tests skipped");
+        common::corpus_missing("glTF corpus tests");
         return;
     };
     let mut files = Vec::new();

@@ -1,6 +1,8 @@
 //! The OBJ reader and writer: the specification's examples, real polyline files, round
 //! trips of every curve type, and malformed input.
 
+mod common;
+
 use batten::io::obj::{self, CurveType, WriteOptions};
 use batten::io::{Document, Error};
 use batten::{CurveKind, DVec3, Path, Segment, Vector};
@@ -50,7 +52,7 @@ fn close(a: DVec3, b: DVec3, tol: f64) -> bool {
 #[test]
 fn the_specifications_bezier_and_cardinal_examples() {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: OBJ spec examples skipped");
+        common::corpus_missing("OBJ spec examples");
         return;
     };
     // 13 control points, 4 cubic segments over u in [0, 4]. Expected values by hand from
@@ -125,7 +127,7 @@ fn vertex_lists(path: &Path) -> Vec<Vec<DVec3>> {
 #[test]
 fn real_polyline_files() {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: OBJ polyline files skipped");
+        common::corpus_missing("OBJ polyline files");
         return;
     };
     let load =

@@ -2,6 +2,8 @@
 //! corpus (`$BATTEN_CORPUS/oracles.md`, section A: svgpathtools' `test_path.py` cubic and
 //! quadratic examples, upstream tolerance 1e-4; three.js `CubicBezierCurve` tests).
 
+mod common;
+
 use batten::{Bezier, CubicBez, DVec2};
 use std::path::PathBuf;
 
@@ -21,7 +23,7 @@ fn complex(s: &str) -> Option<DVec2> {
 #[test]
 fn svgpathtools_cubic_examples() {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: corpus oracle test skipped");
+        common::corpus_missing("corpus oracle test");
         return;
     };
     let text = std::fs::read_to_string(dir.join("oracles.md")).expect("oracles.md");
@@ -129,7 +131,7 @@ fn three_js_cubic_points_and_tangents() {
 fn svgpathtools_arcs_in_centre_form() {
     use batten::Arc;
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: corpus oracle test skipped");
+        common::corpus_missing("corpus oracle test");
         return;
     };
     let text = std::fs::read_to_string(dir.join("oracles.md")).expect("oracles.md");

@@ -1,6 +1,8 @@
 //! The SVG reader and writer: the corpus's path-data, number and transform tables, the
 //! grammar's traps, malformed input, round trips, and every corpus file loading.
 
+mod common;
+
 use batten::io::Error;
 use batten::io::svg::path_data::{AbsSegment, PathErrorKind, absolutize, parse_number, parse_raw};
 use batten::io::svg::transform::parse_transform;
@@ -16,7 +18,7 @@ fn corpus() -> Option<PathBuf> {
 
 fn cases() -> Option<String> {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: svg/cases.md tests skipped");
+        common::corpus_missing("svg/cases.md tests");
         return None;
     };
     Some(std::fs::read_to_string(dir.join("svg/cases.md")).expect("svg/cases.md"))
@@ -691,7 +693,7 @@ proptest! {
 #[test]
 fn every_corpus_svg_loads_without_panic() {
     let Some(dir) = corpus() else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: corpus SVG files skipped");
+        common::corpus_missing("corpus SVG files");
         return;
     };
     let mut files = Vec::new();

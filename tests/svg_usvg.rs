@@ -3,6 +3,8 @@
 //! 1e-3 of the drawing size of each other, both ways. Files that legitimately differ are
 //! listed below with the reason.
 
+mod common;
+
 use batten::DVec2;
 use batten::io::svg::{self, ReadOptions};
 use std::path::{Path as FsPath, PathBuf};
@@ -157,7 +159,7 @@ fn geometry_matches_usvg() {
         .map(PathBuf::from)
         .filter(|d| d.is_dir())
     else {
-        eprintln!("BATTEN_CORPUS is not set or is not a directory: usvg comparison skipped");
+        common::corpus_missing("usvg comparison");
         return;
     };
     let base = root.join("svg/resvg/crates");

@@ -39,3 +39,14 @@ impl Rng {
         lo + (hi - lo) * self.unit()
     }
 }
+
+/// Says loudly that a corpus test found no corpus: in CI (`CI` set, as `.ci/run` runs)
+/// that is a failure, since CI always has `../shared/corpus`; elsewhere the test is
+/// skipped with this line on standard error.
+pub fn corpus_missing(what: &str) {
+    let msg = format!("BATTEN_CORPUS is not set or is not a directory: {what}");
+    if std::env::var_os("CI").is_some_and(|v| !v.is_empty()) {
+        panic!("{msg} (CI must have the corpus)");
+    }
+    eprintln!("{msg} skipped");
+}
