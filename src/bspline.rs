@@ -108,11 +108,20 @@ fn find_span(knots: &[f64], p: usize, n: usize, u: f64) -> usize {
 /// Small buffer for the de Boor triangle: on the stack up to degree 15.
 const STACK: usize = 16;
 
-/// De Boor's algorithm on span `k`: the point at `u` from `ctrl[k - p ..= k]`.
-fn de_boor<W: Vector>(knots: &[f64], p: usize, ctrl: &[W], k: usize, u: f64) -> W {
+/// The de Boor triangle on span `k` from `ctrl[k - p ..= k]`, with the parameter `u(r)` at
+/// level `r` (1..=p): the same `u` at every level is de Boor's algorithm (the point), one
+/// parameter per level the blossom.
+fn triangle<W: Vector>(
+    knots: &[f64],
+    p: usize,
+    ctrl: &[W],
+    k: usize,
+    u: impl Fn(usize) -> f64,
+) -> W {
     let run = |d: &mut [W]| {
         d.copy_from_slice(&ctrl[k - p..=k]);
         for r in 1..=p {
+            let u = u(r);
             for j in (r..=p).rev() {
                 let lo = knots[j + k - p];
                 let alpha = (u - lo) / (knots[j + 1 + k - r] - lo);
@@ -129,27 +138,14 @@ fn de_boor<W: Vector>(knots: &[f64], p: usize, ctrl: &[W], k: usize, u: f64) -> 
     }
 }
 
-/// The blossom `b(us[0], ..., us[p-1])` of the polynomial on span `k` (de Boor with one
-/// parameter per level).
+/// De Boor's algorithm on span `k`: the point at `u` from `ctrl[k - p ..= k]`.
+fn de_boor<W: Vector>(knots: &[f64], p: usize, ctrl: &[W], k: usize, u: f64) -> W {
+    triangle(knots, p, ctrl, k, |_| u)
+}
+
+/// The blossom `b(us[0], ..., us[p-1])` of the polynomial on span `k`.
 fn blossom<W: Vector>(knots: &[f64], p: usize, ctrl: &[W], k: usize, us: &[f64]) -> W {
-    let run = |d: &mut [W]| {
-        d.copy_from_slice(&ctrl[k - p..=k]);
-        for r in 1..=p {
-            let u = us[r - 1];
-            for j in (r..=p).rev() {
-                let lo = knots[j + k - p];
-                let alpha = (u - lo) / (knots[j + 1 + k - r] - lo);
-                d[j] = d[j - 1] * (1.0 - alpha) + d[j] * alpha;
-            }
-        }
-        d[p]
-    };
-    if p < STACK {
-        let mut buf = [W::ZERO; STACK];
-        run(&mut buf[..=p])
-    } else {
-        run(&mut vec![W::ZERO; p + 1])
-    }
+    triangle(knots, p, ctrl, k, |r| us[r - 1])
 }
 
 /// Boehm's algorithm: inserts `u` once into the knot vector (span `k`, `u` already of

@@ -753,22 +753,6 @@ impl Reader {
                 }
             })
             .collect();
-        if kind == Kind::BSpline {
-            let b = bspline(&points, degree, &parm, c.u0, c.u1, self.rational)?;
-            let (lo, hi) = b.domain();
-            let sub = Subpath::with_knots(vec![Segment::BSpline(b)], false, vec![lo, hi])
-                .map_err(|e| format!("parameter values: {e}"))?;
-            return Ok(Path {
-                name,
-                subpaths: vec![sub],
-                metadata,
-                source: Some(CurveSource {
-                    kind: source_kind,
-                    degree,
-                    rational: self.rational,
-                }),
-            });
-        }
         let spec = Spec {
             kind,
             degree,
@@ -778,7 +762,11 @@ impl Reader {
             u0: c.u0,
             u1: c.u1,
         };
-        let segments = if self.rational {
+        let segments = if kind == Kind::BSpline {
+            let b = bspline(&points, degree, &parm, c.u0, c.u1, self.rational)?;
+            let (lo, hi) = b.domain();
+            (vec![Segment::BSpline(b)], vec![lo, hi])
+        } else if self.rational {
             let h: Vec<DVec4> = points
                 .iter()
                 .map(|p| p.truncate().homogenize(p.w))
