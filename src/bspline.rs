@@ -315,6 +315,78 @@ fn pieces<W: Vector>(knots: &[f64], p: usize, ctrl: &[W]) -> Vec<(f64, f64, Vec<
     out
 }
 
+/// The control points on `knots` (degree `p`, `n` points) whose Bezier pieces come nearest,
+/// in the least-squares sense, to `target` (Bezier pieces over spans that refine those of
+/// `knots`): each target control point is a blossom of the new curve, a row of at most
+/// `p + 1` coefficients, and the banded system is solved by Givens QR, whose error grows
+/// with the condition of the B-spline basis (about 2^p) rather than with the products of
+/// ratios that knot removal divides by. `None` when a span is missing or the system is
+/// rank deficient.
+fn least_squares_points<W: Vector>(
+    knots: &[f64],
+    p: usize,
+    n: usize,
+    target: &[(f64, f64, Vec<W>)],
+) -> Option<Vec<W>> {
+    let w = p + 1;
+    let mut r = vec![0.0f64; n * w]; // r[j * w + d]: column j + d of row j
+    let mut rhs = vec![W::ZERO; n];
+    let mut row = vec![0.0f64; w];
+    let mut us = vec![0.0f64; p];
+    let mut unit = vec![0.0f64; w];
+    for (a, b, pts) in target {
+        let k = find_span(knots, p, n, 0.5 * (a + b));
+        if !(knots[k] <= *a && *b <= knots[k + 1]) {
+            return None;
+        }
+        let c0 = k - p;
+        for (i, target_point) in pts.iter().enumerate() {
+            for (q, x) in us.iter_mut().enumerate() {
+                *x = if q < p - i { *a } else { *b };
+            }
+            // The blossom is linear in the control points: its coefficients from unit ones.
+            for (d, coef) in row.iter_mut().enumerate() {
+                unit.iter_mut().for_each(|x| *x = 0.0);
+                unit[d] = 1.0;
+                *coef = blossom(&knots[c0..], p, &unit, p, &us);
+            }
+            let mut value = *target_point;
+            // Rotate the row into R, column by column.
+            for d in 0..w {
+                let j = c0 + d;
+                let c = row[d];
+                if c == 0.0 {
+                    continue;
+                }
+                let diag = r[j * w];
+                let rho = diag.hypot(c);
+                let (cs, sn) = (diag / rho, c / rho);
+                for e in 0..w - d {
+                    let (x, y) = (r[j * w + e], row[d + e]);
+                    r[j * w + e] = cs * x + sn * y;
+                    row[d + e] = cs * y - sn * x;
+                }
+                let (x, y) = (rhs[j], value);
+                rhs[j] = x * cs + y * sn;
+                value = y * cs - x * sn;
+            }
+        }
+    }
+    let mut x = vec![W::ZERO; n];
+    for j in (0..n).rev() {
+        let diag = r[j * w];
+        if !(diag.abs() > 0.0) {
+            return None;
+        }
+        let mut v = rhs[j];
+        for d in 1..w.min(n - j) {
+            v -= x[j + d] * r[j * w + d];
+        }
+        x[j] = v / diag;
+    }
+    x.iter().all(|q| q.is_finite_vec()).then_some(x)
+}
+
 /// Joins Bezier control polygons of one degree `p` over the breakpoints into a clamped
 /// B-spline with every interior knot of multiplicity `p` (end points shared: the first
 /// point of each piece is dropped).
@@ -964,7 +1036,19 @@ impl<V: Homogeneous> BSpline<V> {
             let m = c.multiplicity(u);
             c = c.remove_knot(u, m, tolerance).0;
         }
-        c
+        if c.knots.len() == self.knots.len() {
+            return c;
+        }
+        // Knot removal decides the knots; the control points for them are then fitted to the
+        // original pieces by least squares, which is better conditioned than the removal's
+        // chain of divisions (measured in tests/bspline.rs: removal_error_by_degree).
+        let target = pieces(&self.knots, self.degree, &self.homogeneous_points());
+        match least_squares_points(&c.knots, c.degree, c.points.len(), &target)
+            .and_then(|h| c.rebuild(c.knots.clone(), h).ok())
+        {
+            Some(fitted) => fitted,
+            None => c,
+        }
     }
 
     /// The same curve at degree `degree + by`: decomposed into Bezier pieces, each elevated,

@@ -328,11 +328,11 @@ fn knot_continuity_follows_multiplicity() {
 }
 
 /// How close to-Bezier-then-knot-removal comes back, relative to the control polygon's
-/// size: 1e-12 up to degree 5; at degrees 6 and 7 the rounding of the f64 Bezier points,
-/// amplified by the removal's divisions, reaches 1.3e-12 and 3.6e-12 (worst seen by
-/// `removal_error_by_degree` and by random runs of the property).
-fn removal_bound(degree: usize) -> f64 {
-    if degree <= 5 { 1e-12 } else { 1e-11 }
+/// size: 1e-12 at every degree tested. (Before the control points were fitted by least
+/// squares after the removal, degrees 6 and 7 reached 1.3e-12 and 3.6e-12: the removal's
+/// divisions amplify the rounding of the Bezier points.)
+fn removal_bound(_degree: usize) -> f64 {
+    1e-12
 }
 
 /// The worst round-trip error per degree over 4000 deterministic cases, printed (run with
