@@ -692,17 +692,23 @@ impl<V: Homogeneous> BSpline<V> {
         self.derivatives(u, 1)[1]
     }
 
-    fn rebuild(&self, knots: Vec<f64>, h: Vec<V::H>) -> Result<Self> {
+    /// This curve's kind (polynomial or NURBS) at degree `p` with new knots and homogeneous
+    /// points.
+    fn rebuild_at(&self, p: usize, knots: Vec<f64>, h: Vec<V::H>) -> Result<Self> {
         if self.weights.is_some() {
-            Self::from_homogeneous(self.degree, knots, h)
+            Self::from_homogeneous(p, knots, h)
         } else {
             BSpline::new(
-                self.degree,
+                p,
                 knots,
                 h.into_iter().map(V::weighted_part).collect(),
                 None,
             )
         }
+    }
+
+    fn rebuild(&self, knots: Vec<f64>, h: Vec<V::H>) -> Result<Self> {
+        self.rebuild_at(self.degree, knots, h)
     }
 
     fn check_inside(&self, u: f64) -> Result<()> {
@@ -737,11 +743,7 @@ impl<V: Homogeneous> BSpline<V> {
             });
         }
         let mut knots = self.knots.clone();
-        let mut h = if self.weights.is_some() {
-            self.homogeneous_points()
-        } else {
-            self.points.iter().map(|p| p.homogenize(1.0)).collect()
-        };
+        let mut h = self.homogeneous_points();
         for _ in 0..times {
             h = boehm(&mut knots, self.degree, &h, u);
         }
@@ -1073,7 +1075,7 @@ impl<V: Homogeneous> BSpline<V> {
             .collect::<Result<_>>()?;
         let refs: Vec<&[V::H]> = polys.iter().map(|v| v.as_slice()).collect();
         let (knots, ctrl) = compose(&refs, p, &breaks);
-        let full = self.rebuild_with_degree(p, knots, ctrl)?;
+        let full = self.rebuild_at(p, knots, ctrl)?;
         // Each interior knot had multiplicity m (continuity C^(p0 - m)); keep it at m + by.
         let mut c = full;
         let tol = 1e-9 * self.hull_size().max(f64::MIN_POSITIVE);
@@ -1085,19 +1087,6 @@ impl<V: Homogeneous> BSpline<V> {
             }
         }
         Ok(c)
-    }
-
-    fn rebuild_with_degree(&self, p: usize, knots: Vec<f64>, h: Vec<V::H>) -> Result<Self> {
-        if self.weights.is_some() {
-            Self::from_homogeneous(p, knots, h)
-        } else {
-            BSpline::new(
-                p,
-                knots,
-                h.into_iter().map(V::weighted_part).collect(),
-                None,
-            )
-        }
     }
 
     /// The largest coordinate magnitude of the control points (the curve's scale).
@@ -1130,9 +1119,7 @@ impl<V: Homogeneous> BSpline<V> {
         }
         out.unwrap_or_else(|| self.hull_bounds())
     }
-}
 
-impl<V: Homogeneous> BSpline<V> {
     /// True when the curve's start and end points coincide within `tolerance`.
     pub fn is_closed(&self, tolerance: f64) -> bool {
         let (lo, hi) = self.domain();

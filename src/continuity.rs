@@ -432,7 +432,10 @@ pub fn enforce(
         // C0.
         if before.gap > tol.linear {
             let (pa, pb) = (sub.segments[i].end(), sub.segments[j].start());
-            let target = match (movable_end(&sub.segments[i]), movable_end(&sub.segments[j])) {
+            let target = match (
+                sub.segments[i].end_is_movable(),
+                sub.segments[j].end_is_movable(),
+            ) {
                 (true, true) => Some((pa + pb) * 0.5),
                 (false, true) => Some(pa),
                 (true, false) => Some(pb),
@@ -522,14 +525,6 @@ fn prepare(s: &mut Segment, bend_lines: bool) -> bool {
         }
     }
     changed
-}
-
-fn movable_end(s: &Segment) -> bool {
-    match s {
-        Segment::Line(_) | Segment::Bezier(_) => true,
-        Segment::BSpline(b) => b.is_clamped(),
-        _ => false,
-    }
 }
 
 /// Aligns (G1) or equalizes (C1) the handles at joint (i, j).

@@ -420,35 +420,37 @@ impl Segment {
             })
     }
 
+    /// Whether [`Segment::move_end`] can move this segment's ends: lines, Bezier curves and
+    /// clamped B-splines can; arcs, rational segments and unclamped B-splines are rigid.
+    pub fn end_is_movable(&self) -> bool {
+        match self {
+            Segment::Line(_) | Segment::Bezier(_) => true,
+            Segment::BSpline(b) => b.is_clamped(),
+            Segment::Rational(_) | Segment::Arc(_) => false,
+        }
+    }
+
     /// Moves the start (`at_end = false`) or the end to `to`, moving the neighbouring
-    /// control point by the same offset so that the tangent direction is kept. Arcs,
-    /// rational segments and unclamped B-splines are rigid and stay as they are; returns
-    /// whether the segment moved.
+    /// control point by the same offset so that the tangent direction is kept. Rigid
+    /// segments (see [`Segment::end_is_movable`]) stay as they are; returns whether the
+    /// segment moved.
     pub fn move_end(&mut self, at_end: bool, to: DVec3) -> bool {
         let shift = |pts: &mut [DVec3]| {
             let n = pts.len();
-            let (e, h) = if at_end { (n - 1, n - 2) } else { (0, 1) };
+            let e = if at_end { n - 1 } else { 0 };
             let delta = to - pts[e];
             pts[e] = to;
             if n > 2 {
-                pts[h] += delta;
+                pts[if at_end { n - 2 } else { 1 }] += delta;
             }
         };
         match self {
-            Segment::Line(p) => {
-                p[usize::from(at_end)] = to;
-                true
-            }
-            Segment::Bezier(b) if b.degree() >= 1 => {
-                shift(b.points_mut());
-                true
-            }
-            Segment::BSpline(b) if b.is_clamped() => {
-                shift(b.points_mut());
-                true
-            }
-            _ => false,
+            Segment::Line(p) => p[usize::from(at_end)] = to,
+            Segment::Bezier(b) => shift(b.points_mut()),
+            Segment::BSpline(b) if b.is_clamped() => shift(b.points_mut()),
+            _ => return false,
         }
+        true
     }
 
     /// The segment traversed backwards.
