@@ -26,8 +26,8 @@ pub fn svg_document(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let strict = svg::read(text, &svg::ReadOptions { strict: true });
-    let lenient = svg::read(text, &svg::ReadOptions { strict: false });
+    let strict = svg::read(text, &svg::ReadOptions::strict(true));
+    let lenient = svg::read(text, &svg::ReadOptions::strict(false));
     if let (Ok(s), Ok(l)) = (&strict, &lenient) {
         assert_eq!(s.paths, l.paths);
     }
@@ -39,7 +39,7 @@ pub fn svg_document(data: &[u8]) {
 /// OBJ text (or bytes).
 pub fn obj(data: &[u8]) {
     if let Ok(doc) = obj::read_bytes(data) {
-        let _ = obj::to_string(&doc.paths, &obj::WriteOptions::default());
+        let _ = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions::default());
     }
 }
 
@@ -125,8 +125,10 @@ pub fn roundtrip(data: &[u8]) {
         .all(|s| s.start().is_finite() && s.end().is_finite());
     if !subs.is_empty() && finite {
         let paths = vec![Path::new(subs)];
-        if let Ok((text, _)) = svg::to_string(&paths, &svg::WriteOptions::default()) {
-            let back = svg::read(&text, &svg::ReadOptions { strict: true })
+        if let Ok((text, _)) =
+            svg::to_string(&paths, &svg::user_space(), &svg::WriteOptions::default())
+        {
+            let back = svg::read(&text, &svg::ReadOptions::strict(true))
                 .unwrap_or_else(|e| panic!("batten cannot read its own SVG: {e}\n{text}"));
             same_shape(&paths, &back.paths, 1e-9, "svg");
         }
@@ -136,7 +138,7 @@ pub fn roundtrip(data: &[u8]) {
             curve_type: obj::CurveType::Source,
             ..obj::WriteOptions::default()
         };
-        if let Ok(text) = obj::to_string(&doc.paths, &opts) {
+        if let Ok(text) = obj::to_string(&doc.paths, &doc.frame, &opts) {
             let back = obj::read(&text)
                 .unwrap_or_else(|e| panic!("batten cannot read its own OBJ: {e}\n{text}"));
             same_shape(&doc.paths, &back.paths, 1e-6, "obj");

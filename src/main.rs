@@ -67,6 +67,44 @@ pub enum FormatArg {
     Glb,
 }
 
+/// A unit of length for `--units`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum UnitArg {
+    /// Millimetres.
+    Mm,
+    /// Centimetres.
+    Cm,
+    /// Metres.
+    M,
+    /// Inches.
+    In,
+    /// Feet.
+    Ft,
+    /// Points (1/72 in).
+    Pt,
+    /// Picas (1/6 in).
+    Pc,
+    /// CSS pixels (1/96 in).
+    Px,
+}
+
+impl UnitArg {
+    /// The library's unit.
+    pub fn unit(self) -> batten::io::Unit {
+        use batten::io::Unit;
+        match self {
+            UnitArg::Mm => Unit::Mm,
+            UnitArg::Cm => Unit::Cm,
+            UnitArg::M => Unit::M,
+            UnitArg::In => Unit::In,
+            UnitArg::Ft => Unit::Ft,
+            UnitArg::Pt => Unit::Pt,
+            UnitArg::Pc => Unit::Pc,
+            UnitArg::Px => Unit::Px,
+        }
+    }
+}
+
 /// The OBJ curve type to write.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum BasisArg {
@@ -113,6 +151,11 @@ pub struct ConvertArgs {
     /// The OBJ curve type to write (default: each path's own type, else Bezier).
     #[arg(long)]
     pub basis: Option<BasisArg>,
+    /// Rescale the output to this unit (SVG writes width and height in it). Without it the
+    /// document's own unit is kept (an SVG's is the unit of its width; glTF is always in
+    /// metres). A unitless document is relabelled, not scaled.
+    #[arg(long)]
+    pub units: Option<UnitArg>,
     /// Enforce this continuity at the joints.
     #[arg(long)]
     pub enforce: Option<LevelArg>,
@@ -137,8 +180,9 @@ pub struct ConvertArgs {
     /// Also write closed planar paths as triangle meshes (glTF and OBJ).
     #[arg(long)]
     pub fill: bool,
-    /// How far approximations may deviate (absolute, in drawing units): glTF curve pieces
-    /// and previews, and curves SVG cannot hold (degree > 3, non-conic rational).
+    /// How far approximations may deviate (absolute, in the document's unit, or in SVG user
+    /// units for SVG to SVG): glTF curve pieces and previews, and curves SVG cannot hold
+    /// (degree > 3, non-conic rational).
     #[arg(long, default_value_t = 1e-3, value_name = "TOL")]
     pub tolerance: f64,
     /// Decimal places in SVG output (default: the shortest exact form); each coordinate moves

@@ -434,7 +434,7 @@ proptest! {
     fn obj_to_obj_keeps_the_spline(c in spline()) {
         use batten::io::obj;
         let path = as_path(&c);
-        let text = obj::to_string(std::slice::from_ref(&path), &obj::WriteOptions {
+        let text = obj::to_string(std::slice::from_ref(&path), &batten::io::Frame::default(), &obj::WriteOptions {
             curve_type: obj::CurveType::Source,
             ..obj::WriteOptions::default()
         }).unwrap();
@@ -451,12 +451,12 @@ proptest! {
     fn obj_to_gltf_to_obj_keeps_the_spline(c in spline()) {
         use batten::io::{gltf, obj};
         let path = as_path(&c);
-        let out = gltf::write(std::slice::from_ref(&path), &gltf::WriteOptions::default()).unwrap();
+        let out = gltf::write(std::slice::from_ref(&path), &batten::io::Frame::default(), &gltf::WriteOptions::default()).unwrap();
         let doc = gltf::read(&out.main, &gltf::ReadOptions::default()).unwrap();
         let batten::Segment::BSpline(original) = &path.subpaths[0].segments[0] else { unreachable!() };
         let back = the_bspline(&doc);
         same_spline(original, &back)?;
-        let text = obj::to_string(&doc.paths, &obj::WriteOptions {
+        let text = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions {
             curve_type: obj::CurveType::Source,
             ..obj::WriteOptions::default()
         }).unwrap();

@@ -59,8 +59,12 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// A file's document in the model frame, in metres (glTF's unit), so that documents from
+/// different formats compare.
 fn read(p: &Path) -> Document {
-    io::read_file(p, None).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    let mut d = io::read_file(p, None).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    d.to_unit(io::Unit::M);
+    d
 }
 
 fn sample(rel: &str) -> Document {
@@ -261,12 +265,13 @@ fn require_names_every_joint_below_the_level() {
     let o = run(&["inspect", "formats/svg/kinks.svg", "--require", "g1"]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
+    // The file's (120, 30) and (200, 100) on a page 120 high, in the model frame (y up).
     assert!(
-        e.contains("joint 0 at [120.0,30.0,0.0]: C0, below G1"),
+        e.contains("joint 0 at [120.0,90.0,0.0]: C0, below G1"),
         "{e}"
     );
     assert!(
-        e.contains("joint 1 at [200.0,100.0,0.0]: C0, below G1"),
+        e.contains("joint 1 at [200.0,20.0,0.0]: C0, below G1"),
         "{e}"
     );
     assert!(e.contains("2 joint(s) below G1"), "{e}");
@@ -696,7 +701,8 @@ fn strict_quiet_stdin_stdout_out_dir() {
         "formats/obj/wave.obj",
     );
     assert!(o.status.success());
-    let doc = io::read_bytes(&o.stdout, Format::Svg, None, true).unwrap();
+    let mut doc = io::read_bytes(&o.stdout, Format::Svg, None, true).unwrap();
+    doc.to_unit(io::Unit::M);
     assert!(max_diff(&sample("obj/wave.obj"), &doc) < 1e-12);
     // Standard input without --from is a usage error.
     assert_eq!(

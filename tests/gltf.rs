@@ -395,7 +395,7 @@ proptest! {
             ..WriteOptions::default()
         };
         let paths = vec![path, second];
-        let out = gltf::write(&paths, &opts).unwrap();
+        let out = gltf::write(&paths, &batten::io::Frame::default(), &opts).unwrap();
         let back = match &out.bin {
             Some(bin) => {
                 let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("gltf-rt-{seed}"));
@@ -429,7 +429,12 @@ fn polylines_become_line_meshes_and_come_back() {
         Subpath::new(closed_segs, true),
     ]);
     path.name = Some("outline".into());
-    let out = gltf::write(&[path.clone()], &WriteOptions::default()).unwrap();
+    let out = gltf::write(
+        &[path.clone()],
+        &batten::io::Frame::default(),
+        &WriteOptions::default(),
+    )
+    .unwrap();
     let j = json_of(&out.main);
     let modes: Vec<u64> = j["meshes"][0]["primitives"]
         .as_array()
@@ -462,7 +467,12 @@ fn json_of(bytes: &[u8]) -> Value {
 #[test]
 fn writer_layout_follows_the_rules() {
     let path = random_path(7, false, true);
-    let out = gltf::write(&[path], &WriteOptions::default()).unwrap();
+    let out = gltf::write(
+        &[path],
+        &batten::io::Frame::default(),
+        &WriteOptions::default(),
+    )
+    .unwrap();
     let b = &out.main;
     assert_eq!(&b[0..4], b"glTF");
     assert_eq!(
@@ -523,7 +533,9 @@ fn arcs_and_high_degree_segments_are_approximated_within_tolerance() {
             ..WriteOptions::default()
         };
         let back = gltf::read(
-            &gltf::write(&[path], &opts).unwrap().main,
+            &gltf::write(&[path], &batten::io::Frame::default(), &opts)
+                .unwrap()
+                .main,
             &ReadOptions::default(),
         )
         .unwrap();
@@ -590,13 +602,26 @@ fn writes_files_for_the_validator() {
             fill: true,
             ..WriteOptions::default()
         };
-        gltf::write_file(&valid.join(name), &paths, &opts).unwrap();
+        gltf::write_file(
+            &valid.join(name),
+            &paths,
+            &batten::io::Frame::default(),
+            &opts,
+        )
+        .unwrap();
     }
-    gltf::write_file(&valid.join("empty.glb"), &[], &WriteOptions::default()).unwrap();
+    gltf::write_file(
+        &valid.join("empty.glb"),
+        &[],
+        &batten::io::Frame::default(),
+        &WriteOptions::default(),
+    )
+    .unwrap();
     // One broken file: a CUBICSPLINE output accessor one key short.
     let invalid = validator_dir("gltf-invalid");
     let out = gltf::write(
         &paths[..1],
+        &batten::io::Frame::default(),
         &WriteOptions {
             layout: Layout::Embedded,
             ..WriteOptions::default()
@@ -745,11 +770,13 @@ fn samples_in_formats_read_back_as_their_sources() {
     };
     assert_eq!(subs(&poly), subs(&src));
     let smooth = gltf::read_file(&root.join("gltf/smooth.gltf")).unwrap();
-    let src = batten::io::svg::read(
+    let mut src = batten::io::svg::read(
         &std::fs::read_to_string(root.join("svg/smooth.svg")).unwrap(),
         &Default::default(),
     )
     .unwrap();
+    // glTF is in metres, y up: the SVG's px, y down, mapped.
+    src.to_unit(batten::io::Unit::M);
     assert_eq!(smooth.paths.len(), src.paths.len());
     for (a, b) in src.paths.iter().zip(&smooth.paths) {
         assert_same_curve(a, b);

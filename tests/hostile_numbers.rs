@@ -10,7 +10,7 @@ fn svg_doc(d: &str) -> String {
 }
 
 fn strict(text: &str) -> Result<io::Document, Error> {
-    svg::read(text, &svg::ReadOptions { strict: true })
+    svg::read(text, &svg::ReadOptions::strict(true))
 }
 
 #[test]
@@ -36,7 +36,7 @@ fn svg_numbers() {
     let s = doc.paths[0].subpaths[0].segments[0].start();
     assert_eq!(s.x.to_bits(), tiny.to_bits());
     assert_eq!(s.y, 0.0);
-    let (text, _) = svg::to_string(&doc.paths, &svg::WriteOptions::default()).unwrap();
+    let (text, _) = svg::to_string(&doc.paths, &doc.frame, &svg::WriteOptions::default()).unwrap();
     let back = strict(&text).unwrap();
     let t = back.paths[0].subpaths[0].segments[0].start();
     assert_eq!(t.x.to_bits(), s.x.to_bits(), "{text}");
@@ -67,7 +67,7 @@ fn obj_numbers() {
     assert_eq!(s.start().x, 1e308);
     assert_eq!(s.start().y, 0.0);
     assert_eq!(s.start().z, 5e-324);
-    let text = obj::to_string(&doc.paths, &obj::WriteOptions::default()).unwrap();
+    let text = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions::default()).unwrap();
     let back = obj::read(&text).unwrap();
     assert_eq!(back.paths[0].subpaths, doc.paths[0].subpaths);
     // A weight of zero or below in a rational curve is an error, NaN weights too.
@@ -89,6 +89,7 @@ fn gltf_numbers() {
     };
     let e = gltf::write(
         &[line(DVec3::new(1e308, 0.0, 0.0))],
+        &batten::io::Frame::default(),
         &gltf::WriteOptions::default(),
     )
     .unwrap_err();
@@ -99,11 +100,23 @@ fn gltf_numbers() {
         )],
         false,
     )]);
-    assert!(gltf::write(&[curve], &gltf::WriteOptions::default()).is_err());
+    assert!(
+        gltf::write(
+            &[curve],
+            &batten::io::Frame::default(),
+            &gltf::WriteOptions::default()
+        )
+        .is_err()
+    );
     // Subnormal f32 values survive (f32 subnormals are exact in f64); -0 is zero.
     let small = f32::from_bits(1) as f64;
     let p = line(DVec3::new(small, -0.0, 1.0));
-    let out = gltf::write(std::slice::from_ref(&p), &gltf::WriteOptions::default()).unwrap();
+    let out = gltf::write(
+        std::slice::from_ref(&p),
+        &batten::io::Frame::default(),
+        &gltf::WriteOptions::default(),
+    )
+    .unwrap();
     let back = gltf::read(&out.main, &gltf::ReadOptions::default()).unwrap();
     let e = back.paths[0].subpaths[0].segments[0].end();
     assert_eq!(e.x, small);
@@ -117,7 +130,12 @@ fn gltf_numbers() {
         false,
     );
     sub.set_knots(Some(vec![1.0, 1.0 + 1e-12, 2.0])).unwrap();
-    let e = gltf::write(&[Path::new(vec![sub])], &gltf::WriteOptions::default()).unwrap_err();
+    let e = gltf::write(
+        &[Path::new(vec![sub])],
+        &batten::io::Frame::default(),
+        &gltf::WriteOptions::default(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("equal in f32"), "{e}");
 }
 

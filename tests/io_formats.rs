@@ -9,18 +9,11 @@ fn read_file_and_write_file_choose_by_extension() {
     let src = io::read_file(std::path::Path::new("formats/obj/wave.obj"), None).unwrap();
     for ext in ["svg", "obj", "gltf", "glb"] {
         let p = dir.join(format!("wave.{ext}"));
-        io::write_file(&p, &src.paths, &io::WriteOptions::default()).unwrap();
+        io::write_file(&p, &src, &io::WriteOptions::default()).unwrap();
         let back = io::read_file(&p, None).unwrap();
         assert_eq!(back.paths.len(), 1, "{ext}");
         assert_eq!(Format::from_path(&p).unwrap().extension(), ext);
     }
-    assert!(
-        io::write_file(
-            &dir.join("wave.dxf"),
-            &src.paths,
-            &io::WriteOptions::default()
-        )
-        .is_err()
-    );
+    assert!(io::write_file(&dir.join("wave.dxf"), &src, &io::WriteOptions::default()).is_err());
     assert!(io::read_file(&dir.join("wave.dxf"), None).is_err());
 }

@@ -4,11 +4,25 @@
 use batten::io::{self, Error, gltf, obj, svg};
 use batten::{DVec3, Path, Segment, Subpath};
 
+/// The error of a strict read.
 fn svg_err(text: &str) -> String {
-    match svg::read(text, &svg::ReadOptions::default()) {
+    match svg::read(text, &svg::ReadOptions::strict(true)) {
         Err(e) => e.to_string(),
         Ok(d) => panic!("expected an error, read {} paths", d.paths.len()),
     }
+}
+
+/// A lenient read keeps the rest of the drawing and warns, naming the line.
+fn svg_warns(text: &str, paths: usize, what: &str) {
+    let d = svg::read(text, &svg::ReadOptions::default()).unwrap();
+    assert_eq!(d.paths.len(), paths, "{what}");
+    assert!(
+        d.warnings
+            .iter()
+            .any(|w| w.message.contains(what) && w.line.is_some()),
+        "{what}: {:?}",
+        d.warnings
+    );
 }
 
 const SVG: &str =
@@ -29,6 +43,9 @@ fn svg_nesting_depth() {
     assert_eq!(ok.paths.len(), 1);
     let e = svg_err(&nest(svg::MAX_DEPTH));
     assert!(e.contains("nested deeper than 64"), "{e}");
+    // Lenient: the too deep part is skipped, a path beside it is kept.
+    let beside = nest(svg::MAX_DEPTH).replace("</svg>", "<path d=\"M5 5 L6 6\"/></svg>");
+    svg_warns(&beside, 1, "nested deeper than 64");
 }
 
 #[test]
@@ -58,6 +75,19 @@ fn svg_use_chains_and_cycles() {
     assert!(e.contains("cycle"), "{e}");
     let e = svg_err(&format!("{SVG}<use id=\"u\" xlink:href=\"#u\"/></svg>"));
     assert!(e.contains("cycle"), "{e}");
+    // Lenient: one cyclic, one dangling <use>; the drawing around them is kept.
+    let p = "<path d=\"M0 0 L1 1\"/>";
+    svg_warns(
+        &format!("{SVG}{p}<g id=\"a\"><use href=\"#a\"/>{p}</g></svg>"),
+        2,
+        "cycle",
+    );
+    svg_warns(
+        &format!("{SVG}{p}<use href=\"#nowhere\"/></svg>"),
+        1,
+        "unknown id",
+    );
+    svg_warns(&chain(40), 0, "nested deeper than 64");
 }
 
 /// `levels` groups, each using the previous one twice: 2^levels copies of group 0.

@@ -274,7 +274,8 @@ fn cardinal_and_taylor_cross_check_with_the_basis_module() {
         ("taylor.obj", CurveType::Taylor),
     ] {
         let original = sample(file);
-        let as_bezier = obj::to_string(&original.paths, &WriteOptions::default()).unwrap();
+        let as_bezier =
+            obj::to_string(&original.paths, &original.frame, &WriteOptions::default()).unwrap();
         let bezier_doc = read(&as_bezier);
         assert_eq!(
             bezier_doc.paths[0].source.as_ref().unwrap().kind,
@@ -282,6 +283,7 @@ fn cardinal_and_taylor_cross_check_with_the_basis_module() {
         );
         let back = obj::to_string(
             &bezier_doc.paths,
+            &bezier_doc.frame,
             &WriteOptions {
                 curve_type: ty,
                 ..WriteOptions::default()
@@ -320,6 +322,7 @@ fn types_that_cannot_hold_a_curve_say_where() {
     let doc = sample("bezier.obj");
     match obj::to_string(
         &doc.paths,
+        &doc.frame,
         &WriteOptions {
             curve_type: CurveType::Cardinal,
             ..WriteOptions::default()
@@ -333,6 +336,7 @@ fn types_that_cannot_hold_a_curve_say_where() {
     // The sample is C1 in each segment's own parameter, so Hermite holds it exactly ...
     let text = obj::to_string(
         &doc.paths,
+        &doc.frame,
         &WriteOptions {
             curve_type: CurveType::Hermite,
             ..WriteOptions::default()
@@ -350,6 +354,7 @@ fn types_that_cannot_hold_a_curve_say_where() {
     );
     match obj::to_string(
         &kinked.paths,
+        &kinked.frame,
         &WriteOptions {
             curve_type: CurveType::Hermite,
             ..WriteOptions::default()
@@ -474,7 +479,7 @@ proptest! {
         };
         let text = curve_text(kind, degree, rational, &pts, segs, &mat);
         let first = read(&text);
-        let written = obj::to_string(&first.paths, &WriteOptions { curve_type: CurveType::Source, ..WriteOptions::default() }).unwrap();
+        let written = obj::to_string(&first.paths, &first.frame, &WriteOptions { curve_type: CurveType::Source, ..WriteOptions::default() }).unwrap();
         let second = read(&written);
         prop_assert_eq!(second.paths.len(), 1, "{}", written);
         let (a, b) = (&first.paths[0], &second.paths[0]);
@@ -490,7 +495,7 @@ proptest! {
         }
         // Bezier, B-spline and Taylor can hold any curve: write each and compare.
         for ty in [CurveType::Bezier, CurveType::BSpline, CurveType::Taylor] {
-            let w = obj::to_string(&first.paths, &WriteOptions { curve_type: ty.clone(), ..WriteOptions::default() }).unwrap();
+            let w = obj::to_string(&first.paths, &first.frame, &WriteOptions { curve_type: ty.clone(), ..WriteOptions::default() }).unwrap();
             let c = read(&w);
             for k in 0..=20 {
                 let t = lo + (hi - lo) * k as f64 / 20.0;
@@ -513,7 +518,7 @@ proptest! {
     ]), 0..40)) {
         let text = lines.join("\n");
         if let Ok(doc) = obj::read(&text) {
-            let _ = obj::to_string(&doc.paths, &WriteOptions { curve_type: CurveType::Source, ..WriteOptions::default() });
+            let _ = obj::to_string(&doc.paths, &doc.frame, &WriteOptions { curve_type: CurveType::Source, ..WriteOptions::default() });
         }
     }
 }

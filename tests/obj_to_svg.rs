@@ -129,7 +129,8 @@ fn every_obj_converts_to_svg_and_back_within_the_tolerance() {
 
         let original = obj::read(&std::fs::read_to_string(&file).unwrap()).unwrap();
         let text = std::fs::read_to_string(&svg_out).unwrap();
-        let written = svg::read(&text, &svg::ReadOptions::default()).unwrap();
+        let mut written = svg::read(&text, &svg::ReadOptions::default()).unwrap();
+        written.to_model();
         let back = obj::read(&std::fs::read_to_string(&obj_out).unwrap()).unwrap();
         let size = samples(&original.paths)
             .iter()

@@ -44,7 +44,7 @@ fn precision_is_decimal_places() {
             precision: places,
             ..svg::WriteOptions::default()
         };
-        let (text, _) = svg::to_string(&[line_path(None)], &opts).unwrap();
+        let (text, _) = svg::to_string(&[line_path(None)], &svg::user_space(), &opts).unwrap();
         assert_eq!(d_numbers(&text), expected, "{places:?}: {text}");
     }
 }
@@ -57,7 +57,7 @@ proptest! {
         let paths = [line_path(Some(name.clone()))];
         // SVG: a standard XML parser and batten's reader accept it; the id is the name with
         // what XML 1.0 forbids replaced.
-        let (text, _) = svg::to_string(&paths, &svg::WriteOptions::default()).unwrap();
+        let (text, _) = svg::to_string(&paths, &svg::user_space(), &svg::WriteOptions::default()).unwrap();
         let xml = roxmltree::Document::parse(&text);
         prop_assert!(xml.is_ok(), "{:?}: {}", xml.err(), text);
         let expected: String = name
@@ -71,12 +71,12 @@ proptest! {
         prop_assert!(back.is_ok(), "{:?}", back.err());
         prop_assert_eq!(back.unwrap().paths.len(), 1);
         // glTF: valid JSON, and the name comes back as it was.
-        let out = gltf::write(&paths, &gltf::WriteOptions { layout: gltf::Layout::Embedded, ..gltf::WriteOptions::default() }).unwrap();
+        let out = gltf::write(&paths, &batten::io::Frame::default(), &gltf::WriteOptions { layout: gltf::Layout::Embedded, ..gltf::WriteOptions::default() }).unwrap();
         prop_assert!(serde_json::from_slice::<serde_json::Value>(&out.main).is_ok());
         let doc = gltf::read(&out.main, &gltf::ReadOptions::default()).unwrap();
         prop_assert_eq!(doc.paths[0].name.as_deref(), Some(name.as_str()));
         // OBJ: batten reads its own output back, with the same geometry.
-        let text = obj::to_string(&paths, &obj::WriteOptions::default()).unwrap();
+        let text = obj::to_string(&paths, &batten::io::Frame::default(), &obj::WriteOptions::default()).unwrap();
         let doc = obj::read(&text);
         prop_assert!(doc.is_ok(), "{:?}: {}", doc.err(), text);
         let doc = doc.unwrap();

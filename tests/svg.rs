@@ -452,7 +452,7 @@ fn documents_apply_transforms_shapes_ids_and_use() {
 /// Malformed documents and path data: (document, strict error line, message fragment).
 #[test]
 fn malformed_input_is_rejected_with_kind_and_position() {
-    let strict = ReadOptions { strict: true };
+    let strict = ReadOptions::strict(true);
     let path =
         |d: &str| format!("<svg xmlns=\"http://www.w3.org/2000/svg\">\n<path d=\"{d}\"/>\n</svg>");
     let bad_paths: Vec<(&str, usize, PathErrorKind)> = vec![
@@ -634,9 +634,9 @@ proptest! {
 
     #[test]
     fn written_paths_read_back_bit_for_bit(p in random_path()) {
-        let (text, warnings) = svg::to_string(std::slice::from_ref(&p), &WriteOptions::default()).unwrap();
+        let (text, warnings) = svg::to_string(std::slice::from_ref(&p), &svg::user_space(), &WriteOptions::default()).unwrap();
         prop_assert!(warnings.is_empty());
-        let doc = svg::read(&text, &ReadOptions { strict: true }).unwrap();
+        let doc = svg::read(&text, &ReadOptions::strict(true)).unwrap();
         prop_assert_eq!(doc.paths.len(), 1);
         let back = &doc.paths[0];
         prop_assert_eq!(back.name.as_deref(), Some("p"));
@@ -648,8 +648,8 @@ proptest! {
     // (Extreme magnitudes are covered by extreme_relative_output_stays_finite.)
     fn relative_and_rounded_output_stays_close(p in random_path_with(|| -1e6..1e6f64)) {
         for opts in [WriteOptions { relative: true, ..WriteOptions::default() }, WriteOptions { precision: Some(12), ..WriteOptions::default() }] {
-            let (text, _) = svg::to_string(std::slice::from_ref(&p), &opts).unwrap();
-            let doc = svg::read(&text, &ReadOptions { strict: true }).unwrap();
+            let (text, _) = svg::to_string(std::slice::from_ref(&p), &svg::user_space(), &opts).unwrap();
+            let doc = svg::read(&text, &ReadOptions::strict(true)).unwrap();
             let size = p.segments().flat_map(|s| s.control_points().unwrap()).map(|q| q.abs().max_element()).fold(1.0, f64::max);
             for (a, b) in p.segments().zip(doc.paths[0].segments()) {
                 for (x, y) in a.control_points().unwrap().iter().zip(b.control_points().unwrap()) {
@@ -661,9 +661,9 @@ proptest! {
 
     #[test]
     fn extreme_relative_output_stays_finite(p in random_path()) {
-        let (text, _) = svg::to_string(std::slice::from_ref(&p), &WriteOptions { relative: true, ..WriteOptions::default() }).unwrap();
+        let (text, _) = svg::to_string(std::slice::from_ref(&p), &svg::user_space(), &WriteOptions { relative: true, ..WriteOptions::default() }).unwrap();
         prop_assert!(!text.contains("inf") && !text.contains("NaN"), "{}", text);
-        let doc = svg::read(&text, &ReadOptions { strict: true }).unwrap();
+        let doc = svg::read(&text, &ReadOptions::strict(true)).unwrap();
         prop_assert!(doc.paths[0].segments().all(|s| s.control_points().unwrap().iter().all(|q| q.is_finite())));
     }
 
@@ -686,7 +686,7 @@ proptest! {
         let (raw, _) = parse_raw(&s);
         let subs = svg::subpaths_from(&absolutize(&raw));
         let path = Path { subpaths: subs, ..Path::default() };
-        let _ = svg::to_string(&[path], &WriteOptions::default());
+        let _ = svg::to_string(&[path], &batten::io::Frame::default(), &WriteOptions::default());
     }
 }
 
@@ -714,7 +714,7 @@ fn every_corpus_svg_loads_without_panic() {
         let text = std::fs::read_to_string(f).unwrap();
         if let Ok(doc) = svg::read(&text, &ReadOptions::default()) {
             read += 1;
-            let _ = svg::to_string(&doc.paths, &WriteOptions::default());
+            let _ = svg::to_string(&doc.paths, &doc.frame, &WriteOptions::default());
         }
     }
     // The corpus holds a few documents that are not well-formed XML on purpose.
@@ -728,7 +728,7 @@ fn every_corpus_svg_loads_without_panic() {
 #[test]
 fn strict_errors_point_into_the_attribute() {
     let doc = "<svg xmlns='http://www.w3.org/2000/svg'>\n  <path d='M 0 0\n    L 1 nope'/>\n</svg>";
-    match svg::read(doc, &ReadOptions { strict: true }) {
+    match svg::read(doc, &ReadOptions::strict(true)) {
         Err(Error::Syntax { line, column, .. }) => assert_eq!((line, column), (3, 9)),
         other => panic!("{other:?}"),
     }
@@ -740,7 +740,7 @@ fn sample(name: &str) -> batten::io::Document {
         .join(name);
     svg::read(
         &std::fs::read_to_string(p).unwrap(),
-        &ReadOptions { strict: true },
+        &ReadOptions::strict(true),
     )
     .unwrap()
 }
@@ -788,8 +788,8 @@ fn our_samples_read_as_documented() {
     assert!((tip - v(100.0, 140.0)).length() < 1e-12, "{tip}");
     // Each sample writes and reads back.
     for doc in [&smooth, &corners, &arcs, &t] {
-        let (text, _) = svg::to_string(&doc.paths, &WriteOptions::default()).unwrap();
-        let back = svg::read(&text, &ReadOptions { strict: true }).unwrap();
+        let (text, _) = svg::to_string(&doc.paths, &doc.frame, &WriteOptions::default()).unwrap();
+        let back = svg::read(&text, &ReadOptions::strict(true)).unwrap();
         assert_eq!(back.paths.len(), doc.paths.len());
         // The same point sets (a full circle comes back as two half arcs).
         for (a, b) in doc.paths.iter().zip(&back.paths) {

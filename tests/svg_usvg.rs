@@ -6,6 +6,7 @@
 mod common;
 
 use batten::DVec2;
+use batten::io::Unit;
 use batten::io::svg::{self, ReadOptions};
 use std::path::{Path as FsPath, PathBuf};
 
@@ -25,8 +26,31 @@ const KNOWN: &[(&str, &str)] = &[
 
 type Polyline = Vec<DVec2>;
 
+/// batten's geometry in the root's user space.
 fn ours(text: &str) -> Option<Vec<Polyline>> {
     let doc = svg::read(text, &ReadOptions::default()).ok()?;
+    Some(sampled(&doc))
+}
+
+/// batten's geometry through its frame: the model (y up, in the document's unit) in px,
+/// then y down again (`page_height - y`), which is where usvg puts the viewport.
+fn ours_in_frame(text: &str) -> Option<Vec<Polyline>> {
+    let mut doc = svg::read(text, &ReadOptions::default()).ok()?;
+    doc.to_unit(Unit::Px);
+    let h = doc.frame.page.map_or(0.0, |p| p.y);
+    let m = batten::io::frame::Frame {
+        to_model: glam::DAffine2::from_mat2_translation(
+            glam::DMat2::from_cols(DVec2::X, DVec2::NEG_Y),
+            DVec2::new(0.0, h),
+        ),
+        ..doc.frame.clone()
+    };
+    let paths = m.model_paths(&doc.paths).into_owned();
+    doc.paths = paths;
+    Some(sampled(&doc))
+}
+
+fn sampled(doc: &batten::io::Document) -> Vec<Polyline> {
     let mut out = Vec::new();
     for p in &doc.paths {
         for s in p.segments() {
@@ -42,7 +66,7 @@ fn ours(text: &str) -> Option<Vec<Polyline>> {
             );
         }
     }
-    Some(out)
+    out
 }
 
 fn theirs(text: &str) -> Option<Vec<Polyline>> {
@@ -56,7 +80,7 @@ fn collect(g: &usvg::Group, out: &mut Vec<Polyline>) {
     for node in g.children() {
         match node {
             usvg::Node::Group(g) => collect(g, out),
-            usvg::Node::Path(p) => {
+            usvg::Node::Path(p) if p.is_visible() => {
                 let t = p.abs_transform();
                 let map = |q: usvg::tiny_skia_path::Point| {
                     let (x, y) = (q.x as f64, q.y as f64);
@@ -153,29 +177,26 @@ fn svg_files(dir: &FsPath) -> Vec<PathBuf> {
     files
 }
 
-#[test]
-fn geometry_matches_usvg() {
-    let Some(root) = std::env::var_os("BATTEN_CORPUS")
-        .map(PathBuf::from)
-        .filter(|d| d.is_dir())
-    else {
-        common::corpus_missing("usvg comparison");
-        return;
-    };
-    let base = root.join("svg/resvg/crates");
-    let files = svg_files(&root.join("svg"));
-    assert!(files.len() >= 150);
+/// Compares every file with usvg and fails naming the files that differ and are not in
+/// `known`, or are in it and match.
+fn compare(
+    files: &[PathBuf],
+    base: &FsPath,
+    ours: fn(&str) -> Option<Vec<Polyline>>,
+    known: &[(&str, &str)],
+) {
     let mut failures = Vec::new();
     let mut compared = 0;
-    for f in &files {
+    for f in files {
         let rel = f
-            .strip_prefix(&base)
+            .strip_prefix(base)
             .unwrap_or(f)
             .to_string_lossy()
             .to_string();
-        let text = std::fs::read_to_string(f).unwrap();
+        let bytes = std::fs::read(f).unwrap();
+        let text = String::from_utf8_lossy(&bytes);
         let (a, b) = (ours(&text), theirs(&text));
-        let known = KNOWN.iter().find(|(k, _)| *k == rel);
+        let known = known.iter().find(|(k, _)| *k == rel);
         let verdict = match (&a, &b) {
             (None, None) => Ok(()),
             (Some(a), Some(b)) => {
@@ -191,6 +212,16 @@ fn geometry_matches_usvg() {
                 compared += 1;
                 if ab <= 1e-3 * size && ba <= 1e-3 * size {
                     Ok(())
+                } else if b.is_empty() {
+                    Err(format!(
+                        "usvg draws nothing, batten draws {} pieces",
+                        a.len()
+                    ))
+                } else if a.is_empty() {
+                    Err(format!(
+                        "batten draws nothing, usvg draws {} pieces",
+                        b.len()
+                    ))
                 } else {
                     Err(format!(
                         "batten->usvg {ab:.3}, usvg->batten {ba:.3}, size {size:.0}"
@@ -202,7 +233,7 @@ fn geometry_matches_usvg() {
         };
         match (verdict, known) {
             (Ok(()), Some((k, _))) => failures.push(format!(
-                "{k}: listed as differing but matches; remove it from KNOWN"
+                "{k}: listed as differing but matches; remove it from the known list"
             )),
             (Err(e), None) => failures.push(format!("{rel}: {e}")),
             _ => {}
@@ -215,4 +246,60 @@ fn geometry_matches_usvg() {
         failures.len(),
         failures.join("\n")
     );
+}
+
+fn corpus_dir() -> Option<PathBuf> {
+    std::env::var_os("BATTEN_CORPUS")
+        .map(PathBuf::from)
+        .filter(|d| d.is_dir())
+}
+
+#[test]
+fn geometry_matches_usvg() {
+    let Some(root) = corpus_dir() else {
+        common::corpus_missing("usvg comparison");
+        return;
+    };
+    let base = root.join("svg/resvg/crates");
+    let files = svg_files(&root.join("svg"));
+    assert!(files.len() >= 150);
+    compare(&files, &base, ours, KNOWN);
+}
+
+/// Structure files where batten and usvg differ on purpose, with the reason. Paths are
+/// relative to `$BATTEN_CORPUS/svg-structure/`.
+const STRUCTURE_KNOWN: &[(&str, &str)] = &[
+    (
+        "structure/svg/background-color.svg",
+        "usvg turns the root's CSS background-color into a rectangle over the viewport; \
+         batten reads a page background as no geometry",
+    ),
+    (
+        "structure/svg/background-color-with-viewbox.svg",
+        "the same background rectangle",
+    ),
+    (
+        "structure/svg/negative-size.svg",
+        "usvg rejects a root of negative width and height; batten reads leniently: it warns \
+         and takes the size from the viewBox (here 100 x 100), keeping the drawing",
+    ),
+    (
+        "structure/svg/zero-size.svg",
+        "the same for a width and height of 0",
+    ),
+];
+
+/// resvg's tests of document structure (viewports, CSS, display, visibility, switch, use,
+/// symbol, transform-origin): what usvg draws, batten draws, at the same place once its
+/// frame is undone (x, page height - y, in px), and nothing else.
+#[test]
+fn structure_matches_usvg() {
+    let Some(root) = corpus_dir() else {
+        common::corpus_missing("usvg structure comparison");
+        return;
+    };
+    let base = root.join("svg-structure");
+    let files = svg_files(&base);
+    assert!(files.len() >= 190, "{} files", files.len());
+    compare(&files, &base, ours_in_frame, STRUCTURE_KNOWN);
 }

@@ -128,6 +128,21 @@ fn convert_one(
     let name = display(input);
     let (mut doc, _) = read_input(input, format_of(a.from), a.strict)?;
     let mut notes: Vec<String> = Vec::new();
+    // Clean-up works in the output's coordinates: an SVG written back as SVG keeps its user
+    // space (and comes back bit for bit); everything else is mapped to the model frame (y
+    // up, the document's unit, or --units) first.
+    if let Some(u) = a.units {
+        let from = doc.frame.unit;
+        doc.to_unit(u.unit());
+        if from == io::Unit::Unitless {
+            notes.push(format!(
+                "units: the input has no unit; its numbers are read as {}",
+                u.unit().symbol()
+            ));
+        }
+    } else if to != Format::Svg {
+        doc.to_model();
+    }
     clean_up(a, &mut doc, &mut notes).map_err(|m| CliError::input(&name, m))?;
     let mut opts = io::WriteOptions::default();
     opts.svg.precision = a.precision;
@@ -140,10 +155,11 @@ fn convert_one(
         Some(BasisArg::Taylor) => CurveType::Taylor,
         Some(BasisArg::Bspline) => CurveType::BSpline,
     };
-    opts.gltf.tolerance = a.tolerance;
+    // --tolerance is in the document's unit; glTF's writer works in metres.
+    opts.gltf.tolerance = a.tolerance * doc.frame.unit.factor_to(io::Unit::M);
     opts.gltf.fill = a.fill;
     let (mut bytes, warnings) =
-        io::write_bytes(&doc.paths, to, &opts).map_err(|e| CliError::from_io(&display(out), &e))?;
+        io::write_bytes(&doc, to, &opts).map_err(|e| CliError::from_io(&display(out), &e))?;
     if a.fill && to == Format::Obj {
         let size = drawing_size(&doc);
         for p in &doc.paths {

@@ -14,7 +14,9 @@ pub fn run(a: &InspectArgs) -> Result<ExitCode, CliError> {
     if !(a.corner_angle >= 0.0) {
         return Err(CliError::usage("--corner-angle must be non-negative"));
     }
-    let (doc, format) = read_input(&a.input, format_of(a.from), false)?;
+    let (mut doc, format) = read_input(&a.input, format_of(a.from), false)?;
+    // Everything is reported in the model frame: y up, in the document's unit.
+    doc.to_model();
     let name = display(&a.input);
     let report = report(&doc, format, &name, a.corner_angle);
     let text = if a.json {
@@ -189,6 +191,11 @@ pub fn report(doc: &Document, format: Format, file: &str, corner_angle: f64) -> 
     json!({
         "file": file,
         "format": format.extension(),
+        "unit": match doc.frame.unit.symbol() {
+            "" => "unitless",
+            u => u,
+        },
+        "page": doc.frame.page.map(|p| json!([p.x, p.y])),
         "paths": entries,
     })
 }
@@ -198,9 +205,18 @@ fn table(r: &Value) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{} ({})",
+        "{} ({}), unit {}{}",
         r["file"].as_str().unwrap_or(""),
-        r["format"].as_str().unwrap_or("")
+        r["format"].as_str().unwrap_or(""),
+        r["unit"].as_str().unwrap_or("unitless"),
+        match r["page"].as_array() {
+            Some(p) if p.len() == 2 => format!(
+                ", page {} x {}",
+                p[0].as_f64().unwrap_or(f64::NAN),
+                p[1].as_f64().unwrap_or(f64::NAN)
+            ),
+            _ => String::new(),
+        }
     );
     for e in r["paths"].as_array().into_iter().flatten() {
         let name = e["name"].as_str().unwrap_or("(unnamed)");

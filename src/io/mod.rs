@@ -1,9 +1,12 @@
 //! Layer 6: readers and writers, one module per format. They translate between a file and
 //! the model in [`crate::path`]; no geometry algorithm lives here.
 
+pub mod frame;
 pub mod gltf;
 pub mod obj;
 pub mod svg;
+
+pub use frame::{Frame, Unit};
 
 use crate::path::Path;
 use core::fmt;
@@ -15,6 +18,8 @@ pub struct Document {
     pub paths: Vec<Path>,
     /// Statements skipped or not supported, with their line where there is one.
     pub warnings: Vec<Warning>,
+    /// The unit, the page, and how the paths' coordinates map to the model frame.
+    pub frame: Frame,
 }
 
 /// Something a reader or writer passed over.
@@ -203,7 +208,7 @@ pub fn read_bytes(
                     .count(),
                 message: "SVG text is not UTF-8".into(),
             })?;
-            svg::read(text, &svg::ReadOptions { strict })
+            svg::read(text, &svg::ReadOptions::strict(strict))
         }
         Format::Obj => obj::read_bytes(bytes),
         Format::Gltf | Format::Glb => gltf::read(
@@ -250,19 +255,25 @@ pub struct WriteOptions {
     pub gltf: gltf::WriteOptions,
 }
 
-/// Writes the paths in the given format into one file's bytes, with the warnings the
-/// writer gave.
+/// Writes a document in the given format into one file's bytes, with the warnings the
+/// writer gave. Each writer maps the paths from the document's frame to its format's: SVG
+/// y down (the file's own coordinates when the document came from SVG), OBJ the model
+/// frame, glTF the model frame in metres.
 pub fn write_bytes(
-    paths: &[Path],
+    doc: &Document,
     format: Format,
     opts: &WriteOptions,
 ) -> Result<(Vec<u8>, Vec<Warning>), Error> {
+    let (paths, frame) = (&doc.paths[..], &doc.frame);
     Ok(match format {
         Format::Svg => {
-            let (text, warnings) = svg::to_string(paths, &opts.svg)?;
+            let (text, warnings) = svg::to_string(paths, frame, &opts.svg)?;
             (text.into_bytes(), warnings)
         }
-        Format::Obj => (obj::to_string(paths, &opts.obj)?.into_bytes(), Vec::new()),
+        Format::Obj => (
+            obj::to_string(paths, frame, &opts.obj)?.into_bytes(),
+            Vec::new(),
+        ),
         Format::Gltf | Format::Glb => {
             let mut o = opts.gltf.clone();
             o.layout = if format == Format::Glb {
@@ -271,18 +282,18 @@ pub fn write_bytes(
                 gltf::Layout::Embedded
             };
             {
-                let out = gltf::write(paths, &o)?;
+                let out = gltf::write(paths, frame, &o)?;
                 (out.main, out.warnings)
             }
         }
     })
 }
 
-/// Writes the paths to a file in the format its extension names (glTF with its buffer
+/// Writes a document to a file in the format its extension names (glTF with its buffer
 /// embedded). The file is written in place; the `batten` command writes atomically.
 pub fn write_file(
     path: &std::path::Path,
-    paths: &[Path],
+    doc: &Document,
     opts: &WriteOptions,
 ) -> Result<Vec<Warning>, Error> {
     let format = Format::from_path(path).ok_or_else(|| Error::Unrepresentable {
@@ -292,7 +303,7 @@ pub fn write_file(
             path.display()
         ),
     })?;
-    let (bytes, warnings) = write_bytes(paths, format, opts)?;
+    let (bytes, warnings) = write_bytes(doc, format, opts)?;
     std::fs::write(path, bytes)?;
     Ok(warnings)
 }

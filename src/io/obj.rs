@@ -34,7 +34,69 @@ pub const MAX_DEGREE: usize = 20;
 
 /// Reads an OBJ file's text.
 pub fn read(text: &str) -> Result<Document, Error> {
-    Reader::default().run(text)
+    let mut doc = Reader::default().run(text)?;
+    read_frame(text, &mut doc);
+    Ok(doc)
+}
+
+/// The comment that records the document frame (OBJ has no unit of its own):
+/// `#batten:frame unit mm page 100 50`.
+const FRAME_COMMENT: &str = "#batten:frame";
+
+/// The frame from the comment [`to_string`] writes, looked for in the comments that open the
+/// file. The coordinates are the model frame's; a comment that does not parse is warned
+/// about and ignored.
+fn read_frame(text: &str, doc: &mut Document) {
+    for (i, line) in text.lines().enumerate() {
+        if !line.starts_with('#') {
+            break;
+        }
+        let Some(rest) = line.strip_prefix(FRAME_COMMENT) else {
+            continue;
+        };
+        let words: Vec<&str> = rest.split_ascii_whitespace().collect();
+        let mut frame = super::Frame::default();
+        let mut ok = true;
+        let mut k = 0;
+        while k < words.len() && ok {
+            match words[k] {
+                "unit" => match words.get(k + 1).and_then(|u| super::Unit::from_symbol(u)) {
+                    Some(u) => {
+                        frame.unit = u;
+                        k += 2;
+                    }
+                    None => ok = false,
+                },
+                "page" => {
+                    let n = |j: usize| {
+                        words
+                            .get(k + j)
+                            .and_then(|w| w.parse::<f64>().ok())
+                            .filter(|x| *x > 0.0 && x.is_finite())
+                    };
+                    match (n(1), n(2)) {
+                        (Some(w), Some(h)) => {
+                            frame.page = Some(glam::DVec2::new(w, h));
+                            k += 3;
+                        }
+                        _ => ok = false,
+                    }
+                }
+                _ => ok = false,
+            }
+        }
+        if ok {
+            doc.frame = frame;
+        } else {
+            doc.warnings.push(Warning {
+                line: Some(i + 1),
+                message: format!(
+                    "'{line}' is not 'unit U page W H' with a known unit and a positive page: the frame is ignored"
+                ),
+            });
+        }
+        return;
+    }
 }
 
 /// Reads OBJ bytes, which must be UTF-8 (ASCII in practice).
@@ -1098,22 +1160,42 @@ impl Default for WriteOptions {
 
 /// Writes the paths as OBJ text: polylines as `l`, curves as free-form curves of the chosen
 /// type, names as `o` and groups as `g`.
+///
+/// The paths are written in the model frame (y up, in the document's unit); the unit and
+/// the page, which OBJ has no statement for, go in a comment that [`read()`] gives back.
 pub fn write(
     paths: &[Path],
+    frame: &super::Frame,
     opts: &WriteOptions,
     out: &mut impl std::io::Write,
 ) -> Result<(), Error> {
-    let text = to_string(paths, opts)?;
+    let text = to_string(paths, frame, opts)?;
     out.write_all(text.as_bytes())?;
     Ok(())
 }
 
 /// [`write()`] into a string.
-pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<String, Error> {
+pub fn to_string(
+    paths: &[Path],
+    frame: &super::Frame,
+    opts: &WriteOptions,
+) -> Result<String, Error> {
     let mut w = Writer {
         text: String::from("# written by batten\n"),
         vertices: 0,
     };
+    if frame.unit != super::Unit::Unitless || frame.page.is_some() {
+        w.text.push_str(FRAME_COMMENT);
+        if frame.unit != super::Unit::Unitless {
+            w.text.push_str(&format!(" unit {}", frame.unit.symbol()));
+        }
+        if let Some(p) = frame.page {
+            w.text
+                .push_str(&format!(" page {} {}", fmt_f64(p.x), fmt_f64(p.y)));
+        }
+        w.text.push('\n');
+    }
+    let paths = &*frame.model_paths(paths);
     for (pi, path) in paths.iter().enumerate() {
         if let Some(name) = &path.name {
             w.text.push_str(&format!("o {}\n", one_word(name)));

@@ -148,6 +148,8 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Document, Error> {
         keyed.sort_by_key(|(g, _)| *g);
         r.doc.paths = keyed.into_iter().map(|(_, p)| p).collect();
     }
+    // glTF's unit is the metre (glTF 2.0 section 3.4), y up: the model frame.
+    r.doc.frame = crate::io::Frame::model(crate::io::Unit::M, None);
     Ok(r.doc)
 }
 

@@ -2,7 +2,7 @@
 //! `CUBICSPLINE` translation animation plus a flattened preview, JSON through `gltf-json`.
 
 use super::{EXTRAS_KEY, glb};
-use crate::io::{Error, Warning};
+use crate::io::{Error, Frame, Unit, Warning};
 use crate::path::{CurveKind, CurveSource, Path, Segment, Subpath};
 use glam::DVec3;
 use gltf_json as json;
@@ -75,7 +75,13 @@ pub struct Output {
 /// [`WriteOptions::tolerance`]. Key times are the subpath's knots, or one second per
 /// segment. The original curve type, the segment degrees, names and metadata are kept in
 /// `extras.batten` so that [`super::read`] gives back what was written.
-pub fn write(paths: &[Path], opts: &WriteOptions) -> Result<Output, Error> {
+///
+/// glTF is in metres (glTF 2.0 section 3.4): the paths are mapped from `frame` to the model
+/// frame in metres (a unitless document is taken as metres), and the tolerance is in
+/// metres too.
+pub fn write(paths: &[Path], frame: &Frame, opts: &WriteOptions) -> Result<Output, Error> {
+    let (paths, _) = frame.paths_in(paths, Unit::M);
+    let paths = &*paths;
     if !(opts.tolerance > 0.0 && opts.tolerance.is_finite()) {
         return Err(Error::Unrepresentable {
             path: 0,
@@ -137,6 +143,7 @@ pub fn write(paths: &[Path], opts: &WriteOptions) -> Result<Output, Error> {
 pub fn write_file(
     file: &std::path::Path,
     paths: &[Path],
+    frame: &Frame,
     opts: &WriteOptions,
 ) -> Result<(), Error> {
     let ext = file
@@ -164,7 +171,7 @@ pub fn write_file(
         };
         Some(bin)
     };
-    let out = write(paths, &opts)?;
+    let out = write(paths, frame, &opts)?;
     if let (Some(p), Some(b)) = (bin_path, &out.bin) {
         std::fs::write(p, b)?;
     }

@@ -1,39 +1,110 @@
-//! SVG: paths, basic shapes and transforms read exactly in f64 (arcs stay arcs), and paths
-//! written back as standalone documents.
+//! SVG: paths, basic shapes and transforms read exactly in f64 (arcs stay arcs) as they are
+//! drawn (viewports, CSS, `display`, `visibility`, `<switch>`, `<use>`), and paths written
+//! back as standalone documents.
+//!
+//! The reader keeps the coordinates in the root's user space, so that a file written back
+//! comes back bit for bit; [`Document::frame`](super::Document::frame) says how they map to
+//! the model (y up, in the unit of the root's `width`, the page's bottom-left corner at the
+//! origin). What counts as drawn, the CSS subset and the frame are described in
+//! `formats/svg/README.md`.
 //!
 //! The library reads leniently by default: like an SVG renderer it keeps a path up to its
-//! last good segment and reports the problem as a [`Warning`]. With
-//! [`ReadOptions::strict`] the first problem is an [`Error::Syntax`] with the line and
-//! column of the attribute and the byte offset inside it.
+//! last good segment, skips a `<use>` that is cyclic, too deep or dangling, and reports the
+//! problem as a [`Warning`]. With [`ReadOptions::strict`] the first problem is an
+//! [`Error::Syntax`] with the line and column of the attribute and the byte offset inside
+//! it.
 
 pub mod path_data;
+mod style;
 pub mod transform;
+pub mod viewport;
+mod write;
 
-use super::{Document, Error, Warning, fmt_f64};
+pub use write::{WriteOptions, to_string, write};
+
+use super::frame::{Frame, SvgRoot, Unit, to_3d};
+use super::{Document, Error, Warning};
 use crate::path::{Arc, CurveKind, CurveSource, Path, Segment, Subpath};
 use crate::vector::DVec3;
-use glam::{DAffine2, DAffine3, DMat3, DVec2};
+use glam::{DAffine2, DMat2, DVec2};
 use path_data::{AbsSegment, PathError, absolutize, parse_raw};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
+use std::rc::Rc;
+use style::{Declared, Prop};
+use viewport::{AspectRatio, parse_aspect_ratio, parse_view_box, view_box_transform};
 
-/// How deep `<use>` references and element nesting may go before the reader stops with an
-/// error (a reference cycle is reported as soon as it closes).
+/// How deep `<use>` references and element nesting may go before the reader skips the
+/// element (a reference cycle is reported as soon as it closes).
 pub const MAX_DEPTH: usize = 64;
 
 /// The most elements the reader visits, counting each `<use>` copy again: 2^22. References
 /// to references of empty groups can multiply the work without adding any point.
 pub const MAX_VISITS: usize = 1 << 22;
 
+/// The most XML nodes a document may hold (elements, attributes' text and DTD entity
+/// expansions included): 2^24.
+pub const MAX_NODES: u32 = 1 << 24;
+
+const SVG_NS: &str = "http://www.w3.org/2000/svg";
+
+/// The elements batten reads geometry from or descends into.
+const DRAWN: [&str; 12] = [
+    "svg", "g", "a", "switch", "use", "path", "rect", "circle", "ellipse", "line", "polyline",
+    "polygon",
+];
+const INKSCAPE_NS: &str = "http://www.inkscape.org/namespaces/inkscape";
+/// batten's attributes on the root, written where the model frame has no page:
+/// `batten:origin="x y"` (where the viewBox's bottom-left corner sits in the model) and
+/// `batten:unit="unitless"`.
+pub(crate) const BATTEN_NS: &str = "urn:x-batten:frame";
+
 /// Settings for [`read()`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ReadOptions {
     /// Stop at the first problem instead of keeping what precedes it.
     pub strict: bool,
+    /// The user's languages, which `<switch>` tests `systemLanguage` against (BCP 47 tags
+    /// such as `en` or `en-US`); by default `["en"]`.
+    pub languages: Vec<String>,
+    /// Keep what is not drawn (`display: none`, `visibility: hidden`, no fill and no
+    /// stroke, the children a `<switch>` does not choose), each such path with the metadata
+    /// `svg:hidden` saying why. Definitions (`<defs>`, `<symbol>`, `<clipPath>`, `<mask>`,
+    /// `<marker>`, `<pattern>`) are never read as drawings.
+    pub keep_hidden: bool,
 }
 
-/// Reads an SVG document's paths and shapes, with transforms applied.
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            strict: false,
+            languages: vec!["en".to_string()],
+            keep_hidden: false,
+        }
+    }
+}
+
+impl ReadOptions {
+    /// The default options, strict or not.
+    pub fn strict(strict: bool) -> ReadOptions {
+        ReadOptions {
+            strict,
+            ..ReadOptions::default()
+        }
+    }
+}
+
+/// Reads an SVG document's paths and shapes, with transforms applied, in the root's user
+/// space; the document's frame maps them to the model.
 pub fn read(text: &str, opts: &ReadOptions) -> Result<Document, Error> {
-    let xml = roxmltree::Document::parse(text).map_err(|e| {
+    let parsing = roxmltree::ParsingOptions {
+        // Internal DTD subsets (Illustrator declares entities in one) are read; roxmltree
+        // bounds entity expansion (a billion laughs is an error) and resolves no external
+        // entity: a reference to one is an error.
+        allow_dtd: true,
+        nodes_limit: MAX_NODES,
+        ..roxmltree::ParsingOptions::default()
+    };
+    let xml = roxmltree::Document::parse_with_options(text, parsing).map_err(|e| {
         let p = e.pos();
         Error::Syntax {
             line: p.row as usize,
@@ -41,46 +112,107 @@ pub fn read(text: &str, opts: &ReadOptions) -> Result<Document, Error> {
             message: format!("XML: {e}"),
         }
     })?;
-    let root = xml.root_element();
-    // The viewport that percentages refer to: the root's viewBox, else its width and
-    // height, else 100 x 100.
-    let vb: Vec<f64> = root
-        .attribute("viewBox")
-        .map(|v| {
-            v.split([' ', ','])
-                .filter(|t| !t.is_empty())
-                .filter_map(|t| t.parse().ok())
-                .collect()
-        })
-        .unwrap_or_default();
-    let viewport = if vb.len() == 4 && vb[2] > 0.0 && vb[3] > 0.0 {
-        DVec2::new(vb[2], vb[3])
-    } else {
-        let n = |a: &str| {
-            root.attribute(a)
-                .and_then(|v| v.trim_end_matches("px").parse::<f64>().ok())
-                .filter(|x| *x > 0.0)
-        };
-        DVec2::new(n("width").unwrap_or(100.0), n("height").unwrap_or(100.0))
-    };
+    let mut ids = HashMap::new();
+    for n in xml.descendants().filter(|n| n.is_element()) {
+        if let Some(id) = n.attribute("id") {
+            ids.entry(id).or_insert(n);
+        }
+    }
     let mut r = Reader {
         xml: &xml,
-        opts: *opts,
+        opts,
         doc: Document::default(),
-        viewport,
+        sheet: style::Sheet::of(&xml),
+        ids,
+        visiting: HashSet::new(),
         points: 0,
         visits: 0,
     };
-    let mut visiting = HashSet::new();
-    r.element(xml.root_element(), DAffine2::IDENTITY, 0, &mut visiting)?;
+    let root = xml.root_element();
+    let (frame, viewport) = r.root_frame(root)?;
+    r.doc.frame = frame;
+    let ctx = Context {
+        m: DAffine2::IDENTITY,
+        viewport,
+        depth: 0,
+        hidden: None,
+        inherited: Inherited::default(),
+        use_size: (None, None),
+    };
+    r.element(root, &ctx)?;
     Ok(r.doc)
 }
 
-struct Reader<'a, 'i> {
-    xml: &'a roxmltree::Document<'i>,
-    opts: ReadOptions,
-    doc: Document,
+/// The frame of an SVG root with no sizing attributes (a 100 x 100 px page): for paths
+/// that are in an SVG user space, such as path data read with [`subpaths_from`], so that
+/// [`write()`] writes them as they are.
+pub fn user_space() -> Frame {
+    let flip = DAffine2::from_mat2_translation(
+        DMat2::from_cols(DVec2::X, DVec2::NEG_Y),
+        DVec2::new(0.0, 100.0),
+    );
+    Frame {
+        unit: Unit::Px,
+        page: Some(DVec2::splat(100.0)),
+        to_model: flip,
+        svg: Some(SvgRoot::default()),
+    }
+}
+
+/// What an element passes on to its children.
+#[derive(Clone)]
+struct Context {
+    /// From the element's user space to the root's.
+    m: DAffine2,
+    /// The size percentages refer to: the nearest viewport's (its `viewBox` when it has
+    /// one), in the element's user units.
     viewport: DVec2,
+    depth: usize,
+    /// Why the element is not drawn, when it is not (read on with `keep_hidden`).
+    hidden: Option<&'static str>,
+    inherited: Inherited,
+    /// The `width` and `height` of a `<use>` that references an `<svg>`.
+    use_size: (Option<f64>, Option<f64>),
+}
+
+/// The inherited properties the reader uses (CSS initial values by default).
+#[derive(Clone)]
+struct Inherited {
+    visible: bool,
+    fill: Rc<str>,
+    stroke: Rc<str>,
+    stroke_width: Rc<str>,
+    fill_rule: Rc<str>,
+    color: Rc<str>,
+    font_size: f64,
+    /// The label of the Inkscape layer the element is in.
+    layer: Option<Rc<str>>,
+}
+
+impl Default for Inherited {
+    fn default() -> Self {
+        Inherited {
+            visible: true,
+            fill: "black".into(),
+            stroke: "none".into(),
+            stroke_width: "1".into(),
+            fill_rule: "nonzero".into(),
+            color: "black".into(),
+            font_size: 16.0,
+            layer: None,
+        }
+    }
+}
+
+struct Reader<'a, 'i, 'o> {
+    xml: &'a roxmltree::Document<'i>,
+    opts: &'o ReadOptions,
+    doc: Document,
+    sheet: style::Sheet<'a>,
+    /// Elements by id, the first in document order where ids repeat.
+    ids: HashMap<&'a str, roxmltree::Node<'a, 'i>>,
+    /// The elements that `<use>` references being drawn now (a cycle closes on one).
+    visiting: HashSet<roxmltree::NodeId>,
     /// Control points read so far (bounded by [`super::MAX_CONTROL_POINTS`]).
     points: usize,
     /// Elements visited so far, `<use>` copies included (bounded by [`MAX_VISITS`]).
@@ -95,7 +227,29 @@ enum Axis {
     Diagonal,
 }
 
-impl<'a, 'i> Reader<'a, 'i> {
+/// An absolute length of the root's `width` or `height`: the number and its unit (em and
+/// ex taken at the initial font size, 16 px). `None` for percentages and for what is not a
+/// length.
+fn absolute_length(text: &str) -> Option<(f64, Unit)> {
+    let s = text.trim();
+    let (x, used) = path_data::parse_number(s).ok()?;
+    let (x, unit) = match s[used..].trim() {
+        "" | "px" => (x, Unit::Px),
+        "em" => (x * 16.0, Unit::Px),
+        "ex" => (x * 8.0, Unit::Px),
+        u => (x, Unit::from_symbol(u).filter(|u| u.is_css())?),
+    };
+    x.is_finite().then_some((x, unit))
+}
+
+/// Whether an element is an SVG element: in the SVG namespace, or in none (files that
+/// forget `xmlns` are read as SVG). Elements of other namespaces are not drawn, nor is
+/// anything inside them.
+fn is_svg(node: roxmltree::Node) -> bool {
+    node.tag_name().namespace().is_none_or(|ns| ns == SVG_NS)
+}
+
+impl<'a, 'i> Reader<'a, 'i, '_> {
     fn at(&self, pos: usize) -> (usize, usize) {
         let p = self.xml.text_pos_at(pos);
         (p.row as usize, p.col as usize)
@@ -109,6 +263,20 @@ impl<'a, 'i> Reader<'a, 'i> {
             column,
             message,
         }
+    }
+
+    /// A problem with an element as a whole: an error when strict, else a warning, and the
+    /// element is skipped.
+    fn skip(&mut self, node: roxmltree::Node, message: String) -> Result<(), Error> {
+        if self.opts.strict {
+            return Err(self.error_at(node, message));
+        }
+        let line = self.at(node.range().start).0;
+        self.doc.warnings.push(Warning {
+            line: Some(line),
+            message: format!("{message}: skipped"),
+        });
+        Ok(())
     }
 
     /// A problem in an attribute: an error when strict, else a warning.
@@ -143,13 +311,208 @@ impl<'a, 'i> Reader<'a, 'i> {
         }
     }
 
-    fn element(
+    /// A warning at an element (also in strict mode: nothing is lost).
+    fn warn(&mut self, node: roxmltree::Node, message: String) {
+        let line = self.at(node.range().start).0;
+        self.doc.warnings.push(Warning {
+            line: Some(line),
+            message,
+        });
+    }
+
+    /// The frame of the root `<svg>`, and the size its percentages refer to.
+    fn root_frame(&mut self, root: roxmltree::Node) -> Result<(Frame, DVec2), Error> {
+        let vb = root.attribute("viewBox").and_then(parse_view_box);
+        if let (Some(v), None) = (root.attribute("viewBox"), vb) {
+            self.warn(
+                root,
+                format!("<svg> viewBox={v:?} is not four numbers with a positive size; ignored"),
+            );
+        }
+        let ar = root
+            .attribute("preserveAspectRatio")
+            .and_then(parse_aspect_ratio)
+            .unwrap_or_default();
+        let mut given = |a: &str| {
+            let v = root.attribute(a)?;
+            match absolute_length(v) {
+                Some((x, u)) if x > 0.0 => Some((x, u)),
+                Some(_) => {
+                    self.warn(
+                        root,
+                        format!("<svg> {a}={v:?} is not positive; read as if absent"),
+                    );
+                    None
+                }
+                None => None, // a percentage: of the viewBox, as if absent
+            }
+        };
+        let (w, h) = (given("width"), given("height"));
+        let unit = w.or(h).map_or(Unit::Px, |(_, u)| u);
+        let in_unit = |(x, u): (f64, Unit)| x * u.factor_to(unit);
+        let px = Unit::Px.factor_to(unit);
+        // The size of the page in `unit`: as given, else from the viewBox's aspect ratio,
+        // else the viewBox's size in px, else 100 x 100 px (as usvg does).
+        let size = match (w.map(in_unit), h.map(in_unit), vb) {
+            (Some(w), Some(h), _) => DVec2::new(w, h),
+            (Some(w), None, Some(vb)) => DVec2::new(w, vb.size.y * w / vb.size.x),
+            (None, Some(h), Some(vb)) => DVec2::new(vb.size.x * h / vb.size.y, h),
+            (Some(w), None, None) => DVec2::new(w, 100.0 * px),
+            (None, Some(h), None) => DVec2::new(100.0 * px, h),
+            (None, None, Some(vb)) => vb.size * px,
+            (None, None, None) => DVec2::splat(100.0 * px),
+        };
+        let user = match vb {
+            Some(vb) => view_box_transform(&vb, ar, size),
+            None => DAffine2::from_scale(DVec2::splat(px)),
+        };
+        // The root's own transform acts on the viewport (outside the viewBox mapping), about
+        // its centre unless `transform-origin` says otherwise.
+        let declared = self.sheet.cascade(root);
+        let ctx = Context {
+            m: DAffine2::IDENTITY,
+            viewport: size,
+            depth: 0,
+            hidden: None,
+            inherited: Inherited::default(),
+            use_size: (None, None),
+        };
+        let own = match declared.get(Prop::Transform) {
+            Some(t) => {
+                let m = self.parse_transform_value(root, t)?;
+                let o = self.origin(&declared, &ctx, Some(size / 2.0));
+                DAffine2::from_translation(o) * m * DAffine2::from_translation(-o)
+            }
+            None => DAffine2::IDENTITY,
+        };
+        let flip = DAffine2::from_mat2_translation(
+            DMat2::from_cols(DVec2::X, DVec2::NEG_Y),
+            DVec2::new(0.0, size.y),
+        );
+        let attributes = [
+            "width",
+            "height",
+            "viewBox",
+            "preserveAspectRatio",
+            "transform",
+            "transform-origin",
+        ]
+        .iter()
+        .filter_map(|a| root.attribute(*a).map(|v| (a.to_string(), v.to_string())))
+        .collect();
+        let mut frame = Frame {
+            unit,
+            page: Some(size),
+            to_model: flip * own * user,
+            svg: Some(SvgRoot { attributes }),
+        };
+        if let Some(o) = root.attribute((BATTEN_NS, "origin")) {
+            let v: Vec<f64> = o
+                .split_ascii_whitespace()
+                .filter_map(|t| t.parse().ok())
+                .filter(|x: &f64| x.is_finite())
+                .collect();
+            if let [x, y] = v[..] {
+                // A drawing batten wrote without a page: the model keeps its own origin.
+                frame.to_model = DAffine2::from_translation(DVec2::new(x, y)) * frame.to_model;
+                frame.page = None;
+                let unitless = root.attribute((BATTEN_NS, "unit")) == Some("unitless");
+                if unitless && w.is_none() {
+                    frame.unit = Unit::Unitless;
+                }
+                if let Some(svg) = &mut frame.svg {
+                    svg.attributes
+                        .push(("xmlns:batten".into(), BATTEN_NS.into()));
+                    svg.attributes.push(("batten:origin".into(), o.into()));
+                    if unitless {
+                        svg.attributes
+                            .push(("batten:unit".into(), "unitless".into()));
+                    }
+                }
+            } else {
+                self.warn(
+                    root,
+                    format!("batten:origin={o:?} is not two numbers; ignored"),
+                );
+            }
+        }
+        let viewport = vb.map_or(size / px, |v| v.size);
+        Ok((frame, viewport))
+    }
+
+    /// A transform list from an attribute or CSS (CSS's `deg` and `px` are accepted). An
+    /// invalid one is the identity, with a warning (an error when strict).
+    fn parse_transform_value(
         &mut self,
-        node: roxmltree::Node<'a, 'i>,
-        parent: DAffine2,
-        depth: usize,
-        visiting: &mut HashSet<roxmltree::NodeId>,
-    ) -> Result<(), Error> {
+        node: roxmltree::Node,
+        text: &str,
+    ) -> Result<DAffine2, Error> {
+        match transform::parse_transform(text) {
+            Ok(m) => Ok(m),
+            Err(e) => {
+                let plain = text.replace("deg", "").replace("px", "");
+                match transform::parse_transform(&plain) {
+                    Ok(m) => Ok(m),
+                    Err(_) => {
+                        self.problem(node, "transform", Some(e), "transform list ignored")?;
+                        Ok(DAffine2::IDENTITY)
+                    }
+                }
+            }
+        }
+    }
+
+    /// The `transform-origin` point (CSS Transforms 1: one or two of a length, a
+    /// percentage of the viewport, or `left`/`center`/`right`/`top`/`bottom`), or `default`
+    /// when absent or invalid.
+    fn origin(&self, d: &Declared, ctx: &Context, default: Option<DVec2>) -> DVec2 {
+        let Some(text) = d.get(Prop::TransformOrigin) else {
+            return default.unwrap_or(DVec2::ZERO);
+        };
+        let vp = ctx.viewport;
+        let word = |w: &str, axis: usize| -> Option<(Option<usize>, f64)> {
+            Some(match w {
+                "left" => (Some(0), 0.0),
+                "right" => (Some(0), vp.x),
+                "top" => (Some(1), 0.0),
+                "bottom" => (Some(1), vp.y),
+                "center" => (None, vp[axis] / 2.0),
+                _ => {
+                    let (x, used) = path_data::parse_number(w).ok()?;
+                    let k = match &w[used..] {
+                        "%" => vp[axis] / 100.0,
+                        "" | "px" => 1.0,
+                        u => Unit::from_symbol(u)
+                            .filter(|u| u.is_css())?
+                            .factor_to(Unit::Px),
+                    };
+                    (None, x * k)
+                }
+            })
+        };
+        let words: Vec<&str> = text.split_ascii_whitespace().collect();
+        let parsed = match words.as_slice() {
+            [a] => word(a, 0).map(|(ax, v)| {
+                if ax == Some(1) {
+                    DVec2::new(vp.x / 2.0, v)
+                } else {
+                    DVec2::new(v, vp.y / 2.0)
+                }
+            }),
+            [a, b, ..] => {
+                // Keywords may come in either order ("top left").
+                match (word(a, 0), word(b, 1)) {
+                    (Some((Some(1), y)), _) => word(b, 0).map(|(_, x)| DVec2::new(x, y)),
+                    (Some((_, x)), Some((_, y))) => Some(DVec2::new(x, y)),
+                    _ => None,
+                }
+            }
+            [] => None,
+        };
+        parsed.unwrap_or(default.unwrap_or(DVec2::ZERO))
+    }
+
+    fn element(&mut self, node: roxmltree::Node<'a, 'i>, parent: &Context) -> Result<(), Error> {
         self.visits += 1;
         if self.visits > MAX_VISITS {
             return Err(self.error_at(
@@ -157,38 +520,60 @@ impl<'a, 'i> Reader<'a, 'i> {
                 format!("more than {MAX_VISITS} elements visited (through <use> copies?)"),
             ));
         }
-        if depth > MAX_DEPTH {
-            return Err(self.error_at(
+        if parent.depth > MAX_DEPTH {
+            return self.skip(
                 node,
                 format!("elements or <use> references nested deeper than {MAX_DEPTH}"),
-            ));
+            );
+        }
+        if !is_svg(node) {
+            return Ok(());
         }
         let name = node.tag_name().name();
-        if name == "defs" || name == "symbol" {
-            return Ok(()); // not drawn directly (a <use> draws a symbol's children)
+        if !DRAWN.contains(&name) {
+            // Definitions (defs, symbol, clipPath, mask, marker, pattern, gradients),
+            // text, images and unknown elements: nothing of theirs is drawn directly.
+            return Ok(());
         }
-        let own = match node.attribute("transform") {
-            Some(t) => match transform::parse_transform(t) {
-                Ok(m) => m,
-                Err(e) => {
-                    // An invalid transform is ignored: the element is drawn untransformed.
-                    self.problem(node, "transform", Some(e), "transform list ignored")?;
-                    DAffine2::IDENTITY
-                }
-            },
-            None => DAffine2::IDENTITY,
-        };
-        let m = parent * own;
-        if m.matrix2.determinant() == 0.0 {
+        let d = self.sheet.cascade(node);
+        let mut ctx = parent.clone();
+        ctx.depth += 1;
+        if d.get(Prop::Display) == Some("none") {
+            if !self.opts.keep_hidden {
+                return Ok(());
+            }
+            ctx.hidden.get_or_insert("display: none");
+        }
+        self.inherit(node, &d, &mut ctx);
+        let root = node == self.xml.root_element();
+        if !root {
+            if let Some(t) = d.get(Prop::Transform) {
+                let m = self.parse_transform_value(node, t)?;
+                let o = self.origin(&d, &ctx, None);
+                ctx.m = ctx.m * DAffine2::from_translation(o) * m * DAffine2::from_translation(-o);
+            }
+        }
+        if ctx.m.matrix2.determinant() == 0.0 {
             return Ok(()); // a singular transform draws nothing
         }
         match name {
-            "svg" | "g" | "a" | "switch" | "symbol" => {
+            "svg" if root => self.children(node, &ctx)?,
+            "svg" => self.nested_svg(node, ctx)?,
+            "g" | "a" => self.children(node, &ctx)?,
+            "switch" => {
+                let mut chosen = false;
                 for child in node.children().filter(|c| c.is_element()) {
-                    self.element(child, m, depth + 1, visiting)?;
+                    if !chosen && self.conditions_hold(child) {
+                        chosen = true;
+                        self.element(child, &ctx)?;
+                    } else if self.opts.keep_hidden {
+                        let mut c = ctx.clone();
+                        c.hidden.get_or_insert("not chosen by <switch>");
+                        self.element(child, &c)?;
+                    }
                 }
             }
-            "use" => self.use_element(node, m, depth, visiting)?,
+            "use" => self.use_element(node, ctx)?,
             "path" => {
                 let d = node.attribute("d").unwrap_or("");
                 let (raw, err) = parse_raw(d);
@@ -209,68 +594,265 @@ impl<'a, 'i> Reader<'a, 'i> {
                     )?;
                 }
                 let subpaths = subpaths_from(&abs);
-                self.push(node, subpaths, m, CurveKind::Bezier)?;
+                self.push(node, subpaths, &ctx)?;
             }
-            "rect" | "circle" | "ellipse" | "line" | "polyline" | "polygon" => {
-                if let Some(subpaths) = self.shape(node, name)? {
-                    self.push(node, subpaths, m, CurveKind::Bezier)?;
+            _ => {
+                if let Some(subpaths) = self.shape(node, name, &ctx)? {
+                    self.push(node, subpaths, &ctx)?;
                 }
             }
-            _ => {}
         }
         Ok(())
+    }
+
+    fn children(&mut self, node: roxmltree::Node<'a, 'i>, ctx: &Context) -> Result<(), Error> {
+        for child in node.children().filter(|c| c.is_element()) {
+            self.element(child, ctx)?;
+        }
+        Ok(())
+    }
+
+    /// The inherited properties an element declares, applied to its context.
+    fn inherit(&mut self, node: roxmltree::Node, d: &Declared, ctx: &mut Context) {
+        let i = &mut ctx.inherited;
+        match d.get(Prop::Visibility) {
+            Some("hidden") | Some("collapse") => i.visible = false,
+            Some("visible") => i.visible = true,
+            _ => {}
+        }
+        if let Some(c) = d.get(Prop::Color).filter(|c| *c != "inherit") {
+            i.color = c.into();
+        }
+        for (p, slot) in [
+            (Prop::Fill, &mut i.fill),
+            (Prop::Stroke, &mut i.stroke),
+            (Prop::StrokeWidth, &mut i.stroke_width),
+            (Prop::FillRule, &mut i.fill_rule),
+        ] {
+            match d.get(p) {
+                None | Some("inherit") => {}
+                Some("currentColor") => *slot = i.color.clone(),
+                Some(v) => *slot = v.into(),
+            }
+        }
+        if let Some(f) = d.get(Prop::FontSize) {
+            if let Ok((x, used)) = path_data::parse_number(f) {
+                let k = match &f[used..] {
+                    "em" => Some(i.font_size),
+                    "ex" => Some(i.font_size / 2.0),
+                    "%" => Some(i.font_size / 100.0),
+                    "" | "px" => Some(1.0),
+                    u => Unit::from_symbol(u)
+                        .filter(|u| u.is_css())
+                        .map(|u| u.factor_to(Unit::Px)),
+                };
+                if let Some(k) = k.filter(|k| x * k > 0.0 && (x * k).is_finite()) {
+                    i.font_size = x * k;
+                }
+            }
+        }
+        if node.attribute((INKSCAPE_NS, "groupmode")) == Some("layer") {
+            let label = node
+                .attribute((INKSCAPE_NS, "label"))
+                .or_else(|| node.attribute("id"))
+                .unwrap_or("layer");
+            i.layer = Some(label.into());
+        }
+    }
+
+    /// `<switch>`'s test of a child: `requiredExtensions` names nothing batten supports,
+    /// `requiredFeatures` holds when every feature is an SVG 1.1 feature string (batten
+    /// reads the geometry of all of them), `systemLanguage` when one of its languages is one
+    /// of the user's or starts with one followed by `-` (SVG 1.1 section 5.8.5).
+    fn conditions_hold(&self, node: roxmltree::Node) -> bool {
+        // Only graphics and container elements take part (an unknown element is passed
+        // over, as usvg does); text, images and foreign objects count, though batten reads
+        // no geometry from them.
+        let name = node.tag_name().name();
+        let renderable =
+            DRAWN.contains(&name) || ["text", "image", "foreignObject"].contains(&name);
+        if !is_svg(node) || !renderable || node.attribute("requiredExtensions").is_some() {
+            return false;
+        }
+        if let Some(f) = node.attribute("requiredFeatures") {
+            if !f
+                .split_ascii_whitespace()
+                .all(|f| f.starts_with("http://www.w3.org/TR/SVG11/feature#"))
+            {
+                return false;
+            }
+        }
+        match node.attribute("systemLanguage") {
+            None => true,
+            Some(langs) => langs.split(',').map(str::trim).any(|lang| {
+                self.opts.languages.iter().any(|u| {
+                    lang == u
+                        || lang
+                            .strip_prefix(u.as_str())
+                            .is_some_and(|rest| rest.starts_with('-'))
+                })
+            }),
+        }
+    }
+
+    /// A nested `<svg>`: a new viewport at `x`, `y` of `width` x `height` (100% by
+    /// default, or the referencing `<use>`'s size), with its `viewBox`.
+    fn nested_svg(&mut self, node: roxmltree::Node<'a, 'i>, mut ctx: Context) -> Result<(), Error> {
+        let x = self.length(node, "x", Axis::X, &ctx).unwrap_or(0.0);
+        let y = self.length(node, "y", Axis::Y, &ctx).unwrap_or(0.0);
+        let w = ctx
+            .use_size
+            .0
+            .or_else(|| self.length(node, "width", Axis::X, &ctx))
+            .unwrap_or(ctx.viewport.x);
+        let h = ctx
+            .use_size
+            .1
+            .or_else(|| self.length(node, "height", Axis::Y, &ctx))
+            .unwrap_or(ctx.viewport.y);
+        if !(w > 0.0 && h > 0.0) {
+            return Ok(()); // a viewport of no size draws nothing
+        }
+        ctx.m *= DAffine2::from_translation(DVec2::new(x, y));
+        ctx.viewport = DVec2::new(w, h);
+        if let Some(vb) = node.attribute("viewBox").and_then(parse_view_box) {
+            let ar = self.aspect(node);
+            ctx.m *= view_box_transform(&vb, ar, DVec2::new(w, h));
+            ctx.viewport = vb.size;
+        }
+        ctx.use_size = (None, None);
+        self.children(node, &ctx)
+    }
+
+    fn aspect(&self, node: roxmltree::Node) -> AspectRatio {
+        node.attribute("preserveAspectRatio")
+            .and_then(parse_aspect_ratio)
+            .unwrap_or_default()
     }
 
     fn use_element(
         &mut self,
         node: roxmltree::Node<'a, 'i>,
-        m: DAffine2,
-        depth: usize,
-        visiting: &mut HashSet<roxmltree::NodeId>,
+        mut ctx: Context,
     ) -> Result<(), Error> {
         let href = node
             .attribute("href")
             .or_else(|| node.attribute(("http://www.w3.org/1999/xlink", "href")));
-        let Some(id) = href.and_then(|h| h.strip_prefix('#')) else {
+        let Some(href) = href else {
             return Ok(());
         };
-        let Some(target) = self
-            .xml
-            .descendants()
-            .find(|n| n.attribute("id") == Some(id))
-        else {
-            self.doc.warnings.push(Warning {
-                line: Some(self.at(node.range().start).0),
-                message: format!("<use> of unknown id '{id}': skipped"),
-            });
-            return Ok(());
+        let Some(id) = href.trim().strip_prefix('#') else {
+            return self.skip(
+                node,
+                format!("<use> of {href:?}: only references into the same file are read"),
+            );
         };
-        if !visiting.insert(target.id()) {
-            return Err(self.error_at(node, format!("<use> reference cycle through '{id}'")));
+        let Some(&target) = self.ids.get(id) else {
+            return self.skip(node, format!("<use> of unknown id '{id}'"));
+        };
+        if target == node || target.ancestors().any(|a| a == node) {
+            return self.skip(
+                node,
+                format!("<use> reference cycle: '{id}' contains the <use>"),
+            );
         }
-        let x = self.length(node, "x", Axis::X).unwrap_or(0.0);
-        let y = self.length(node, "y", Axis::Y).unwrap_or(0.0);
-        let m = m * DAffine2::from_translation(DVec2::new(x, y));
-        let result = if target.tag_name().name() == "symbol" {
-            target
-                .children()
-                .filter(|c| c.is_element())
-                .try_for_each(|c| self.element(c, m, depth + 1, visiting))
-        } else {
-            self.element(target, m, depth + 1, visiting)
+        if node.ancestors().any(|a| a == target) || !self.visiting.insert(target.id()) {
+            return self.skip(node, format!("<use> reference cycle through '{id}'"));
+        }
+        let x = self.length(node, "x", Axis::X, &ctx).unwrap_or(0.0);
+        let y = self.length(node, "y", Axis::Y, &ctx).unwrap_or(0.0);
+        ctx.m *= DAffine2::from_translation(DVec2::new(x, y));
+        let width = self.length(node, "width", Axis::X, &ctx);
+        let height = self.length(node, "height", Axis::Y, &ctx);
+        let result = match target.tag_name().name() {
+            "symbol" if is_svg(target) => {
+                // The symbol's own properties, then a viewport of the <use>'s size.
+                let d = self.sheet.cascade(target);
+                if d.get(Prop::Display) == Some("none") {
+                    if !self.opts.keep_hidden {
+                        self.visiting.remove(&target.id());
+                        return Ok(());
+                    }
+                    ctx.hidden.get_or_insert("display: none");
+                }
+                self.inherit(target, &d, &mut ctx);
+                let size = DVec2::new(
+                    width.unwrap_or(ctx.viewport.x),
+                    height.unwrap_or(ctx.viewport.y),
+                );
+                // A symbol's own `transform` (SVG 2) is ignored, as SVG 1.1 and usvg do.
+                if size.x > 0.0 && size.y > 0.0 {
+                    if let Some(vb) = target.attribute("viewBox").and_then(parse_view_box) {
+                        ctx.m *= view_box_transform(&vb, self.aspect(target), size);
+                        ctx.viewport = vb.size;
+                    } else {
+                        ctx.viewport = size;
+                    }
+                    ctx.depth += 1;
+                    self.children(target, &ctx)
+                } else {
+                    Ok(())
+                }
+            }
+            "svg" => {
+                ctx.use_size = (width, height);
+                self.element(target, &ctx)
+            }
+            _ => {
+                ctx.use_size = (None, None);
+                self.element(target, &ctx)
+            }
         };
-        visiting.remove(&target.id());
+        self.visiting.remove(&target.id());
         result
+    }
+
+    /// Why a shape with this context is not drawn, if it is not.
+    fn hidden(&self, ctx: &Context) -> Option<&'static str> {
+        if ctx.hidden.is_some() {
+            return ctx.hidden;
+        }
+        if !ctx.inherited.visible {
+            return Some("visibility: hidden");
+        }
+        if !self.paints(&ctx.inherited.fill) && !self.paints(&ctx.inherited.stroke) {
+            return Some("no fill and no stroke");
+        }
+        None
+    }
+
+    /// Whether a `fill` or `stroke` value paints: not `none`, and a `url(#id)` that points
+    /// nowhere paints only with a fallback colour.
+    fn paints(&self, paint: &str) -> bool {
+        let p = paint.trim();
+        if p == "none" {
+            return false;
+        }
+        if let Some(rest) = p.strip_prefix("url(") {
+            let Some(end) = rest.find(')') else {
+                return false;
+            };
+            let id = rest[..end].trim().trim_matches(['"', '\'']);
+            let found = id
+                .strip_prefix('#')
+                .is_some_and(|id| self.ids.contains_key(id));
+            let fallback = rest[end + 1..].trim();
+            return found || (!fallback.is_empty() && fallback != "none");
+        }
+        true
     }
 
     fn push(
         &mut self,
         node: roxmltree::Node,
         subpaths: Vec<Subpath>,
-        m: DAffine2,
-        kind: CurveKind,
+        ctx: &Context,
     ) -> Result<(), Error> {
         if subpaths.is_empty() {
+            return Ok(());
+        }
+        let hidden = self.hidden(ctx);
+        if hidden.is_some() && !self.opts.keep_hidden {
             return Ok(());
         }
         // `<use>` multiplies what it references: a few nested references to references
@@ -289,11 +871,11 @@ impl<'a, 'i> Reader<'a, 'i> {
                 ),
             ));
         }
-        let m3 = to_3d(m);
-        let identity = m == DAffine2::IDENTITY;
-        let subpaths = if identity {
+        let m = ctx.m;
+        let subpaths = if m == DAffine2::IDENTITY {
             subpaths
         } else {
+            let m3 = to_3d(m);
             subpaths.iter().map(|s| s.transformed(&m3)).collect()
         };
         let mut metadata = vec![(
@@ -303,12 +885,27 @@ impl<'a, 'i> Reader<'a, 'i> {
         if let Some(c) = node.attribute("class") {
             metadata.push(("class".into(), c.into()));
         }
+        let i = &ctx.inherited;
+        if let Some(l) = &i.layer {
+            metadata.push(("layer".into(), l.to_string()));
+        }
+        for (k, v) in [
+            ("svg:fill", &i.fill),
+            ("svg:stroke", &i.stroke),
+            ("svg:stroke-width", &i.stroke_width),
+            ("svg:fill-rule", &i.fill_rule),
+        ] {
+            metadata.push((k.into(), v.to_string()));
+        }
+        if let Some(h) = hidden {
+            metadata.push(("svg:hidden".into(), h.into()));
+        }
         self.doc.paths.push(Path {
             name: node.attribute("id").map(str::to_string),
             subpaths,
             metadata,
             source: Some(CurveSource {
-                kind,
+                kind: CurveKind::Bezier,
                 degree: 3,
                 rational: false,
             }),
@@ -316,34 +913,20 @@ impl<'a, 'i> Reader<'a, 'i> {
         Ok(())
     }
 
-    /// The basic shapes, by the SVG 2 rules. `None` when the shape is not rendered.
     /// A length attribute in user units: a number with an optional absolute unit (px, in,
     /// cm, mm, pt, pc; CSS: 1in = 96px), `em`/`ex` from the inherited `font-size` (default
     /// 16; ex = em / 2), or a percentage of the viewport (width for x, height for y, the
     /// normalized diagonal for radii). Other units: `None`.
-    fn length(&self, node: roxmltree::Node, attr: &str, axis: Axis) -> Option<f64> {
+    fn length(&self, node: roxmltree::Node, attr: &str, axis: Axis, ctx: &Context) -> Option<f64> {
         let s = node.attribute(attr)?.trim();
         // An SVG number (exponents included: "1e3px"), then the unit.
         let (x, used) = path_data::parse_number(s).ok()?;
         let unit = s[used..].trim();
-        let font = || {
-            node.ancestors()
-                .find_map(|n| {
-                    n.attribute("font-size")
-                        .and_then(|f| f.trim_end_matches("px").parse::<f64>().ok())
-                })
-                .unwrap_or(16.0)
-        };
-        let vp = self.viewport;
+        let vp = ctx.viewport;
         let k = match unit {
             "" | "px" => 1.0,
-            "in" => 96.0,
-            "cm" => 96.0 / 2.54,
-            "mm" => 96.0 / 25.4,
-            "pt" => 4.0 / 3.0,
-            "pc" => 16.0,
-            "em" => font(),
-            "ex" => font() / 2.0,
+            "em" => ctx.inherited.font_size,
+            "ex" => ctx.inherited.font_size / 2.0,
             "%" => {
                 let base = match axis {
                     Axis::X => vp.x,
@@ -352,18 +935,26 @@ impl<'a, 'i> Reader<'a, 'i> {
                 };
                 base / 100.0
             }
-            _ => return None,
+            u => Unit::from_symbol(u)
+                .filter(|u| u.is_css())?
+                .factor_to(Unit::Px),
         };
         Some(x * k).filter(|x| x.is_finite())
     }
 
-    fn shape(&mut self, node: roxmltree::Node, name: &str) -> Result<Option<Vec<Subpath>>, Error> {
+    /// The basic shapes, by the SVG 2 rules. `None` when the shape is not rendered.
+    fn shape(
+        &mut self,
+        node: roxmltree::Node,
+        name: &str,
+        ctx: &Context,
+    ) -> Result<Option<Vec<Subpath>>, Error> {
         // A length that is present but not a finite number in a known unit (NaN, inf, 1e999,
         // "3furlongs") counts as missing, as renderers do; say so.
         for a in [
             "x", "y", "width", "height", "rx", "ry", "cx", "cy", "r", "x1", "y1", "x2", "y2",
         ] {
-            if node.attribute(a).is_some() && self.length(node, a, Axis::Diagonal).is_none() {
+            if node.attribute(a).is_some() && self.length(node, a, Axis::Diagonal, ctx).is_none() {
                 let (line, _) = self.at(node.range().start);
                 self.doc.warnings.push(Warning {
                     line: Some(line),
@@ -380,7 +971,7 @@ impl<'a, 'i> Reader<'a, 'i> {
                 "y" | "cy" | "y1" | "y2" | "height" | "ry" => Axis::Y,
                 _ => Axis::Diagonal,
             };
-            self.length(node, a, axis)
+            self.length(node, a, axis, ctx)
         };
         let v = |x: f64, y: f64| DVec3::new(x, y, 0.0);
         Ok(match name {
@@ -481,14 +1072,6 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 }
 
-fn to_3d(m: DAffine2) -> DAffine3 {
-    let a = m.matrix2;
-    DAffine3::from_mat3_translation(
-        DMat3::from_cols(a.x_axis.extend(0.0), a.y_axis.extend(0.0), glam::DVec3::Z),
-        m.translation.extend(0.0),
-    )
-}
-
 /// The model's subpaths from absolute segments: lines, quadratic and cubic Bezier
 /// segments, elliptical arcs (straight lines for zero radii, nothing for equal end points),
 /// and a closing line where `Z` returns to a start the path is not at. Segments with
@@ -557,384 +1140,4 @@ pub fn subpaths_from(segs: &[AbsSegment]) -> Vec<Subpath> {
 
 fn bez(points: Vec<DVec3>) -> Option<Segment> {
     Segment::bezier(points).ok()
-}
-
-/// Settings for [`write()`].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WriteOptions {
-    /// Decimal places for coordinates (at most 20; each moves by at most half a unit of
-    /// the last place written); `None` (the default) writes the shortest form that reads
-    /// back to the same f64.
-    pub precision: Option<usize>,
-    /// Relative commands (`l`, `c`, ...) instead of absolute ones. Relative coordinates
-    /// are differences, so they read back exactly only where those differences are exact.
-    pub relative: bool,
-    /// What SVG cannot hold exactly (Bezier curves above degree 3, rational curves that are
-    /// not elliptic arcs, B-splines with such pieces): `None` (the default) refuses them
-    /// with an error; `Some(tol)` writes cubic pieces within the absolute tolerance `tol`
-    /// and warns, naming the path and the largest deviation. What SVG holds exactly is
-    /// always written exactly: B-spline pieces up to cubics, rational quadratics that are
-    /// circular or elliptic arcs (as `A`), rational curves with equal weights.
-    pub approximate: Option<f64>,
-}
-
-/// Writes a standalone SVG document: a `viewBox` from the bounds, one `<path>` per path
-/// with its name as `id`. Returns the warnings (3D curves projected to XY).
-pub fn write(
-    paths: &[Path],
-    opts: &WriteOptions,
-    out: &mut impl std::io::Write,
-) -> Result<Vec<Warning>, Error> {
-    let (text, warnings) = to_string(paths, opts)?;
-    out.write_all(text.as_bytes())?;
-    Ok(warnings)
-}
-
-/// [`write()`] into a string.
-pub fn to_string(paths: &[Path], opts: &WriteOptions) -> Result<(String, Vec<Warning>), Error> {
-    let mut warnings = Vec::new();
-    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-    for s in paths.iter().flat_map(|p| p.segments()) {
-        let (a, b) = crate::measure::bounds(s);
-        lo = lo.min(a.truncate());
-        hi = hi.max(b.truncate());
-    }
-    if !(lo.x <= hi.x) {
-        (lo, hi) = (DVec2::ZERO, DVec2::ONE);
-    }
-    let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
-    let f = |x: f64| num(x, opts.precision);
-    let mut body = String::new();
-    for (pi, path) in paths.iter().enumerate() {
-        if path.segments().any(has_z) {
-            warnings.push(Warning {
-                line: None,
-                message: format!("path {pi}: 3D curve projected to XY (z dropped)"),
-            });
-        }
-        let lowered = lower(path, pi, opts.approximate, &mut warnings)?;
-        let d = path_data(&lowered, opts)
-            .map_err(|message| Error::Unrepresentable { path: pi, message })?;
-        let id = match &path.name {
-            Some(n) => {
-                let (text, replaced) = xml_attribute(n);
-                if replaced > 0 {
-                    warnings.push(Warning {
-                        line: None,
-                        message: format!(
-                            "path {pi}: {replaced} character(s) of its name that XML 1.0 forbids replaced by U+FFFD in the id"
-                        ),
-                    });
-                }
-                format!(" id=\"{text}\"")
-            }
-            None => String::new(),
-        };
-        body.push_str(&format!("  <path{id} d=\"{d}\"/>\n"));
-    }
-    let text = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{} {} {} {}\" fill=\"none\" stroke=\"black\" stroke-width=\"{}\">\n{body}</svg>\n",
-        f(lo.x),
-        f(lo.y),
-        f(size.x),
-        f(size.y),
-        significant(size.x.max(size.y) / 500.0, 3),
-    );
-    Ok((text, warnings))
-}
-
-/// The path with every segment in a form SVG holds (see [`WriteOptions::approximate`]).
-fn lower(
-    path: &Path,
-    pi: usize,
-    approximate: Option<f64>,
-    warnings: &mut Vec<Warning>,
-) -> Result<Path, Error> {
-    let simple = |s: &Segment| match s {
-        Segment::Line(_) | Segment::Arc(_) => true,
-        Segment::Bezier(b) => b.degree() <= 3,
-        _ => false,
-    };
-    if path.segments().all(simple) {
-        return Ok(path.clone());
-    }
-    let mut out = path.clone();
-    let mut worst = 0.0f64;
-    for sub in &mut out.subpaths {
-        let mut segs = Vec::with_capacity(sub.segments.len());
-        for seg in &sub.segments {
-            if simple(seg) {
-                segs.push(seg.clone());
-                continue;
-            }
-            if let Some(exact) = crate::measure::exact_cubic_or_arc(seg) {
-                segs.extend(exact);
-                continue;
-            }
-            let Some(tol) = approximate else {
-                let what = match seg {
-                    Segment::Bezier(b) => format!("a Bezier segment of degree {}", b.degree()),
-                    Segment::Rational(r) => format!(
-                        "a rational segment of degree {} that is not an elliptic arc",
-                        r.degree()
-                    ),
-                    _ => {
-                        "a B-spline with pieces above degree 3 or rational pieces that are not arcs"
-                            .to_string()
-                    }
-                };
-                return Err(Error::Unrepresentable {
-                    path: pi,
-                    message: format!(
-                        "{what} has no SVG command (SVG stops at cubics and elliptic arcs); give a tolerance to approximate it"
-                    ),
-                });
-            };
-            let (approx, dev) = crate::measure::cubic_or_arc(seg, tol);
-            worst = worst.max(dev);
-            segs.extend(approx);
-        }
-        // Segments changed in number: the knots no longer line up with them.
-        let closed = sub.closed;
-        *sub = crate::path::Subpath::new(segs, closed);
-    }
-    if worst > 0.0 {
-        let name = path
-            .name
-            .as_deref()
-            .map(|n| format!(" ({n})"))
-            .unwrap_or_default();
-        warnings.push(Warning {
-            line: None,
-            message: format!(
-                "path {pi}{name}: curves SVG cannot hold approximated by cubics, largest deviation {worst:e}"
-            ),
-        });
-    }
-    Ok(out)
-}
-
-fn has_z(s: &Segment) -> bool {
-    match s {
-        Segment::Arc(a) => a.center.z != 0.0 || a.u.z != 0.0 || a.v.z != 0.0,
-        _ => s
-            .control_points()
-            .is_some_and(|p| p.iter().any(|q| q.z != 0.0)),
-    }
-}
-
-/// Text for an attribute value: `&`, `<`, `"` escaped; tab, line feed and carriage return
-/// as character references (a parser would turn them into spaces); characters that XML 1.0
-/// forbids even as references (other C0 controls, U+FFFE, U+FFFF) replaced by U+FFFD.
-/// Returns the text and the number of characters replaced.
-fn xml_attribute(s: &str) -> (String, usize) {
-    let mut out = String::with_capacity(s.len());
-    let mut replaced = 0;
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '"' => out.push_str("&quot;"),
-            '\t' => out.push_str("&#9;"),
-            '\n' => out.push_str("&#10;"),
-            '\r' => out.push_str("&#13;"),
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => {
-                out.push('\u{FFFD}');
-                replaced += 1;
-            }
-            c => out.push(c),
-        }
-    }
-    (out, replaced)
-}
-
-/// A coordinate: the shortest form that reads back to the same f64, or rounded to
-/// `precision` decimal places (at most 20), so that it moves by at most half a unit of the
-/// last place written.
-fn num(x: f64, precision: Option<usize>) -> String {
-    let x = if x == 0.0 { 0.0 } else { x }; // no "-0"
-    match precision {
-        None => fmt_f64(x),
-        Some(p) => {
-            let s = format!("{:.*}", p.min(20), x);
-            let back: f64 = s.parse().unwrap_or(x);
-            fmt_f64(if back == 0.0 { 0.0 } else { back })
-        }
-    }
-}
-
-/// A number rounded to `digits` significant digits (for the stroke width, which must not
-/// round to zero on a small drawing).
-fn significant(x: f64, digits: usize) -> String {
-    let s = format!("{:.*e}", digits.clamp(1, 17) - 1, x);
-    fmt_f64(s.parse().unwrap_or(x))
-}
-
-/// The `d` attribute of a path.
-fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
-    let mut d = String::new();
-    let mut last_cmd = 0u8;
-    let mut at = DVec2::ZERO;
-    let f = |x: f64| num(x, opts.precision);
-    // Emits one command and moves `at` to the point a reader will reconstruct from the
-    // text (the written numbers read back, added to the previous point for relative
-    // commands), so that relative offsets never accumulate rounding from one command to the
-    // next. Relative offsets that overflow fall back to the absolute command.
-    let cmd = |d: &mut String, c: u8, args: &[f64], at: &mut DVec2, last: &mut u8| {
-        let axis_of = |k: usize| match c.to_ascii_uppercase() {
-            b'H' => Some(0),
-            b'V' => Some(1),
-            b'A' => (k >= 5).then(|| k - 5),
-            _ => Some(k % 2),
-        };
-        let relative = opts.relative
-            && args
-                .iter()
-                .enumerate()
-                .all(|(k, a)| axis_of(k).is_none_or(|i| (a - at[i]).is_finite()));
-        let c = if relative { c.to_ascii_lowercase() } else { c };
-        if *last != c || c.eq_ignore_ascii_case(&b'M') {
-            d.push(c as char);
-        } else {
-            d.push(' ');
-        }
-        let mut next = *at;
-        for (k, a) in args.iter().enumerate() {
-            if k > 0 {
-                d.push(' ');
-            }
-            let axis = axis_of(k);
-            let origin = match axis {
-                Some(i) if relative => at[i],
-                _ => 0.0,
-            };
-            let text = f(a - origin);
-            if let Some(i) = axis {
-                next[i] = origin + text.parse::<f64>().unwrap_or(a - origin);
-            }
-            d.push_str(&text);
-        }
-        *at = next;
-        *last = c;
-    };
-    for sub in &path.subpaths {
-        let Some(first) = sub.segments.first() else {
-            continue;
-        };
-        let s = first.start().truncate();
-        if !d.is_empty() {
-            d.push(' ');
-        }
-        cmd(&mut d, b'M', &[s.x, s.y], &mut at, &mut last_cmd);
-        let start = s;
-        let start_read = at;
-        let n = sub.segments.len();
-        let scale = sub
-            .segments
-            .iter()
-            .map(|g| match g {
-                Segment::Arc(a) => a.center.abs().max_element() + a.u.length() + a.v.length(),
-                g => g.start().abs().max(g.end().abs()).max_element(),
-            })
-            .fold(f64::MIN_POSITIVE, f64::max);
-        for (k, seg) in sub.segments.iter().enumerate() {
-            let closing = sub.closed && k + 1 == n;
-            match seg {
-                Segment::Line([_, b]) => {
-                    let e = b.truncate();
-                    // The closing line is Z when it ends at the start, also when that start
-                    // was computed from an arc's centre form and differs in the last bits.
-                    // Within rounding of the subpath's own scale: an arc's end points come
-                    // from its centre form, off by a few ulps of its radius.
-                    let near = |p: DVec2, q: DVec2| {
-                        (p - q).abs().max_element() <= 64.0 * f64::EPSILON * scale
-                    };
-                    // Not when the line has no length: Z adds a closing line only across a
-                    // gap, so "M p L p Z" (a dot) must keep its L.
-                    if closing && near(e, start) && !near(at, start) {
-                        continue;
-                    }
-                    if e.y == at.y && e.x != at.x {
-                        cmd(&mut d, b'H', &[e.x], &mut at, &mut last_cmd);
-                    } else if e.x == at.x && e.y != at.y {
-                        cmd(&mut d, b'V', &[e.y], &mut at, &mut last_cmd);
-                    } else {
-                        cmd(&mut d, b'L', &[e.x, e.y], &mut at, &mut last_cmd);
-                    }
-                }
-                Segment::Bezier(b) => {
-                    let p: Vec<DVec2> = b.points().iter().map(|q| q.truncate()).collect();
-                    let e = p[p.len() - 1];
-                    match p.len() {
-                        2 => cmd(&mut d, b'L', &[e.x, e.y], &mut at, &mut last_cmd),
-                        3 => cmd(
-                            &mut d,
-                            b'Q',
-                            &[p[1].x, p[1].y, e.x, e.y],
-                            &mut at,
-                            &mut last_cmd,
-                        ),
-                        4 => cmd(
-                            &mut d,
-                            b'C',
-                            &[p[1].x, p[1].y, p[2].x, p[2].y, e.x, e.y],
-                            &mut at,
-                            &mut last_cmd,
-                        ),
-                        n => {
-                            return Err(format!(
-                                "a Bezier segment of degree {} has no SVG command (SVG stops at cubics)",
-                                n - 1
-                            ));
-                        }
-                    }
-                }
-                Segment::Arc(a) => {
-                    let Some((r, rot, large, sweep)) = a.to_svg_endpoint() else {
-                        return Err("an arc outside the XY plane has no SVG command".into());
-                    };
-                    let e = seg.end().truncate();
-                    if (a.sweep.abs() - std::f64::consts::TAU).abs() < 1e-12
-                        || a.sweep.abs() > std::f64::consts::TAU
-                    {
-                        // A full ellipse: two half arcs, since one A cannot end where it starts.
-                        let mid = a.eval(0.5).truncate();
-                        let fl = |b: bool| if b { 1.0 } else { 0.0 };
-                        cmd(
-                            &mut d,
-                            b'A',
-                            &[r[0], r[1], rot, 0.0, fl(sweep), mid.x, mid.y],
-                            &mut at,
-                            &mut last_cmd,
-                        );
-                        cmd(
-                            &mut d,
-                            b'A',
-                            &[r[0], r[1], rot, 0.0, fl(sweep), e.x, e.y],
-                            &mut at,
-                            &mut last_cmd,
-                        );
-                    } else {
-                        let fl = |b: bool| if b { 1.0 } else { 0.0 };
-                        cmd(
-                            &mut d,
-                            b'A',
-                            &[r[0], r[1], rot, fl(large), fl(sweep), e.x, e.y],
-                            &mut at,
-                            &mut last_cmd,
-                        );
-                    }
-                }
-                Segment::Rational(_) | Segment::BSpline(_) => {
-                    return Err("a rational or B-spline segment has no SVG command".into());
-                }
-            }
-        }
-        if sub.closed {
-            d.push('Z');
-            at = start_read;
-            last_cmd = b'Z';
-        }
-    }
-    Ok(d)
 }
