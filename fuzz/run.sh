@@ -8,7 +8,7 @@ t="$1"; secs="${2:-600}"
 extra=()
 shared="${BATTEN_CORPUS:-../../shared/corpus}"
 case "$t" in
-  svg_document) extra=("$shared/svg") ;;
+  svg_document) extra=("$shared/svg" "$shared/svg-structure") ;;
   obj|roundtrip) extra=("$shared/obj") ;;
   gltf_json|glb) extra=("$shared/gltf") ;;
 esac

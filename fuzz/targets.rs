@@ -36,6 +36,34 @@ pub fn svg_document(data: &[u8]) {
     }
 }
 
+/// The CSS and DTD paths of the SVG reader: the input up to its first 0xFF byte is an
+/// internal DTD subset, the rest a style sheet (also given as a `style` attribute) over a
+/// document that uses entities, classes, ids, `<use>`, `<switch>` and a nested viewport.
+/// Strict and lenient agree where strict succeeds; the frame's map is finite.
+pub fn svg_css_dtd(data: &[u8]) {
+    let cut = data.iter().position(|&b| b == 0xFF).unwrap_or(data.len());
+    let dtd = String::from_utf8_lossy(&data[..cut]).replace(']', " ");
+    let css = String::from_utf8_lossy(&data[(cut + 1).min(data.len())..]).replace(['<', '&'], " ");
+    let attr = css.replace(['"', '\''], " ");
+    let text = format!(
+        "<?xml version=\"1.0\"?>\n<!DOCTYPE svg [\n{dtd}\n<!ENTITY batten \"M0 0 L1 1\">\n]>\n\
+         <svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\"10mm\" viewBox=\"0 0 20 20\">\n\
+         <style>{css}</style>\n\
+         <g id=\"g\" class=\"a b\" style=\"{attr}\"><path id=\"p\" class=\"c\" d=\"&batten;\"/>\
+         <rect class=\"a\" x=\"1\" y=\"1\" width=\"50%\" height=\"2em\" transform-origin=\"center\" transform=\"rotate(30)\"/></g>\n\
+         <switch><path systemLanguage=\"en\" d=\"M1 1 L2 2\"/><path d=\"M2 2 L3 3\"/></switch>\n\
+         <svg x=\"5\" width=\"5\" height=\"5\" viewBox=\"0 0 1 1\"><use xlink:href=\"#g\"/></svg>\n\
+         <symbol id=\"s\" viewBox=\"0 0 2 2\"><circle r=\"1\"/></symbol><use href=\"#s\" width=\"4\" height=\"4\"/>\n\
+         </svg>"
+    );
+    svg_document(text.as_bytes());
+    if let Ok(doc) = svg::read(&text, &svg::ReadOptions::default()) {
+        let m = doc.frame.to_model;
+        assert!(m.matrix2.is_finite() && m.translation.is_finite(), "{m:?}");
+        let _ = svg::to_string(&doc.paths, &doc.frame, &svg::WriteOptions::default());
+    }
+}
+
 /// OBJ text (or bytes).
 pub fn obj(data: &[u8]) {
     if let Ok(doc) = obj::read_bytes(data) {

@@ -41,6 +41,11 @@ fn svg_document() {
 }
 
 #[test]
+fn svg_css_dtd() {
+    replay("svg_css_dtd", targets::svg_css_dtd);
+}
+
+#[test]
 fn obj() {
     replay("obj", targets::obj);
 }
