@@ -303,3 +303,42 @@ fn structure_matches_usvg() {
     assert!(files.len() >= 190, "{} files", files.len());
     compare(&files, &base, ours_in_frame, STRUCTURE_KNOWN);
 }
+
+/// What batten writes, usvg reads as the same drawing: each structure file read by batten
+/// and written back (its paint, layers and frame with it), then drawn by usvg, lies on
+/// batten's reading of the original and the other way round.
+#[test]
+fn usvg_reads_what_batten_writes() {
+    let Some(root) = corpus_dir() else {
+        common::corpus_missing("usvg reading batten's SVG");
+        return;
+    };
+    let mut failures = Vec::new();
+    let mut checked = 0;
+    for f in svg_files(&root.join("svg-structure")) {
+        let text = String::from_utf8_lossy(&std::fs::read(&f).unwrap()).into_owned();
+        let Ok(doc) = svg::read(&text, &ReadOptions::default()) else {
+            continue;
+        };
+        let (written, _) =
+            svg::to_string(&doc.paths, &doc.frame, &svg::WriteOptions::default()).unwrap();
+        let (Some(a), Some(b)) = (ours_in_frame(&text), theirs(&written)) else {
+            failures.push(format!("{}: usvg rejects batten's output", f.display()));
+            continue;
+        };
+        checked += 1;
+        let size = a
+            .iter()
+            .flatten()
+            .fold(DVec2::ZERO, |m, p| m.max(p.abs()))
+            .max_element()
+            .max(1.0);
+        let (ab, ba) = (one_way(&a, &b), one_way(&b, &a));
+        if !(ab <= 1e-3 * size && ba <= 1e-3 * size) {
+            failures.push(format!("{}: {ab:.3} / {ba:.3}", f.display()));
+        }
+    }
+    println!("checked {checked} files");
+    assert!(checked >= 180, "{checked}");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -322,17 +322,8 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
 
     /// The frame of the root `<svg>`, and the size its percentages refer to.
     fn root_frame(&mut self, root: roxmltree::Node) -> Result<(Frame, DVec2), Error> {
-        let vb = root.attribute("viewBox").and_then(parse_view_box);
-        if let (Some(v), None) = (root.attribute("viewBox"), vb) {
-            self.warn(
-                root,
-                format!("<svg> viewBox={v:?} is not four numbers with a positive size; ignored"),
-            );
-        }
-        let ar = root
-            .attribute("preserveAspectRatio")
-            .and_then(parse_aspect_ratio)
-            .unwrap_or_default();
+        let vb = self.view_box(root);
+        let ar = self.aspect(root);
         let mut given = |a: &str| {
             let v = root.attribute(a)?;
             match absolute_length(v) {
@@ -380,7 +371,7 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
         let own = match declared.get(Prop::Transform) {
             Some(t) => {
                 let m = self.parse_transform_value(root, t)?;
-                let o = self.origin(&declared, &ctx, Some(size / 2.0));
+                let o = self.origin(root, &declared, &ctx, Some(size / 2.0));
                 DAffine2::from_translation(o) * m * DAffine2::from_translation(-o)
             }
             None => DAffine2::IDENTITY,
@@ -398,6 +389,18 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
             "transform-origin",
         ]
         .iter()
+        // What was ignored (with a warning) is not written back: it would mean the same,
+        // and other readers may refuse it.
+        .filter(|a| match **a {
+            "width" => w.is_some(),
+            "height" => h.is_some(),
+            "viewBox" => vb.is_some(),
+            "preserveAspectRatio" => root
+                .attribute("preserveAspectRatio")
+                .and_then(parse_aspect_ratio)
+                .is_some(),
+            _ => true,
+        })
         .filter_map(|a| root.attribute(*a).map(|v| (a.to_string(), v.to_string())))
         .collect();
         let mut frame = Frame {
@@ -465,7 +468,13 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
     /// The `transform-origin` point (CSS Transforms 1: one or two of a length, a
     /// percentage of the viewport, or `left`/`center`/`right`/`top`/`bottom`), or `default`
     /// when absent or invalid.
-    fn origin(&self, d: &Declared, ctx: &Context, default: Option<DVec2>) -> DVec2 {
+    fn origin(
+        &mut self,
+        node: roxmltree::Node,
+        d: &Declared,
+        ctx: &Context,
+        default: Option<DVec2>,
+    ) -> DVec2 {
         let Some(text) = d.get(Prop::TransformOrigin) else {
             return default.unwrap_or(DVec2::ZERO);
         };
@@ -509,7 +518,13 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
             }
             [] => None,
         };
-        parsed.unwrap_or(default.unwrap_or(DVec2::ZERO))
+        parsed.unwrap_or_else(|| {
+            self.warn(
+                node,
+                format!("transform-origin {text:?} is not one or two lengths, percentages or keywords; ignored"),
+            );
+            default.unwrap_or(DVec2::ZERO)
+        })
     }
 
     fn element(&mut self, node: roxmltree::Node<'a, 'i>, parent: &Context) -> Result<(), Error> {
@@ -549,7 +564,7 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
         if !root {
             if let Some(t) = d.get(Prop::Transform) {
                 let m = self.parse_transform_value(node, t)?;
-                let o = self.origin(&d, &ctx, None);
+                let o = self.origin(node, &d, &ctx, None);
                 ctx.m = ctx.m * DAffine2::from_translation(o) * m * DAffine2::from_translation(-o);
             }
         }
@@ -715,7 +730,7 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
         }
         ctx.m *= DAffine2::from_translation(DVec2::new(x, y));
         ctx.viewport = DVec2::new(w, h);
-        if let Some(vb) = node.attribute("viewBox").and_then(parse_view_box) {
+        if let Some(vb) = self.view_box(node) {
             let ar = self.aspect(node);
             ctx.m *= view_box_transform(&vb, ar, DVec2::new(w, h));
             ctx.viewport = vb.size;
@@ -724,10 +739,38 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
         self.children(node, &ctx)
     }
 
-    fn aspect(&self, node: roxmltree::Node) -> AspectRatio {
-        node.attribute("preserveAspectRatio")
-            .and_then(parse_aspect_ratio)
-            .unwrap_or_default()
+    /// An element's `preserveAspectRatio`; an invalid one is the initial value, with a
+    /// warning.
+    fn aspect(&mut self, node: roxmltree::Node) -> AspectRatio {
+        let Some(v) = node.attribute("preserveAspectRatio") else {
+            return AspectRatio::default();
+        };
+        parse_aspect_ratio(v).unwrap_or_else(|| {
+            self.warn(
+                node,
+                format!(
+                    "<{}> preserveAspectRatio={v:?} is not [defer] <align> [meet|slice]; xMidYMid meet used",
+                    node.tag_name().name()
+                ),
+            );
+            AspectRatio::default()
+        })
+    }
+
+    /// A `viewBox` attribute; an invalid one is absent, with a warning.
+    fn view_box(&mut self, node: roxmltree::Node) -> Option<viewport::ViewBox> {
+        let v = node.attribute("viewBox")?;
+        let vb = parse_view_box(v);
+        if vb.is_none() {
+            self.warn(
+                node,
+                format!(
+                    "<{}> viewBox={v:?} is not four numbers with a positive size; ignored",
+                    node.tag_name().name()
+                ),
+            );
+        }
+        vb
     }
 
     fn use_element(
@@ -782,8 +825,9 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
                 );
                 // A symbol's own `transform` (SVG 2) is ignored, as SVG 1.1 and usvg do.
                 if size.x > 0.0 && size.y > 0.0 {
-                    if let Some(vb) = target.attribute("viewBox").and_then(parse_view_box) {
-                        ctx.m *= view_box_transform(&vb, self.aspect(target), size);
+                    if let Some(vb) = self.view_box(target) {
+                        let ar = self.aspect(target);
+                        ctx.m *= view_box_transform(&vb, ar, size);
                         ctx.viewport = vb.size;
                     } else {
                         ctx.viewport = size;
@@ -889,13 +933,22 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
         if let Some(l) = &i.layer {
             metadata.push(("layer".into(), l.to_string()));
         }
+        // A paint that paints nothing (a reference to nothing, without a fallback) is kept
+        // as `none`.
+        let paint = |v: &Rc<str>| {
+            if self.paints(v) {
+                v.to_string()
+            } else {
+                "none".into()
+            }
+        };
         for (k, v) in [
-            ("svg:fill", &i.fill),
-            ("svg:stroke", &i.stroke),
-            ("svg:stroke-width", &i.stroke_width),
-            ("svg:fill-rule", &i.fill_rule),
+            ("svg:fill", paint(&i.fill)),
+            ("svg:stroke", paint(&i.stroke)),
+            ("svg:stroke-width", i.stroke_width.to_string()),
+            ("svg:fill-rule", i.fill_rule.to_string()),
         ] {
-            metadata.push((k.into(), v.to_string()));
+            metadata.push((k.into(), v));
         }
         if let Some(h) = hidden {
             metadata.push(("svg:hidden".into(), h.into()));

@@ -49,6 +49,18 @@ pub fn write(
     Ok(warnings)
 }
 
+/// A paint as written: a `url(#id)` reference (a gradient or pattern, which the writer
+/// does not write) becomes its fallback colour, or black, so that the path stays drawn.
+fn paint(v: &str) -> &str {
+    match v.trim().strip_prefix("url(") {
+        Some(rest) => match rest.find(')').map(|e| rest[e + 1..].trim()) {
+            Some(fallback) if !fallback.is_empty() => fallback,
+            _ => "black",
+        },
+        None => v,
+    }
+}
+
 /// Bounds of the paths in XY, `(0, 0)..(1, 1)` when there is nothing.
 fn bounds_2d(paths: &[Path]) -> (DVec2, DVec2) {
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
@@ -197,7 +209,7 @@ pub fn to_string(
                 continue;
             }
             if let Some(v) = meta(k) {
-                attrs.push_str(&format!(" {attr}=\"{}\"", xml_attribute(v).0));
+                attrs.push_str(&format!(" {attr}=\"{}\"", xml_attribute(paint(v)).0));
             }
         }
         if meta("svg:hidden").is_some() {
