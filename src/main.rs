@@ -65,6 +65,8 @@ pub enum FormatArg {
     Gltf,
     /// Binary glTF.
     Glb,
+    /// AutoCAD DXF (read only, for now).
+    Dxf,
 }
 
 /// A unit of length for `--units`.

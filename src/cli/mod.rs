@@ -78,6 +78,7 @@ pub fn format_of(arg: Option<FormatArg>) -> Option<Format> {
         FormatArg::Obj => Format::Obj,
         FormatArg::Gltf => Format::Gltf,
         FormatArg::Glb => Format::Glb,
+        FormatArg::Dxf => Format::Dxf,
     })
 }
 
@@ -106,10 +107,10 @@ pub fn read_input(
         .or_else(|| (!stdin).then(|| Format::from_path(path)).flatten())
         .ok_or_else(|| {
             if stdin {
-                CliError::usage("reading standard input needs --from svg|obj|gltf|glb")
+                CliError::usage("reading standard input needs --from svg|obj|gltf|glb|dxf")
             } else {
                 CliError::usage(format!(
-                    "{name}: unknown format; use a .svg, .obj, .gltf or .glb name or --from"
+                    "{name}: unknown format; use a .svg, .obj, .gltf, .glb or .dxf name or --from"
                 ))
             }
         })?;

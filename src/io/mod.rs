@@ -1,6 +1,7 @@
 //! Layer 6: readers and writers, one module per format. They translate between a file and
 //! the model in [`crate::path`]; no geometry algorithm lives here.
 
+pub mod dxf;
 pub mod frame;
 pub mod gltf;
 pub mod obj;
@@ -142,10 +143,12 @@ pub enum Format {
     Gltf,
     /// Binary glTF 2.0 (`.glb`).
     Glb,
+    /// AutoCAD DXF, ASCII or binary (`.dxf`).
+    Dxf,
 }
 
 impl Format {
-    /// The format a name (`svg`, `obj`, `gltf`, `glb`, any case) or file extension stands
+    /// The format a name (`svg`, `obj`, `gltf`, `glb`, `dxf`, any case) or file extension stands
     /// for.
     pub fn from_name(name: &str) -> Option<Format> {
         match name.to_ascii_lowercase().as_str() {
@@ -153,6 +156,7 @@ impl Format {
             "obj" => Some(Format::Obj),
             "gltf" => Some(Format::Gltf),
             "glb" => Some(Format::Glb),
+            "dxf" => Some(Format::Dxf),
             _ => None,
         }
     }
@@ -169,6 +173,7 @@ impl Format {
             Format::Obj => "obj",
             Format::Gltf => "gltf",
             Format::Glb => "glb",
+            Format::Dxf => "dxf",
         }
     }
 }
@@ -211,6 +216,13 @@ pub fn read_bytes(
             svg::read(text, &svg::ReadOptions::strict(strict))
         }
         Format::Obj => obj::read_bytes(bytes),
+        Format::Dxf => dxf::read(
+            bytes,
+            &dxf::ReadOptions {
+                strict,
+                ..Default::default()
+            },
+        ),
         Format::Gltf | Format::Glb => gltf::read(
             bytes,
             &gltf::ReadOptions {
@@ -228,7 +240,7 @@ pub fn read_file(path: &std::path::Path, format: Option<Format>) -> Result<Docum
         .ok_or_else(|| Error::Invalid {
             json_path: String::new(),
             message: format!(
-                "{}: unknown format; name it .svg, .obj, .gltf or .glb",
+                "{}: unknown format; name it .svg, .obj, .gltf, .glb or .dxf",
                 path.display()
             ),
         })?;
@@ -274,6 +286,12 @@ pub fn write_bytes(
             obj::to_string(paths, frame, &opts.obj)?.into_bytes(),
             Vec::new(),
         ),
+        Format::Dxf => {
+            return Err(Error::Unrepresentable {
+                path: 0,
+                message: "batten reads DXF but does not write it yet".into(),
+            });
+        }
         Format::Gltf | Format::Glb => {
             let mut o = opts.gltf.clone();
             o.layout = if format == Format::Glb {
@@ -299,7 +317,7 @@ pub fn write_file(
     let format = Format::from_path(path).ok_or_else(|| Error::Unrepresentable {
         path: 0,
         message: format!(
-            "{}: unknown format; name it .svg, .obj, .gltf or .glb",
+            "{}: unknown format; name it .svg, .obj, .gltf, .glb or .dxf",
             path.display()
         ),
     })?;

@@ -1,0 +1,825 @@
+//! The DXF reader: sections, the layer table, blocks and entities, to the model in world
+//! coordinates (OCS entities mapped by the arbitrary axis algorithm, blocks expanded).
+
+use super::tags::{self, Tag};
+use super::{MAX_DEPTH, MAX_INSERTS, ReadOptions};
+use crate::bspline::BSpline;
+use crate::io::{Document, Error, Frame, Unit, Warning};
+use crate::path::{Arc, CurveKind, CurveSource, Path, Segment, Subpath};
+use crate::vector::DVec3;
+use glam::{DAffine3, DMat3};
+use std::collections::{HashMap, HashSet};
+use std::f64::consts::TAU;
+
+/// One entity: its type and its groups (the 0 group first).
+#[derive(Clone, Copy)]
+struct Entity<'t, 'a> {
+    tags: &'t [Tag<'a>],
+}
+
+impl<'t, 'a> Entity<'t, 'a> {
+    fn kind(&self) -> std::borrow::Cow<'t, str> {
+        self.tags[0].text()
+    }
+
+    fn pos(&self) -> usize {
+        self.tags[0].pos
+    }
+
+    fn first(&self, code: i32) -> Option<&'t Tag<'a>> {
+        self.tags[1..].iter().find(|t| t.code == code)
+    }
+
+    fn real(&self, code: i32) -> Option<f64> {
+        self.first(code).and_then(Tag::real)
+    }
+
+    fn int(&self, code: i32) -> Option<i64> {
+        self.first(code).and_then(Tag::int)
+    }
+
+    fn text(&self, code: i32) -> Option<String> {
+        self.first(code).map(|t| t.text().into_owned())
+    }
+
+    /// The point of codes `c`, `c + 10`, `c + 20` (z 0 when absent); `None` when x or y is
+    /// missing or not a finite number.
+    fn point(&self, c: i32) -> Option<DVec3> {
+        Some(DVec3::new(
+            self.real(c)?,
+            self.real(c + 10)?,
+            self.real(c + 20).unwrap_or(0.0),
+        ))
+    }
+
+    /// The extrusion direction (210), normalized; +Z when absent.
+    fn extrusion(&self) -> Option<DVec3> {
+        match self.point(210) {
+            None if self.first(210).is_none() => Some(DVec3::Z),
+            None => None,
+            Some(n) => n.try_normalize(),
+        }
+    }
+}
+
+/// The OCS of an extrusion direction, as the map from object to world coordinates (the
+/// arbitrary axis algorithm of the DXF reference: Ax = Wy x N when N is within 1/64 of
+/// the Z axis, else Wz x N; Ay = N x Ax).
+pub(crate) fn ocs(n: DVec3) -> DAffine3 {
+    if n == DVec3::Z {
+        return DAffine3::IDENTITY;
+    }
+    let ax = if n.x.abs() < 1.0 / 64.0 && n.y.abs() < 1.0 / 64.0 {
+        DVec3::Y.cross(n)
+    } else {
+        DVec3::Z.cross(n)
+    }
+    .normalize();
+    let ay = n.cross(ax).normalize();
+    DAffine3::from_mat3(DMat3::from_cols(ax, ay, n))
+}
+
+/// A block definition: its base point and its entities.
+struct Block<'t, 'a> {
+    base: DVec3,
+    entities: Vec<Entity<'t, 'a>>,
+}
+
+/// A layer's state from the LAYER table.
+#[derive(Default, Clone)]
+struct Layer {
+    color: Option<i64>,
+    off: bool,
+    frozen: bool,
+}
+
+struct Reader<'t, 'a, 'o> {
+    opts: &'o ReadOptions,
+    binary: bool,
+    doc: Document,
+    blocks: HashMap<String, Block<'t, 'a>>,
+    layers: HashMap<String, Layer>,
+    /// Block references expanded so far (bounded by [`MAX_INSERTS`]).
+    inserts: usize,
+    /// Control points read so far (bounded by `io::MAX_CONTROL_POINTS`).
+    points: usize,
+    /// Paper-space entities passed over.
+    paper: usize,
+}
+
+/// Reads a DXF file (ASCII or binary).
+pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Document, Error> {
+    let binary = tags::binary_sentinel(bytes).is_some();
+    let all = if binary {
+        tags::binary(bytes)?
+    } else {
+        tags::ascii(bytes)?
+    };
+    let mut r = Reader {
+        opts,
+        binary,
+        doc: Document::default(),
+        blocks: HashMap::new(),
+        layers: HashMap::new(),
+        inserts: 0,
+        points: 0,
+        paper: 0,
+    };
+    r.doc.frame = Frame::model(Unit::Unitless, None);
+    let mut entities = Vec::new();
+    let mut i = 0;
+    while i < all.len() {
+        let t = &all[i];
+        if t.code == 0 && t.is("EOF") {
+            break;
+        }
+        if t.code == 999 {
+            i += 1; // a comment
+            continue;
+        }
+        if t.code == 9 && all.get(i + 1).is_some_and(|v| v.code != 0) {
+            // A header variable after the HEADER's ENDSEC, as some writers leave them.
+            r.problem(
+                t.pos,
+                format!(
+                    "header variable {} outside the HEADER section: read",
+                    t.text()
+                ),
+            )?;
+            let end = (i + 1..all.len())
+                .find(|&k| all[k].code == 0 || all[k].code == 9)
+                .unwrap_or(all.len());
+            r.header(&all[i..end])?;
+            i = end;
+            continue;
+        }
+        if !(t.code == 0 && t.is("SECTION")) {
+            r.problem(
+                t.pos,
+                format!("group {} {:?} outside a section: skipped", t.code, t.text()),
+            )?;
+            i += 1;
+            continue;
+        }
+        let name = all
+            .get(i + 1)
+            .filter(|t| t.code == 2)
+            .map(|t| t.text().into_owned());
+        let start = i + if name.is_some() { 2 } else { 1 };
+        let end = (start..all.len())
+            .find(|&k| {
+                all[k].code == 0
+                    && (all[k].is("ENDSEC") || all[k].is("SECTION") || all[k].is("EOF"))
+            })
+            .unwrap_or(all.len());
+        if end == all.len() || !all[end].is("ENDSEC") {
+            r.problem(
+                t.pos,
+                format!("section {name:?} has no ENDSEC: read to where the next begins"),
+            )?;
+        }
+        let body = &all[start..end];
+        match name.as_deref() {
+            Some("HEADER") => r.header(body)?,
+            Some("TABLES") => r.tables(body),
+            Some("BLOCKS") => r.blocks_section(body)?,
+            Some("ENTITIES") => entities.extend(split(body)),
+            _ => {}
+        }
+        i = if end < all.len() && all[end].is("ENDSEC") {
+            end + 1
+        } else {
+            end
+        };
+    }
+    let mut visiting = HashSet::new();
+    let ents = entities;
+    r.entities(&ents, DAffine3::IDENTITY, 0, &mut visiting, None)?;
+    if r.paper > 0 {
+        r.doc.warnings.push(Warning {
+            line: None,
+            message: format!(
+                "{} paper-space entities (group 67 = 1) not read: the model space is the drawing (ReadOptions::paper_space reads them too)",
+                r.paper
+            ),
+        });
+    }
+    Ok(r.doc)
+}
+
+/// The entities of a run of groups: each starts at a 0 group.
+fn split<'t, 'a>(tags: &'t [Tag<'a>]) -> Vec<Entity<'t, 'a>> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (k, t) in tags.iter().enumerate() {
+        if t.code == 0 {
+            if let Some(s) = start {
+                out.push(Entity { tags: &tags[s..k] });
+            }
+            start = Some(k);
+        }
+    }
+    if let Some(s) = start {
+        out.push(Entity { tags: &tags[s..] });
+    }
+    out
+}
+
+/// `$INSUNITS` to a unit (DXF reference, HEADER variables).
+fn unit_of(code: i64) -> Option<Unit> {
+    Some(match code {
+        0 => Unit::Unitless,
+        1 => Unit::In,
+        2 => Unit::Ft,
+        3 => Unit::Mi,
+        4 => Unit::Mm,
+        5 => Unit::Cm,
+        6 => Unit::M,
+        7 => Unit::Km,
+        8 => Unit::Microinch,
+        9 => Unit::Mil,
+        10 => Unit::Yd,
+        11 => Unit::Angstrom,
+        12 => Unit::Nm,
+        13 => Unit::Um,
+        14 => Unit::Dm,
+        15 => Unit::Dam,
+        16 => Unit::Hm,
+        17 => Unit::Gm,
+        18 => Unit::Au,
+        19 => Unit::Ly,
+        _ => return None,
+    })
+}
+
+impl<'t, 'a> Reader<'t, 'a, '_> {
+    /// A problem: an error when strict, else a warning and the reader goes on.
+    fn problem(&mut self, pos: usize, message: String) -> Result<(), Error> {
+        let (line, column, message) = if self.binary {
+            (1, pos + 1, format!("byte {pos}: {message}"))
+        } else {
+            (pos, 1, message)
+        };
+        if self.opts.strict {
+            return Err(Error::Syntax {
+                line,
+                column,
+                message,
+            });
+        }
+        self.doc.warnings.push(Warning {
+            line: (!self.binary).then_some(line),
+            message,
+        });
+        Ok(())
+    }
+
+    fn header(&mut self, body: &[Tag]) -> Result<(), Error> {
+        let mut k = 0;
+        while k < body.len() {
+            if body[k].code == 9 && body[k].is("$INSUNITS") {
+                match body.get(k + 1).and_then(Tag::int) {
+                    Some(c) => match unit_of(c) {
+                        Some(u) => self.doc.frame.unit = u,
+                        None => self.problem(
+                            body[k].pos,
+                            format!("$INSUNITS {c} is not a unit batten knows: read as unitless"),
+                        )?,
+                    },
+                    None => self.problem(body[k].pos, "$INSUNITS has no integer value".into())?,
+                }
+            }
+            k += 1;
+        }
+        Ok(())
+    }
+
+    fn tables(&mut self, body: &'t [Tag<'a>]) {
+        for e in split(body) {
+            if e.kind() == "LAYER" {
+                if let Some(name) = e.text(2) {
+                    let color = e.int(62);
+                    let flags = e.int(70).unwrap_or(0);
+                    self.layers.insert(
+                        name,
+                        Layer {
+                            color,
+                            off: color.is_some_and(|c| c < 0),
+                            frozen: flags & 1 != 0,
+                        },
+                    );
+                }
+            }
+        }
+    }
+
+    fn blocks_section(&mut self, body: &'t [Tag<'a>]) -> Result<(), Error> {
+        let ents = split(body);
+        let mut k = 0;
+        while k < ents.len() {
+            let e = ents[k];
+            if e.kind() != "BLOCK" {
+                k += 1;
+                continue;
+            }
+            let end = (k + 1..ents.len())
+                .find(|&j| ents[j].kind() == "ENDBLK")
+                .unwrap_or(ents.len());
+            if end == ents.len() {
+                self.problem(
+                    e.pos(),
+                    "BLOCK without ENDBLK: read to the end of the section".into(),
+                )?;
+            }
+            let name = e.text(2).unwrap_or_default();
+            let base = e.point(10).unwrap_or(DVec3::ZERO);
+            self.blocks.insert(
+                name,
+                Block {
+                    base,
+                    entities: ents[k + 1..end].to_vec(),
+                },
+            );
+            k = end + 1;
+        }
+        Ok(())
+    }
+
+    /// Draws a run of entities with the map `m` (block references applied), `depth` inserts
+    /// deep. `inherited` is the layer of the INSERT, for entities on layer 0 inside blocks.
+    fn entities(
+        &mut self,
+        ents: &[Entity<'t, 'a>],
+        m: DAffine3,
+        depth: usize,
+        visiting: &mut HashSet<String>,
+        inherited: Option<&str>,
+    ) -> Result<(), Error> {
+        let mut k = 0;
+        while k < ents.len() {
+            let e = ents[k];
+            let kind = e.kind();
+            if depth == 0 && !self.opts.paper_space && e.int(67) == Some(1) {
+                self.paper += 1;
+                k += 1;
+                continue;
+            }
+            if kind == "POLYLINE" {
+                let end = (k + 1..ents.len())
+                    .find(|&j| ents[j].kind() != "VERTEX")
+                    .unwrap_or(ents.len());
+                self.polyline(e, &ents[k + 1..end], m, inherited)?;
+                k = if end < ents.len() && ents[end].kind() == "SEQEND" {
+                    end + 1
+                } else {
+                    end
+                };
+                continue;
+            }
+            match kind.as_ref() {
+                "INSERT" => self.insert(e, m, depth, visiting, inherited)?,
+                _ => {
+                    if let Some(segments) = self.curve(e)? {
+                        self.push(e, segments, m, inherited)?;
+                    }
+                }
+            }
+            k += 1;
+        }
+        Ok(())
+    }
+
+    /// A curve entity's subpaths in its block's coordinates; `None` for entities that are
+    /// not curves (or broken ones, reported).
+    fn curve(&mut self, e: Entity) -> Result<Option<Vec<Subpath>>, Error> {
+        let kind = e.kind();
+        let broken = |what: &str| format!("{kind} {what}: skipped");
+        let out = match kind.as_ref() {
+            "LINE" => match (e.point(10), e.point(11)) {
+                // A LINE of no length is kept: it is in the drawing (a point mark, say).
+                (Some(a), Some(b)) => vec![Subpath::new(vec![Segment::Line([a, b])], false)],
+                _ => return self.skip(e, broken("without both end points")),
+            },
+            "CIRCLE" | "ARC" => {
+                let (Some(c), Some(r), Some(n)) = (e.point(10), e.real(40), e.extrusion()) else {
+                    return self.skip(e, broken("without a centre, a radius and an extrusion"));
+                };
+                if !(r > 0.0) {
+                    return self.skip(e, broken(&format!("of radius {r}")));
+                }
+                let (start, sweep) = if kind == "ARC" {
+                    let (Some(a), Some(b)) = (e.real(50), e.real(51)) else {
+                        return self.skip(e, broken("without start and end angles"));
+                    };
+                    let sweep = (b - a).rem_euclid(360.0);
+                    (
+                        a.to_radians(),
+                        if sweep == 0.0 {
+                            TAU
+                        } else {
+                            sweep.to_radians()
+                        },
+                    )
+                } else {
+                    (0.0, TAU)
+                };
+                let o = ocs(n);
+                let arc = Arc {
+                    center: o.transform_point3(c),
+                    u: o.transform_vector3(DVec3::new(r, 0.0, 0.0)),
+                    v: o.transform_vector3(DVec3::new(0.0, r, 0.0)),
+                    start,
+                    sweep,
+                };
+                vec![Subpath::new(vec![Segment::Arc(arc)], kind == "CIRCLE")]
+            }
+            "ELLIPSE" => {
+                let (Some(c), Some(major), Some(ratio), Some(n)) =
+                    (e.point(10), e.point(11), e.real(40), e.extrusion())
+                else {
+                    return self.skip(e, broken("without centre, major axis, ratio and extrusion"));
+                };
+                // The reference says ratio <= 1; writers exceed it, and the curve is still
+                // well defined (the minor axis is then the longer one).
+                if !(ratio > 0.0) || major.length() == 0.0 {
+                    return self.skip(
+                        e,
+                        broken(&format!("with ratio {ratio} or a zero major axis")),
+                    );
+                }
+                let (a, b) = (e.real(41).unwrap_or(0.0), e.real(42).unwrap_or(TAU));
+                let sweep = (b - a).rem_euclid(TAU);
+                let sweep = if sweep < 1e-12 { TAU } else { sweep };
+                let minor = n.cross(major) * ratio;
+                let arc = Arc {
+                    center: c,
+                    u: major,
+                    v: minor,
+                    start: a,
+                    sweep,
+                };
+                let closed = sweep == TAU;
+                vec![Subpath::new(vec![Segment::Arc(arc)], closed)]
+            }
+            "LWPOLYLINE" => {
+                let n = e.extrusion().unwrap_or(DVec3::Z);
+                let z = e.real(38).unwrap_or(0.0);
+                let mut verts: Vec<(DVec3, f64)> = Vec::new();
+                let mut k = 1;
+                let t = e.tags;
+                while k < t.len() {
+                    if t[k].code == 10 {
+                        let (Some(x), Some(y)) = (
+                            t[k].real(),
+                            t.get(k + 1).filter(|t| t.code == 20).and_then(Tag::real),
+                        ) else {
+                            return self.skip(e, broken("with a vertex that is not two numbers"));
+                        };
+                        verts.push((DVec3::new(x, y, z), 0.0));
+                        k += 2;
+                        continue;
+                    }
+                    if t[k].code == 42 {
+                        if let (Some(v), Some(b)) = (verts.last_mut(), t[k].real()) {
+                            v.1 = b;
+                        }
+                    }
+                    k += 1;
+                }
+                let closed = e.int(70).unwrap_or(0) & 1 != 0;
+                match bulge_path(&verts, closed, ocs(n)) {
+                    Some(s) => vec![s],
+                    None => return Ok(None),
+                }
+            }
+            "SPLINE" => match self.spline(e)? {
+                Some(s) => vec![s],
+                None => return Ok(None),
+            },
+            _ => return Ok(None),
+        };
+        Ok(Some(out))
+    }
+
+    fn skip(&mut self, e: Entity, message: String) -> Result<Option<Vec<Subpath>>, Error> {
+        self.problem(e.pos(), message)?;
+        Ok(None)
+    }
+
+    /// A SPLINE from its control points, knots and weights, as it is.
+    fn spline(&mut self, e: Entity) -> Result<Option<Subpath>, Error> {
+        let degree = e.int(71).unwrap_or(3);
+        let mut knots = Vec::new();
+        let mut weights = Vec::new();
+        let mut points = Vec::new();
+        let t = e.tags;
+        let mut k = 1;
+        while k < t.len() {
+            match t[k].code {
+                40 => knots.push(t[k].real()),
+                41 => weights.push(t[k].real()),
+                10 => {
+                    let y = t.get(k + 1).filter(|t| t.code == 20).and_then(Tag::real);
+                    let z = t.get(k + 2).filter(|t| t.code == 30).and_then(Tag::real);
+                    points.push(
+                        t[k].real()
+                            .zip(y)
+                            .map(|(x, y)| DVec3::new(x, y, z.unwrap_or(0.0))),
+                    );
+                }
+                _ => {}
+            }
+            k += 1;
+        }
+        if points.is_empty() {
+            self.problem(
+                e.pos(),
+                "SPLINE without control points (fit points only) is not read yet: skipped".into(),
+            )?;
+            return Ok(None);
+        }
+        let (Some(knots), Some(points), Some(weights)) = (
+            knots.into_iter().collect::<Option<Vec<f64>>>(),
+            points.into_iter().collect::<Option<Vec<DVec3>>>(),
+            weights.into_iter().collect::<Option<Vec<f64>>>(),
+        ) else {
+            self.problem(
+                e.pos(),
+                "SPLINE with a knot, weight or control point that is not a finite number: skipped"
+                    .into(),
+            )?;
+            return Ok(None);
+        };
+        let weights = (!weights.is_empty() && weights.iter().any(|w| *w != 1.0)).then_some(weights);
+        if weights.as_ref().is_some_and(|w| w.len() != points.len()) {
+            self.problem(
+                e.pos(),
+                format!(
+                    "SPLINE with {} weights for {} control points: skipped",
+                    weights.map_or(0, |w| w.len()),
+                    points.len()
+                ),
+            )?;
+            return Ok(None);
+        }
+        let degree = usize::try_from(degree).unwrap_or(0);
+        match BSpline::new(degree, knots, points, weights) {
+            Ok(b) => {
+                let closed = b.is_closed(1e-9 * b.hull_size());
+                Ok(Some(Subpath::new(vec![Segment::BSpline(b)], closed)))
+            }
+            Err(err) => {
+                self.problem(e.pos(), format!("SPLINE: {err}: skipped"))?;
+                Ok(None)
+            }
+        }
+    }
+
+    /// POLYLINE with its VERTEX entities: 2D (OCS, bulges) and 3D polylines; curve- and
+    /// spline-fit ones are drawn through their fitted vertices; meshes are passed over.
+    fn polyline(
+        &mut self,
+        e: Entity,
+        vertices: &[Entity],
+        m: DAffine3,
+        inherited: Option<&str>,
+    ) -> Result<(), Error> {
+        let flags = e.int(70).unwrap_or(0);
+        if flags & (16 | 64) != 0 {
+            return self.problem(
+                e.pos(),
+                "POLYLINE mesh (polyface or polygon mesh): passed over".into(),
+            );
+        }
+        let is3d = flags & 8 != 0;
+        let n = e.extrusion().unwrap_or(DVec3::Z);
+        let z = e.point(10).map_or(0.0, |p| p.z);
+        let mut verts = Vec::new();
+        for v in vertices {
+            let vf = v.int(70).unwrap_or(0);
+            // 16: a spline frame control point, not on the curve.
+            if vf & 16 != 0 {
+                continue;
+            }
+            let Some(mut p) = v.point(10) else {
+                self.problem(v.pos(), "VERTEX without a point: skipped".into())?;
+                continue;
+            };
+            if !is3d {
+                p.z = z;
+            }
+            verts.push((p, if is3d { 0.0 } else { v.real(42).unwrap_or(0.0) }));
+        }
+        let closed = flags & 1 != 0;
+        let o = if is3d { DAffine3::IDENTITY } else { ocs(n) };
+        if let Some(s) = bulge_path(&verts, closed, o) {
+            self.push(e, vec![s], m, inherited)?;
+        }
+        Ok(())
+    }
+
+    fn insert(
+        &mut self,
+        e: Entity<'t, 'a>,
+        m: DAffine3,
+        depth: usize,
+        visiting: &mut HashSet<String>,
+        inherited: Option<&str>,
+    ) -> Result<(), Error> {
+        let Some(name) = e.text(2) else {
+            return self.problem(e.pos(), "INSERT without a block name: skipped".into());
+        };
+        if depth >= MAX_DEPTH {
+            return self.problem(
+                e.pos(),
+                format!("INSERT of '{name}' nested deeper than {MAX_DEPTH}: skipped"),
+            );
+        }
+        if visiting.contains(&name) {
+            return self.problem(
+                e.pos(),
+                format!("INSERT of '{name}' inside itself (a block reference cycle): skipped"),
+            );
+        }
+        let Some(block) = self.blocks.get(&name) else {
+            return self.problem(
+                e.pos(),
+                format!("INSERT of unknown block '{name}': skipped"),
+            );
+        };
+        let (base, ents) = (block.base, block.entities.clone());
+        let at = e.point(10).unwrap_or(DVec3::ZERO);
+        let s = DVec3::new(
+            e.real(41).unwrap_or(1.0),
+            e.real(42).unwrap_or(1.0),
+            e.real(43).unwrap_or(1.0),
+        );
+        let rot = e.real(50).unwrap_or(0.0).to_radians();
+        let n = e.extrusion().unwrap_or(DVec3::Z);
+        let (cols, rows) = (e.int(70).unwrap_or(1).max(1), e.int(71).unwrap_or(1).max(1));
+        let (dx, dy) = (e.real(44).unwrap_or(0.0), e.real(45).unwrap_or(0.0));
+        let copies = cols.saturating_mul(rows);
+        if copies as u64 > MAX_INSERTS as u64 || self.inserts + copies as usize > MAX_INSERTS {
+            return Err(Error::Syntax {
+                line: if self.binary { 1 } else { e.pos() },
+                column: 1,
+                message: format!(
+                    "more than {MAX_INSERTS} block references expanded (INSERT of '{name}', {cols} x {rows})"
+                ),
+            });
+        }
+        let layer = e.text(8);
+        let inherit = match layer.as_deref() {
+            Some("0") | None => inherited.map(str::to_string),
+            Some(l) => Some(l.to_string()),
+        };
+        visiting.insert(name.clone());
+        for r in 0..rows {
+            for c in 0..cols {
+                self.inserts += 1;
+                let local = ocs(n)
+                    * DAffine3::from_translation(at)
+                    * DAffine3::from_rotation_z(rot)
+                    * DAffine3::from_translation(DVec3::new(c as f64 * dx, r as f64 * dy, 0.0))
+                    * DAffine3::from_scale(s)
+                    * DAffine3::from_translation(-base);
+                self.entities(&ents, m * local, depth + 1, visiting, inherit.as_deref())?;
+            }
+        }
+        visiting.remove(&name);
+        Ok(())
+    }
+
+    fn push(
+        &mut self,
+        e: Entity,
+        subpaths: Vec<Subpath>,
+        m: DAffine3,
+        inherited: Option<&str>,
+    ) -> Result<(), Error> {
+        self.points += subpaths
+            .iter()
+            .flat_map(|s| &s.segments)
+            .map(crate::io::control_point_count)
+            .sum::<usize>();
+        if self.points > crate::io::MAX_CONTROL_POINTS {
+            return Err(Error::Syntax {
+                line: if self.binary { 1 } else { e.pos() },
+                column: 1,
+                message: format!(
+                    "more than {} control points in the document (through block references?)",
+                    crate::io::MAX_CONTROL_POINTS
+                ),
+            });
+        }
+        let subpaths = if m == DAffine3::IDENTITY {
+            subpaths
+        } else {
+            subpaths.iter().map(|s| s.transformed(&m)).collect()
+        };
+        let kind = e.kind().into_owned();
+        let mut layer = e.text(8).unwrap_or_else(|| "0".into());
+        if layer == "0" {
+            if let Some(l) = inherited {
+                layer = l.to_string();
+            }
+        }
+        let mut metadata = vec![
+            ("dxf:entity".to_string(), kind.clone()),
+            ("layer".into(), layer.clone()),
+        ];
+        for (code, key) in [(62, "dxf:color"), (6, "dxf:linetype"), (5, "dxf:handle")] {
+            if let Some(v) = e.text(code) {
+                metadata.push((key.into(), v));
+            }
+        }
+        if let Some(l) = self.layers.get(&layer) {
+            if l.frozen || l.off {
+                metadata.push((
+                    "dxf:hidden".into(),
+                    if l.frozen {
+                        "layer frozen"
+                    } else {
+                        "layer off"
+                    }
+                    .into(),
+                ));
+            }
+            if e.first(62).is_none() {
+                if let Some(c) = l.color {
+                    metadata.push(("dxf:layer-color".into(), c.abs().to_string()));
+                }
+            }
+        }
+        let source = match kind.as_str() {
+            "SPLINE" => CurveSource {
+                kind: CurveKind::BSpline,
+                degree: e.int(71).unwrap_or(3).max(0) as usize,
+                rational: e.int(70).unwrap_or(0) & 4 != 0,
+            },
+            "LINE" | "LWPOLYLINE" | "POLYLINE"
+                if subpaths.iter().all(|s| s.polyline_points().is_some()) =>
+            {
+                CurveSource {
+                    kind: CurveKind::Polyline,
+                    degree: 1,
+                    rational: false,
+                }
+            }
+            _ => CurveSource {
+                kind: CurveKind::Bezier,
+                degree: 2,
+                rational: true,
+            },
+        };
+        self.doc.paths.push(Path {
+            name: None,
+            subpaths,
+            metadata,
+            source: Some(source),
+        });
+        Ok(())
+    }
+}
+
+/// A polyline of vertices with bulges (the bulge of vertex i shapes the segment to vertex
+/// i + 1: `bulge = tan(sweep / 4)`, positive counter-clockwise), in object coordinates
+/// mapped by `o`. `None` when it has no segment.
+fn bulge_path(verts: &[(DVec3, f64)], closed: bool, o: DAffine3) -> Option<Subpath> {
+    let n = verts.len();
+    let count = if closed { n } else { n.saturating_sub(1) };
+    let mut segs = Vec::with_capacity(count);
+    for i in 0..count {
+        let (a, b) = (verts[i], verts[(i + 1) % n]);
+        if a.0 == b.0 {
+            continue;
+        }
+        segs.push(bulge_segment(a.0, b.0, a.1).transformed(&o));
+    }
+    (!segs.is_empty()).then(|| Subpath::new(segs, closed))
+}
+
+/// The segment from `a` to `b` with a bulge: a line for 0, else a circular arc of sweep
+/// `4 atan(bulge)` in the plane z = a.z.
+pub(crate) fn bulge_segment(a: DVec3, b: DVec3, bulge: f64) -> Segment {
+    if bulge == 0.0 || !bulge.is_finite() {
+        return Segment::Line([a, b]);
+    }
+    let chord = (b - a).truncate();
+    let d = chord.length();
+    let sweep = 4.0 * bulge.atan();
+    // The centre is off the chord's midpoint by d (1 - b^2) / (4 b), to the left of a -> b
+    // for a positive bulge.
+    let normal = chord.perp() / d;
+    let mid = (a.truncate() + b.truncate()) / 2.0;
+    let c = mid + normal * (d * (1.0 - bulge * bulge) / (4.0 * bulge));
+    let r = d * (1.0 + bulge * bulge) / (4.0 * bulge.abs());
+    let start = (a.truncate() - c).to_angle();
+    Segment::Arc(Arc {
+        center: c.extend(a.z),
+        u: DVec3::new(r, 0.0, 0.0),
+        v: DVec3::new(0.0, r, 0.0),
+        start,
+        sweep,
+    })
+}
