@@ -11,6 +11,7 @@ case "$t" in
   svg_document) extra=("$shared/svg" "$shared/svg-structure") ;;
   obj|roundtrip) extra=("$shared/obj") ;;
   gltf_json|glb) extra=("$shared/gltf") ;;
+  dxf) extra=("$shared/dxf") ;;
 esac
 mkdir -p "corpus/$t"
 RUSTC_BOOTSTRAP=1 cargo fuzz run -O "$t" "corpus/$t" "${extra[@]}" -- \

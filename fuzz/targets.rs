@@ -64,6 +64,36 @@ pub fn svg_css_dtd(data: &[u8]) {
     }
 }
 
+/// DXF bytes (ASCII or binary), strict and lenient: when strict succeeds, lenient gives
+/// the same paths; what is read writes to SVG and OBJ.
+pub fn dxf(data: &[u8]) {
+    let strict = batten::io::dxf::read(
+        data,
+        &batten::io::dxf::ReadOptions {
+            strict: true,
+            ..Default::default()
+        },
+    );
+    let lenient = batten::io::dxf::read(data, &batten::io::dxf::ReadOptions::default());
+    if let (Ok(s), Ok(l)) = (&strict, &lenient) {
+        assert_eq!(s.paths, l.paths);
+    }
+    if strict.is_ok() {
+        assert!(lenient.is_ok());
+    }
+    if let Ok(doc) = lenient {
+        let _ = svg::to_string(
+            &doc.paths,
+            &doc.frame,
+            &svg::WriteOptions {
+                approximate: Some(1e-3),
+                ..Default::default()
+            },
+        );
+        let _ = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions::default());
+    }
+}
+
 /// OBJ text (or bytes).
 pub fn obj(data: &[u8]) {
     if let Ok(doc) = obj::read_bytes(data) {

@@ -49,6 +49,13 @@ fn corpus_files() -> Option<Vec<PathBuf>> {
         }
     }
     files.sort();
+    // The team's own samples too.
+    let ours = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("formats/dxf");
+    for e in std::fs::read_dir(ours).ok()?.flatten() {
+        if e.path().extension().is_some_and(|x| x == "dxf") {
+            files.push(e.path());
+        }
+    }
     Some(files)
 }
 
@@ -208,7 +215,7 @@ fn every_corpus_file_reads_and_matches_ezdxf() {
         common::corpus_missing("DXF corpus");
         return;
     };
-    assert!(files.len() >= 170, "{} files", files.len());
+    assert!(files.len() >= 174, "{} files", files.len());
     let mut docs = Vec::new();
     for f in &files {
         let bytes = std::fs::read(f).unwrap();
@@ -245,4 +252,266 @@ fn every_corpus_file_reads_and_matches_ezdxf() {
         failures.len(),
         failures.join("\n")
     );
+}
+
+fn read_str(text: &str) -> Result<Document, batten::io::Error> {
+    dxf::read(text.as_bytes(), &dxf::ReadOptions::default())
+}
+
+fn strict(text: &str) -> Result<Document, batten::io::Error> {
+    dxf::read(
+        text.as_bytes(),
+        &dxf::ReadOptions {
+            strict: true,
+            ..Default::default()
+        },
+    )
+}
+
+fn meta<'a>(p: &'a batten::Path, k: &str) -> Option<&'a str> {
+    p.metadata
+        .iter()
+        .find(|(m, _)| m == k)
+        .map(|(_, v)| v.as_str())
+}
+
+#[test]
+fn the_plate_sample_reads_as_drawn() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let doc = dxf::read(
+        &std::fs::read(root.join("formats/dxf/plate.dxf")).unwrap(),
+        &dxf::ReadOptions::default(),
+    )
+    .unwrap();
+    assert!(doc.warnings.is_empty(), "{:?}", doc.warnings);
+    assert_eq!(doc.frame.unit, batten::io::Unit::Mm);
+    assert_eq!(doc.paths.len(), 7);
+    // The bulge tan(22.5 deg) from (80, 20) to (70, 30): a quarter circle about (70, 20).
+    let Segment::Arc(a) = &doc.paths[0].subpaths[0].segments[2] else {
+        panic!("{:?}", doc.paths[0].subpaths[0].segments[2])
+    };
+    assert!((a.center - DVec3::new(70.0, 20.0, 0.0)).length() < 1e-12);
+    assert!((a.u.length() - 10.0).abs() < 1e-12);
+    assert!((a.sweep - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    assert!(doc.paths[0].subpaths[0].closed);
+    // The NURBS quarter circle is kept as it is written.
+    let Segment::BSpline(b) = &doc.paths[3].subpaths[0].segments[0] else {
+        panic!()
+    };
+    assert_eq!(b.degree(), 2);
+    assert_eq!(b.knots(), &[0.0, 0.0, 0.0, 1.0, 1.0, 1.0]);
+    assert_eq!(b.weights().unwrap()[1], 0.7071067811865476);
+    // The MINSERT's two holes, 60 mm apart, on the INSERT's layer.
+    for (i, x) in [(4, 10.0), (5, 70.0)] {
+        let Segment::Arc(h) = &doc.paths[i].subpaths[0].segments[0] else {
+            panic!()
+        };
+        assert_eq!(h.center, DVec3::new(x, 10.0, 0.0));
+        assert_eq!(meta(&doc.paths[i], "layer"), Some("Cut"));
+    }
+    // The construction line is on a layer that is off: kept, and marked.
+    assert_eq!(meta(&doc.paths[6], "dxf:hidden"), Some("layer off"));
+    assert_eq!(meta(&doc.paths[1], "dxf:handle"), Some("A2"));
+}
+
+const HEAD: &str = "0\nSECTION\n2\nENTITIES\n";
+const TAIL: &str = "0\nENDSEC\n0\nEOF\n";
+
+#[test]
+fn ocs_extrusion_minus_z_mirrors_x() {
+    let t = format!("{HEAD}0\nCIRCLE\n10\n5\n20\n1\n30\n0\n40\n1\n210\n0\n220\n0\n230\n-1\n{TAIL}");
+    let d = read_str(&t).unwrap();
+    let Segment::Arc(a) = &d.paths[0].subpaths[0].segments[0] else {
+        panic!()
+    };
+    // The arbitrary axis algorithm: N = -Z gives Ax = Wy x N = (-1, 0, 0).
+    assert_eq!(a.center, DVec3::new(-5.0, 1.0, 0.0));
+}
+
+/// Malformed inputs: each is an error (strict) or a warning naming the line (lenient),
+/// never a panic; lenient keeps the rest of the drawing.
+#[test]
+fn malformed_inputs_are_errors_or_warnings_with_their_line() {
+    let line = "0\nLINE\n10\n0\n20\n0\n11\n1\n21\n1\n";
+    let cases: Vec<(&str, String)> = vec![
+        (
+            "a code that is not a number",
+            format!("{HEAD}x\nLINE\n{TAIL}"),
+        ),
+        ("a truncated pair", format!("{HEAD}{line}0\n")),
+        (
+            "a line without its end",
+            format!("{HEAD}0\nLINE\n10\n0\n20\n0\n{line}{TAIL}"),
+        ),
+        (
+            "a coordinate that is not a number",
+            format!("{HEAD}0\nLINE\n10\nabc\n20\n0\n11\n1\n21\n1\n{line}{TAIL}"),
+        ),
+        (
+            "NaN",
+            format!("{HEAD}0\nCIRCLE\n10\nnan\n20\n0\n40\n1\n{line}{TAIL}"),
+        ),
+        (
+            "inf",
+            format!("{HEAD}0\nCIRCLE\n10\n0\n20\n0\n40\ninf\n{line}{TAIL}"),
+        ),
+        (
+            "a negative radius",
+            format!("{HEAD}0\nCIRCLE\n10\n0\n20\n0\n40\n-1\n{line}{TAIL}"),
+        ),
+        (
+            "an arc without angles",
+            format!("{HEAD}0\nARC\n10\n0\n20\n0\n40\n1\n{line}{TAIL}"),
+        ),
+        (
+            "an ellipse without a major axis",
+            format!("{HEAD}0\nELLIPSE\n10\n0\n20\n0\n40\n0.5\n{line}{TAIL}"),
+        ),
+        (
+            "an ellipse of ratio 0",
+            format!("{HEAD}0\nELLIPSE\n10\n0\n20\n0\n11\n1\n21\n0\n40\n0\n{line}{TAIL}"),
+        ),
+        (
+            "decreasing knots",
+            format!(
+                "{HEAD}0\nSPLINE\n71\n1\n40\n1\n40\n0\n40\n2\n40\n3\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "too few knots",
+            format!(
+                "{HEAD}0\nSPLINE\n71\n1\n40\n0\n40\n1\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a weight of zero",
+            format!(
+                "{HEAD}0\nSPLINE\n70\n4\n71\n1\n40\n0\n40\n0\n40\n1\n40\n1\n41\n0\n41\n1\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "weights that disagree with the points",
+            format!(
+                "{HEAD}0\nSPLINE\n70\n4\n71\n1\n40\n0\n40\n0\n40\n1\n40\n1\n41\n2\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a degree of zero",
+            format!("{HEAD}0\nSPLINE\n71\n0\n40\n0\n40\n1\n10\n0\n20\n0\n{line}{TAIL}"),
+        ),
+        (
+            "a spline of fit points only",
+            format!("{HEAD}0\nSPLINE\n71\n3\n74\n2\n11\n0\n21\n0\n11\n1\n21\n1\n{line}{TAIL}"),
+        ),
+        (
+            "an unknown block",
+            format!("{HEAD}0\nINSERT\n2\nnowhere\n10\n0\n20\n0\n{line}{TAIL}"),
+        ),
+        (
+            "an insert without a name",
+            format!("{HEAD}0\nINSERT\n10\n0\n20\n0\n{line}{TAIL}"),
+        ),
+        (
+            "a block inserted into itself",
+            format!(
+                "0\nSECTION\n2\nBLOCKS\n0\nBLOCK\n2\nB\n10\n0\n20\n0\n0\nINSERT\n2\nB\n10\n1\n20\n0\n0\nENDBLK\n0\nENDSEC\n{HEAD}0\nINSERT\n2\nB\n10\n0\n20\n0\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a block without ENDBLK",
+            format!(
+                "0\nSECTION\n2\nBLOCKS\n0\nBLOCK\n2\nB\n10\n0\n20\n0\n0\nENDSEC\n{HEAD}{line}{TAIL}"
+            ),
+        ),
+        (
+            "a section without ENDSEC",
+            format!("{HEAD}{line}0\nSECTION\n2\nOBJECTS\n{TAIL}"),
+        ),
+        (
+            "a group outside any section",
+            format!("0\nLINE\n{HEAD}{line}{TAIL}"),
+        ),
+        (
+            "an $INSUNITS that is no unit",
+            format!("0\nSECTION\n2\nHEADER\n9\n$INSUNITS\n70\n99\n0\nENDSEC\n{HEAD}{line}{TAIL}"),
+        ),
+        (
+            "an $INSUNITS that is not an integer",
+            format!("0\nSECTION\n2\nHEADER\n9\n$INSUNITS\n70\nmm\n0\nENDSEC\n{HEAD}{line}{TAIL}"),
+        ),
+        (
+            "a vertex that is not two numbers",
+            format!("{HEAD}0\nLWPOLYLINE\n90\n2\n10\n0\n20\nx\n10\n1\n20\n1\n{line}{TAIL}"),
+        ),
+        (
+            "a polyface mesh",
+            format!("{HEAD}0\nPOLYLINE\n70\n64\n0\nVERTEX\n10\n0\n20\n0\n0\nSEQEND\n{line}{TAIL}"),
+        ),
+        (
+            "a vertex without a point",
+            format!(
+                "{HEAD}0\nPOLYLINE\n70\n0\n0\nVERTEX\n10\n0\n0\nVERTEX\n10\n1\n20\n1\n0\nVERTEX\n10\n2\n20\n0\n0\nSEQEND\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a zero extrusion",
+            format!("{HEAD}0\nCIRCLE\n10\n0\n20\n0\n40\n1\n210\n0\n220\n0\n230\n0\n{line}{TAIL}"),
+        ),
+    ];
+    for (what, text) in &cases {
+        // Strict: an error, with a line inside the file.
+        let lines = text.lines().count();
+        match strict(text) {
+            Err(batten::io::Error::Syntax { line, .. }) => {
+                assert!(
+                    (1..=lines).contains(&line),
+                    "{what}: line {line} of {lines}"
+                )
+            }
+            Err(e) => panic!("{what}: {e}"),
+            Ok(d) => panic!(
+                "{what}: strict reading accepted it ({} paths)",
+                d.paths.len()
+            ),
+        }
+        // Lenient: either the same error (the file cannot be read at all) or a warning
+        // with its line, and the good LINE kept.
+        if let Ok(d) = read_str(text) {
+            assert!(
+                d.warnings
+                    .iter()
+                    .any(|w| w.line.is_some_and(|l| l <= lines)),
+                "{what}: no warning with a line: {:?}",
+                d.warnings
+            );
+            assert!(!d.paths.is_empty(), "{what}: the good LINE was lost");
+        }
+    }
+    assert!(cases.len() >= 28);
+}
+
+#[test]
+fn arrays_and_nesting_are_bounded() {
+    // A MINSERT of 10^5 x 10^4 copies: refused before any is made.
+    let t = format!(
+        "0\nSECTION\n2\nBLOCKS\n0\nBLOCK\n2\nB\n10\n0\n20\n0\n0\nLINE\n10\n0\n20\n0\n11\n1\n21\n1\n0\nENDBLK\n0\nENDSEC\n{HEAD}0\nINSERT\n2\nB\n10\n0\n20\n0\n70\n100000\n71\n10000\n44\n1\n45\n1\n{TAIL}"
+    );
+    let started = std::time::Instant::now();
+    let e = read_str(&t).unwrap_err().to_string();
+    assert!(e.contains("block references"), "{e}");
+    assert!(started.elapsed().as_secs() < 2);
+    // 30 levels of blocks, each inserting the previous one twice: 2^30 copies, refused.
+    let mut blocks = String::from(
+        "0\nSECTION\n2\nBLOCKS\n0\nBLOCK\n2\nB0\n10\n0\n20\n0\n0\nLINE\n10\n0\n20\n0\n11\n1\n21\n1\n0\nENDBLK\n",
+    );
+    for i in 1..=30 {
+        blocks.push_str(&format!(
+            "0\nBLOCK\n2\nB{i}\n10\n0\n20\n0\n0\nINSERT\n2\nB{p}\n10\n0\n20\n0\n0\nINSERT\n2\nB{p}\n10\n1\n20\n0\n0\nENDBLK\n",
+            p = i - 1
+        ));
+    }
+    let t = format!("{blocks}0\nENDSEC\n{HEAD}0\nINSERT\n2\nB30\n10\n0\n20\n0\n{TAIL}");
+    let started = std::time::Instant::now();
+    assert!(read_str(&t).is_err());
+    assert!(started.elapsed().as_secs() < 10);
 }

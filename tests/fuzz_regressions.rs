@@ -41,6 +41,11 @@ fn svg_document() {
 }
 
 #[test]
+fn dxf() {
+    replay("dxf", targets::dxf);
+}
+
+#[test]
 fn svg_css_dtd() {
     replay("svg_css_dtd", targets::svg_css_dtd);
 }
