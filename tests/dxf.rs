@@ -300,7 +300,7 @@ fn the_plate_sample_reads_as_drawn() {
     };
     assert_eq!(b.degree(), 2);
     assert_eq!(b.knots(), &[0.0, 0.0, 0.0, 1.0, 1.0, 1.0]);
-    assert_eq!(b.weights().unwrap()[1], 0.7071067811865476);
+    assert_eq!(b.weights().unwrap()[1], std::f64::consts::FRAC_1_SQRT_2);
     // The MINSERT's two holes, 60 mm apart, on the INSERT's layer.
     for (i, x) in [(4, 10.0), (5, 70.0)] {
         let Segment::Arc(h) = &doc.paths[i].subpaths[0].segments[0] else {
