@@ -515,3 +515,30 @@ fn arrays_and_nesting_are_bounded() {
     assert!(read_str(&t).is_err());
     assert!(started.elapsed().as_secs() < 10);
 }
+
+#[test]
+fn dxf_to_svg_keeps_units_layers_and_what_is_hidden() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let doc = batten::io::read_file(&root.join("formats/dxf/plate.dxf"), None).unwrap();
+    let (bytes, _) = batten::io::write_bytes(
+        &doc,
+        batten::io::Format::Svg,
+        &batten::io::WriteOptions::default(),
+    )
+    .unwrap();
+    let text = String::from_utf8(bytes).unwrap();
+    assert!(text.contains("width=\"80mm\" height=\"35mm\""), "{text}");
+    assert!(text.contains("inkscape:label=\"Cut\""), "{text}");
+    assert_eq!(text.matches("display=\"none\"").count(), 1, "{text}");
+    // Back in the model frame: the same curves where they were (y up, mm).
+    let mut back = batten::io::svg::read(&text, &Default::default()).unwrap();
+    assert_eq!(back.paths.len(), 6); // the hidden construction line is not drawn
+    back.to_model();
+    assert_eq!(back.frame.unit, batten::io::Unit::Mm);
+    let start = back.paths[0].subpaths[0].segments[0].start();
+    assert!(start.abs().max_element() < 1e-12, "{start}");
+    let Segment::Arc(h) = &back.paths[5].subpaths[0].segments[0] else {
+        panic!()
+    };
+    assert!((h.center - DVec3::new(70.0, 10.0, 0.0)).length() < 1e-12);
+}

@@ -178,6 +178,7 @@ pub fn report(doc: &Document, format: Format, file: &str, corner_angle: f64) -> 
                 "subpath": si,
                 "name": p.name,
                 "kind": kind_name(p, s),
+                "layer": p.metadata.iter().find(|(k, _)| k == "layer").map(|(_, v)| v.clone()),
                 "closed": s.closed,
                 "segments": s.segments.len(),
                 "degree": s.segments.iter().map(degree).max().unwrap_or(0),

@@ -35,8 +35,8 @@ pub struct WriteOptions {
 ///   ones as `in`, with the `viewBox` keeping the model's numbers).
 ///
 /// The paint read from SVG (`svg:fill`, `svg:stroke`, `svg:stroke-width`,
-/// `svg:fill-rule` metadata) is written back, hidden paths (`svg:hidden`) get
-/// `display="none"`, and Inkscape layers (`layer`) become layer groups. Returns the
+/// `svg:fill-rule` metadata) is written back, hidden paths (`svg:hidden`, and `dxf:hidden`
+/// for DXF layers off or frozen) get `display="none"`, and Inkscape layers (`layer`) become layer groups. Returns the
 /// warnings (3D curves projected to XY, approximations).
 pub fn write(
     paths: &[Path],
@@ -212,7 +212,9 @@ pub fn to_string(
                 attrs.push_str(&format!(" {attr}=\"{}\"", xml_attribute(paint(v)).0));
             }
         }
-        if meta("svg:hidden").is_some() {
+        // Hidden in its source: an SVG element not drawn, a DXF entity on a layer off or
+        // frozen.
+        if meta("svg:hidden").is_some() || meta("dxf:hidden").is_some() {
             attrs.push_str(" display=\"none\"");
         }
         let this_layer = meta("layer");
