@@ -1,5 +1,5 @@
-//! Parsing throughput: OBJ `v` and `curv` lines beside tobj, and SVG path data beside
-//! svgtypes and kurbo, on the same text.
+//! Parsing throughput: OBJ `v` and `curv` lines beside tobj, SVG path data beside svgtypes
+//! and kurbo, and DXF beside the `dxf` crate, on the same input.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -157,5 +157,40 @@ fn svg(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, obj, svg);
+/// The largest DXF files of the corpus (`$BATTEN_CORPUS/dxf`), read whole: batten's reader
+/// (group codes, blocks, entities to the model) and its group-code tokenizer alone, beside
+/// the `dxf` crate's `Drawing::load`.
+fn dxf(c: &mut Criterion) {
+    let Some(root) = std::env::var_os("BATTEN_CORPUS").map(std::path::PathBuf::from) else {
+        eprintln!("!!! BATTEN_CORPUS is not set: the DXF benchmarks are skipped");
+        return;
+    };
+    for rel in [
+        "gdsestimating__dxf-parser/samples/data/api-cw750-details.dxf",
+        "mozman__ezdxf/examples/edgeminer/3_us_main.dxf",
+    ] {
+        let Ok(bytes) = std::fs::read(root.join("dxf").join(rel)) else {
+            eprintln!("!!! {rel} is missing: skipped");
+            continue;
+        };
+        let name = rel.rsplit('/').next().unwrap_or(rel);
+        let mut group = c.benchmark_group(format!("dxf read {name}"));
+        group.sample_size(20);
+        group.throughput(Throughput::Bytes(bytes.len() as u64));
+        group.bench_function("batten", |b| {
+            b.iter(|| {
+                batten::io::dxf::read(black_box(&bytes), &Default::default()).map(|d| d.paths.len())
+            })
+        });
+        group.bench_function("dxf crate Drawing::load", |b| {
+            b.iter(|| {
+                dxf::Drawing::load(&mut Cursor::new(black_box(&bytes[..])))
+                    .map(|d| d.entities().count())
+            })
+        });
+        group.finish();
+    }
+}
+
+criterion_group!(benches, obj, svg, dxf);
 criterion_main!(benches);

@@ -1,5 +1,5 @@
 //! DXF, the CAD interchange format: ASCII (LF or CRLF) and binary files, read to the model
-//! in world coordinates. The group codes are read with `nom` ([`tags`]); the reader
+//! in world coordinates. The group codes are read with `nom` (module `tags`); the reader
 //! ([`read()`]) takes the HEADER's `$INSUNITS` as the document unit, the LAYER table's
 //! states, BLOCKS, and the curve entities of ENTITIES: LINE, LWPOLYLINE and POLYLINE (bulges
 //! as exact circular arcs), ARC, CIRCLE, ELLIPSE (exact elliptic arcs), SPLINE (the
