@@ -457,6 +457,20 @@ fn malformed_inputs_are_errors_or_warnings_with_their_line() {
             "a zero extrusion",
             format!("{HEAD}0\nCIRCLE\n10\n0\n20\n0\n40\n1\n210\n0\n220\n0\n230\n0\n{line}{TAIL}"),
         ),
+        (
+            "a hatch path without its type",
+            format!("{HEAD}0\nHATCH\n2\nSOLID\n91\n1\n93\n1\n{line}{TAIL}"),
+        ),
+        (
+            "a hatch edge of an unknown type",
+            format!("{HEAD}0\nHATCH\n2\nSOLID\n91\n1\n92\n1\n93\n1\n72\n9\n{line}{TAIL}"),
+        ),
+        (
+            "a hatch spline edge with decreasing knots",
+            format!(
+                "{HEAD}0\nHATCH\n2\nSOLID\n91\n1\n92\n1\n93\n1\n72\n4\n94\n1\n73\n0\n74\n0\n95\n4\n96\n2\n40\n1\n40\n0\n40\n1\n40\n1\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
     ];
     for (what, text) in &cases {
         // Strict: an error, with a line inside the file.
@@ -487,7 +501,7 @@ fn malformed_inputs_are_errors_or_warnings_with_their_line() {
             assert!(!d.paths.is_empty(), "{what}: the good LINE was lost");
         }
     }
-    assert!(cases.len() >= 28);
+    assert!(cases.len() >= 31, "{}", cases.len());
 }
 
 #[test]

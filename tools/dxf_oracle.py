@@ -14,13 +14,14 @@ Usage: python3 tools/dxf_oracle.py FILE...
 """
 
 import json
+import math
 import sys
 
 import ezdxf
 from ezdxf import path as ezpath
 from ezdxf import recover
 
-CURVES = {"LINE", "LWPOLYLINE", "POLYLINE", "ARC", "CIRCLE", "ELLIPSE", "SPLINE"}
+CURVES = {"LINE", "LWPOLYLINE", "POLYLINE", "ARC", "CIRCLE", "ELLIPSE", "SPLINE", "HATCH"}
 
 
 def size_of(points):
@@ -62,6 +63,62 @@ def pieces(entity):
     return on, list(entity.flattening(d))
 
 
+def hatch_pieces(hatch):
+    """Exact points of a HATCH's boundary paths (edges by ezdxf's construction tools, in
+    the OCS at the hatch's elevation), and the same at 400 parameters per curved piece."""
+    from ezdxf.entities.boundary_paths import (
+        ArcEdge, EllipseEdge, LineEdge, PolylinePath, SplineEdge)
+    from ezdxf.math import (BSpline, ConstructionArc, ConstructionEllipse, Vec3,
+                            bulge_to_arc)
+    ocs = hatch.ocs()
+    z = hatch.dxf.elevation.z
+    on, poly = [], []
+
+    def wcs(points):
+        return [ocs.to_wcs(Vec3(p.x, p.y, z)) for p in points]
+
+    def arc(center, radius, a, b, n):
+        return list(ConstructionArc(center, radius, a, b).vertices(
+            [a + (((b - a) % 360.0) or 360.0) * i / (n - 1) for i in range(n)]))
+
+    for path in hatch.paths:
+        if isinstance(path, PolylinePath):
+            v = path.vertices
+            for i in range(len(v)):
+                p, q = v[i], v[(i + 1) % len(v)]
+                if p[2] == 0:
+                    pts = [Vec3(p[0], p[1]), Vec3(q[0], q[1])]
+                    on += wcs(pts)
+                    poly += wcs(pts)
+                else:
+                    c, a, b, r = bulge_to_arc((p[0], p[1]), (q[0], q[1]), p[2])
+                    a, b = math.degrees(a), math.degrees(b)
+                    on += wcs(arc(c, r, a, b, 33))
+                    poly += wcs(arc(c, r, a, b, 400))
+            continue
+        for e in path.edges:
+            if isinstance(e, LineEdge):
+                pts = [Vec3(e.start), Vec3(e.end)]
+                on += wcs(pts)
+                poly += wcs(pts)
+            elif isinstance(e, ArcEdge):
+                on += wcs(arc(e.center, e.radius, e.start_angle, e.end_angle, 33))
+                poly += wcs(arc(e.center, e.radius, e.start_angle, e.end_angle, 400))
+            elif isinstance(e, EllipseEdge):
+                el = ConstructionEllipse(center=Vec3(e.center), major_axis=Vec3(e.major_axis),
+                                         ratio=e.ratio,
+                                         start_param=math.radians(e.start_angle),
+                                         end_param=math.radians(e.end_angle))
+                on += wcs(el.vertices(el.params(33)))
+                poly += wcs(el.vertices(el.params(400)))
+            elif isinstance(e, SplineEdge):
+                s = BSpline(e.control_points, order=e.degree + 1, knots=e.knot_values,
+                            weights=e.weights or None)
+                on += wcs(s.approximate(32))
+                poly += wcs(s.approximate(400))
+    return on, poly
+
+
 def curves(entities, out, depth=0):
     for e in entities:
         kind = e.dxftype()
@@ -81,7 +138,7 @@ def curves(entities, out, depth=0):
         if kind == "SPLINE" and e.dxf.n_control_points == 0 and not e.control_points:
             continue
         try:
-            on, poly = pieces(e)
+            on, poly = hatch_pieces(e) if kind == "HATCH" else pieces(e)
             out.append({"type": kind, "on": [xyz(v) for v in on], "poly": [xyz(v) for v in poly]})
         except Exception as err:
             out.append({"type": kind, "error": str(err)})

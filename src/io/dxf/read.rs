@@ -492,6 +492,10 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                     None => return Ok(None),
                 }
             }
+            "HATCH" => match self.hatch(e)? {
+                Some(s) => s,
+                None => return Ok(None),
+            },
             "SPLINE" => match self.spline(e)? {
                 Some(s) => vec![s],
                 None => return Ok(None),
@@ -499,6 +503,203 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
             _ => return Ok(None),
         };
         Ok(Some(out))
+    }
+
+    /// A HATCH's boundary paths, each a closed subpath in world coordinates: polyline
+    /// paths (with bulges) and edge paths of lines, circular arcs, elliptic arcs and
+    /// splines. Clockwise arc and ellipse edges store the complements of their angles
+    /// (360 - angle), as the DXF reference and ezdxf have it.
+    fn hatch(&mut self, e: Entity) -> Result<Option<Vec<Subpath>>, Error> {
+        let t = e.tags;
+        let n = e.extrusion().unwrap_or(DVec3::Z);
+        let z = e.point(10).map_or(0.0, |p| p.z);
+        let o = ocs(n);
+        let Some(start) = t.iter().position(|g| g.code == 91) else {
+            return Ok(None);
+        };
+        let paths = t[start].int().unwrap_or(0).max(0) as usize;
+        let mut k = start + 1;
+        let mut out = Vec::new();
+        // The groups from k on, read in order.
+        let at = |k: usize, code: i32| t.get(k).filter(|g| g.code == code);
+        let real = |k: usize, code: i32| at(k, code).and_then(Tag::real);
+        let pt = |k: usize, c: i32| -> Option<DVec3> {
+            Some(DVec3::new(real(k, c)?, real(k + 1, c + 10)?, z))
+        };
+        let bad = |k: usize| t.get(k).map_or(e.pos(), |g| g.pos);
+        for _ in 0..paths.min(t.len()) {
+            let Some(flags) = at(k, 92).and_then(Tag::int) else {
+                self.problem(
+                    bad(k),
+                    "HATCH boundary path without its type (92): the rest of the hatch skipped"
+                        .into(),
+                )?;
+                break;
+            };
+            k += 1;
+            let mut segs = Vec::new();
+            if flags & 2 != 0 {
+                let has_bulge = at(k, 72).and_then(Tag::int).unwrap_or(0) != 0;
+                k += usize::from(at(k, 72).is_some());
+                k += usize::from(at(k, 73).is_some());
+                let count = at(k, 93).and_then(Tag::int).unwrap_or(0).max(0) as usize;
+                k += usize::from(at(k, 93).is_some());
+                let mut verts = Vec::new();
+                for _ in 0..count.min(t.len()) {
+                    let Some(p) = pt(k, 10) else { break };
+                    k += 2;
+                    let mut b = 0.0;
+                    if has_bulge && at(k, 42).is_some() {
+                        b = real(k, 42).unwrap_or(0.0);
+                        k += 1;
+                    }
+                    verts.push((p, b));
+                }
+                if let Some(s) = bulge_path(&verts, true, o) {
+                    segs = s.segments;
+                }
+            } else {
+                let edges = at(k, 93).and_then(Tag::int).unwrap_or(0).max(0) as usize;
+                k += usize::from(at(k, 93).is_some());
+                for _ in 0..edges.min(t.len()) {
+                    let Some(kind) = at(k, 72).and_then(Tag::int) else {
+                        break;
+                    };
+                    k += 1;
+                    let seg = match kind {
+                        1 => {
+                            let (Some(a), Some(b)) = (pt(k, 10), pt(k + 2, 11)) else {
+                                break;
+                            };
+                            k += 4;
+                            Some(Segment::Line([a, b]))
+                        }
+                        2 | 3 => {
+                            let Some(c) = pt(k, 10) else { break };
+                            k += 2;
+                            let (u, v) = if kind == 2 {
+                                let Some(r) = real(k, 40) else { break };
+                                k += 1;
+                                (DVec3::new(r, 0.0, 0.0), DVec3::new(0.0, r, 0.0))
+                            } else {
+                                let (Some(mx), Some(my), Some(ratio)) =
+                                    (real(k, 11), real(k + 1, 21), real(k + 2, 40))
+                                else {
+                                    break;
+                                };
+                                k += 3;
+                                let m = DVec3::new(mx, my, 0.0);
+                                (m, DVec3::Z.cross(m) * ratio)
+                            };
+                            let (Some(a), Some(b)) = (real(k, 50), real(k + 1, 51)) else {
+                                break;
+                            };
+                            k += 2;
+                            let ccw = at(k, 73).and_then(Tag::int).unwrap_or(1) != 0;
+                            k += usize::from(at(k, 73).is_some());
+                            let span = (b - a).rem_euclid(360.0);
+                            let span = if span == 0.0 && a != b { 360.0 } else { span };
+                            let full = (b - a).abs() >= 360.0;
+                            let span = if full { 360.0 } else { span };
+                            // Clockwise: the angles are stored as 360 - angle.
+                            let (start, sweep) = if ccw { (a, span) } else { (-a, -span) };
+                            (u.length() > 0.0 && span > 0.0).then(|| {
+                                Segment::Arc(Arc {
+                                    center: c,
+                                    u,
+                                    v,
+                                    start: start.to_radians(),
+                                    sweep: sweep.to_radians(),
+                                })
+                            })
+                        }
+                        4 => {
+                            let degree = at(k, 94).and_then(Tag::int).unwrap_or(3);
+                            k += 1;
+                            let rational = at(k, 73).and_then(Tag::int).unwrap_or(0) != 0;
+                            k += usize::from(at(k, 73).is_some());
+                            k += usize::from(at(k, 74).is_some());
+                            let nk = at(k, 95).and_then(Tag::int).unwrap_or(0).max(0) as usize;
+                            k += 1;
+                            let nc = at(k, 96).and_then(Tag::int).unwrap_or(0).max(0) as usize;
+                            k += 1;
+                            let mut knots = Vec::new();
+                            while let Some(x) = at(k, 40) {
+                                knots.push(x.real());
+                                k += 1;
+                            }
+                            let mut points = Vec::new();
+                            let mut weights = Vec::new();
+                            while at(k, 10).is_some() {
+                                points.push(pt(k, 10));
+                                k += 2;
+                                if rational && at(k, 42).is_some() {
+                                    weights.push(real(k, 42));
+                                    k += 1;
+                                }
+                            }
+                            // Fit points and end tangents, when present, are passed over:
+                            // the control points are the curve.
+                            if let Some(nf) = at(k, 97).and_then(Tag::int) {
+                                k += 1 + 2 * nf.max(0) as usize;
+                                for c in [12, 13] {
+                                    if at(k, c).is_some() {
+                                        k += 2;
+                                    }
+                                }
+                            }
+                            let (Some(knots), Some(points), Some(weights)) = (
+                                knots.into_iter().collect::<Option<Vec<f64>>>(),
+                                points.into_iter().collect::<Option<Vec<DVec3>>>(),
+                                weights.into_iter().collect::<Option<Vec<f64>>>(),
+                            ) else {
+                                break;
+                            };
+                            let _ = (nk, nc);
+                            let w = (rational
+                                && weights.len() == points.len()
+                                && weights.iter().any(|w| *w != 1.0))
+                            .then_some(weights);
+                            match BSpline::new(
+                                usize::try_from(degree).unwrap_or(0),
+                                knots,
+                                points,
+                                w,
+                            ) {
+                                Ok(b) => Some(Segment::BSpline(b)),
+                                Err(err) => {
+                                    self.problem(
+                                        bad(k),
+                                        format!("HATCH spline edge: {err}: skipped"),
+                                    )?;
+                                    None
+                                }
+                            }
+                        }
+                        _ => {
+                            self.problem(bad(k), format!("HATCH edge of unknown type {kind}: the rest of the hatch skipped"))?;
+                            return Ok((!out.is_empty()).then_some(out));
+                        }
+                    };
+                    if let Some(sg) = seg {
+                        segs.push(sg.transformed(&o));
+                    }
+                }
+            }
+            // The source boundary objects.
+            if let Some(ns) = at(k, 97).and_then(Tag::int) {
+                k += 1;
+                for _ in 0..ns.max(0) {
+                    if at(k, 330).is_some() {
+                        k += 1;
+                    }
+                }
+            }
+            if !segs.is_empty() {
+                out.push(Subpath::new(segs, true));
+            }
+        }
+        Ok((!out.is_empty()).then_some(out))
     }
 
     fn skip(&mut self, e: Entity, message: String) -> Result<Option<Vec<Subpath>>, Error> {
@@ -728,6 +929,10 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
             ("dxf:entity".to_string(), kind.clone()),
             ("layer".into(), layer.clone()),
         ];
+        if kind == "HATCH" {
+            // A hatch's boundary: marked, with its pattern (SOLID for a fill).
+            metadata.push(("dxf:hatch".into(), e.text(2).unwrap_or_default()));
+        }
         for (code, key) in [(62, "dxf:color"), (6, "dxf:linetype"), (5, "dxf:handle")] {
             if let Some(v) = e.text(code) {
                 metadata.push((key.into(), v));
