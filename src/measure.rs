@@ -235,11 +235,21 @@ fn spline_parts(s: &Segment) -> Option<Vec<(f64, f64, Segment)>> {
 fn arc_bounds(a: &Arc) -> (DVec3, DVec3) {
     let (p0, p1) = (a.eval(0.0), a.eval(1.0));
     let (mut lo, mut hi) = (p0.min(p1), p0.max(p1));
-    let (start, end) = if a.sweep >= 0.0 {
-        (a.start, a.start + a.sweep)
+    let (start, len) = if a.sweep >= 0.0 {
+        (a.start, a.sweep)
     } else {
-        (a.start + a.sweep, a.start)
+        (a.start + a.sweep, -a.sweep)
     };
+    if !(start.is_finite() && len.is_finite()) {
+        // No angle to search: the box of the whole ellipse.
+        let r = a.u.abs() + a.v.abs();
+        return (lo.min(a.center - r), hi.max(a.center + r));
+    }
+    // Angles far from zero (an arc read with a start of 1e20 rad) would make the search
+    // below step by less than an ulp, for ever: reduce the start to [0, 2 pi) and the
+    // length to at most one turn. At most three extremes per axis are then visited.
+    let start = start.rem_euclid(std::f64::consts::TAU);
+    let end = start + len.min(std::f64::consts::TAU);
     for axis in 0..3 {
         // x(theta) = c + u cos(theta) + v sin(theta) is extreme where tan(theta) = v / u.
         let theta0 = a.v.coord(axis).atan2(a.u.coord(axis));

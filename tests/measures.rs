@@ -280,3 +280,28 @@ fn bounded_flattening_refuses_work_beyond_its_cap() {
     assert_eq!(sub.flatten_bounded(1e-3).unwrap(), sub.flatten(1e-3));
     assert!(Subpath::new(vec![], false).flatten_bounded(0.0).is_err());
 }
+
+/// An arc whose start angle is far from zero (1e20 rad, as a file can give): its bounds
+/// are found (the extreme-angle search once stepped by less than an ulp, for ever) and
+/// hold its points.
+#[test]
+fn arc_bounds_with_a_start_far_from_zero() {
+    for start in [1e20, -3e17, 1e300] {
+        let a = batten::Arc {
+            center: batten::DVec3::new(1.0, 2.0, 0.0),
+            u: batten::DVec3::new(3.0, 0.0, 0.0),
+            v: batten::DVec3::new(0.0, 1.0, 0.0),
+            start,
+            sweep: 2.5,
+        };
+        let s = batten::Segment::Arc(a);
+        let (lo, hi) = batten::measure::bounds(&s);
+        for k in 0..=64 {
+            let p = s.eval(k as f64 / 64.0);
+            assert!(
+                p.cmpge(lo - 1e-12).all() && p.cmple(hi + 1e-12).all(),
+                "{start}: {p} outside {lo} .. {hi}"
+            );
+        }
+    }
+}

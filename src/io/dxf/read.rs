@@ -412,8 +412,9 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                         return self.skip(e, broken("without start and end angles"));
                     };
                     let sweep = (b - a).rem_euclid(360.0);
+                    // Angles as given may be any number of turns: one is enough.
                     (
-                        a.to_radians(),
+                        a.rem_euclid(360.0).to_radians(),
                         if sweep == 0.0 {
                             TAU
                         } else {
@@ -449,6 +450,7 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                 }
                 let (a, b) = (e.real(41).unwrap_or(0.0), e.real(42).unwrap_or(TAU));
                 let sweep = (b - a).rem_euclid(TAU);
+                let a = a.rem_euclid(TAU);
                 let sweep = if sweep < 1e-12 { TAU } else { sweep };
                 let minor = n.cross(major) * ratio;
                 let arc = Arc {
@@ -603,6 +605,7 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                             let span = if full { 360.0 } else { span };
                             // Clockwise: the angles are stored as 360 - angle.
                             let (start, sweep) = if ccw { (a, span) } else { (-a, -span) };
+                            let start = start.rem_euclid(360.0);
                             (u.length() > 0.0 && span > 0.0).then(|| {
                                 Segment::Arc(Arc {
                                     center: c,
