@@ -65,8 +65,19 @@ pub enum FormatArg {
     Gltf,
     /// Binary glTF.
     Glb,
-    /// AutoCAD DXF (read only, for now).
+    /// AutoCAD DXF (R2000 written by default; see --dxf-version).
     Dxf,
+}
+
+/// The DXF version to write.
+#[derive(Clone, Copy, Debug, Default, ValueEnum)]
+pub enum DxfVersionArg {
+    /// AutoCAD Release 12 (AC1009): splines and ellipses become polylines within
+    /// --tolerance.
+    R12,
+    /// AutoCAD 2000 (AC1015): every curve kept exactly.
+    #[default]
+    R2000,
 }
 
 /// A unit of length for `--units`.
@@ -158,6 +169,9 @@ pub struct ConvertArgs {
     /// metres). A unitless document is relabelled, not scaled.
     #[arg(long)]
     pub units: Option<UnitArg>,
+    /// The DXF version to write.
+    #[arg(long, value_enum, default_value_t = DxfVersionArg::R2000)]
+    pub dxf_version: DxfVersionArg,
     /// Enforce this continuity at the joints.
     #[arg(long)]
     pub enforce: Option<LevelArg>,
@@ -183,8 +197,8 @@ pub struct ConvertArgs {
     #[arg(long)]
     pub fill: bool,
     /// How far approximations may deviate (absolute, in the document's unit, or in SVG user
-    /// units for SVG to SVG): glTF curve pieces and previews, and curves SVG cannot hold
-    /// (degree > 3, non-conic rational).
+    /// units for SVG to SVG): glTF curve pieces and previews, curves SVG cannot hold
+    /// (degree > 3, non-conic rational), and R12 DXF polylines for splines and ellipses.
     #[arg(long, default_value_t = 1e-3, value_name = "TOL")]
     pub tolerance: f64,
     /// Decimal places in SVG output (default: the shortest exact form); each coordinate moves

@@ -11,9 +11,8 @@ mod common;
 
 use batten::io::{Document, dxf};
 use batten::{DVec3, Segment};
-use serde_json::Value;
+use common::ezdxf::{compare, corpus_dxf_files, oracle, python};
 use std::path::PathBuf;
-use std::process::Command;
 
 /// Files where batten and ezdxf differ on purpose, with the reason (paths relative to
 /// `$BATTEN_CORPUS/dxf/`).
@@ -35,20 +34,7 @@ const KNOWN: &[(&str, &str)] = &[
 ];
 
 fn corpus_files() -> Option<Vec<PathBuf>> {
-    let root = std::env::var_os("BATTEN_CORPUS").map(PathBuf::from)?;
-    let mut files = Vec::new();
-    let mut stack = vec![root.join("dxf")];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).ok()?.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("dxf")) {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
+    let mut files = corpus_dxf_files()?;
     // The team's own samples too.
     let ours = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("formats/dxf");
     for e in std::fs::read_dir(ours).ok()?.flatten() {
@@ -57,156 +43,6 @@ fn corpus_files() -> Option<Vec<PathBuf>> {
         }
     }
     Some(files)
-}
-
-/// The Python with ezdxf: `BATTEN_PYTHON`, else `python3`; `None` (said loudly, and a
-/// failure in CI) when ezdxf is not importable.
-fn python() -> Option<String> {
-    let py = std::env::var("BATTEN_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&py)
-        .args(["-c", "import ezdxf"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if ok {
-        return Some(py);
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "CI: ezdxf is not importable by {py} (.ci/run installs it)"
-    );
-    eprintln!("!!! ezdxf is not importable by {py}: the DXF oracle tests are skipped");
-    None
-}
-
-fn oracle(py: &str, files: &[PathBuf]) -> Vec<Value> {
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tools/dxf_oracle.py");
-    let out = Command::new(py).arg(script).args(files).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect()
-}
-
-fn point(v: &Value) -> DVec3 {
-    let c = |i: usize| v[i].as_f64().unwrap();
-    DVec3::new(c(0), c(1), c(2))
-}
-
-fn distance_to_segments(q: DVec3, segs: &[&Segment]) -> f64 {
-    segs.iter()
-        .map(|s| batten::measure::nearest(s, q).1)
-        .fold(f64::INFINITY, f64::min)
-}
-
-fn distance_to_polyline(q: DVec3, poly: &[DVec3]) -> f64 {
-    let mut best = f64::INFINITY;
-    for w in poly.windows(2) {
-        let d = w[1] - w[0];
-        let l2 = d.length_squared();
-        let t = if l2 > 0.0 {
-            ((q - w[0]).dot(d) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        best = best.min(q.distance(w[0] + d * t));
-    }
-    if poly.len() == 1 {
-        best = best.min(q.distance(poly[0]));
-    }
-    best
-}
-
-/// Compares one file; `Err` says how it differs.
-fn compare(doc: &Document, theirs: &[Value]) -> Result<usize, String> {
-    let ours: Vec<_> = doc.paths.iter().collect();
-    let kinds = |v: &[Value]| -> Vec<String> {
-        v.iter()
-            .map(|c| c["type"].as_str().unwrap_or("").to_string())
-            .collect()
-    };
-    // A block scaled unevenly turns a CIRCLE or an ARC into an ELLIPSE in ezdxf's
-    // exploded entities; batten keeps the source entity's name.
-    let family = |k: &String| match k.as_str() {
-        "CIRCLE" | "ARC" | "ELLIPSE" => "conic".to_string(),
-        k => k.to_string(),
-    };
-    let our_kinds: Vec<String> = ours
-        .iter()
-        .map(|p| {
-            p.metadata
-                .iter()
-                .find(|(k, _)| k == "dxf:entity")
-                .map(|(_, v)| v.clone())
-                .unwrap_or_default()
-        })
-        .collect();
-    if our_kinds.iter().map(family).collect::<Vec<_>>()
-        != kinds(theirs).iter().map(family).collect::<Vec<_>>()
-    {
-        let count = |v: &[String]| {
-            let mut m = std::collections::BTreeMap::new();
-            for k in v {
-                *m.entry(k.clone()).or_insert(0) += 1;
-            }
-            m
-        };
-        return Err(format!(
-            "curve entities differ: batten {:?}, ezdxf {:?}",
-            count(&our_kinds),
-            count(&kinds(theirs))
-        ));
-    }
-    let all: Vec<DVec3> = theirs
-        .iter()
-        .flat_map(|c| c["on"].as_array().into_iter().flatten().map(point))
-        .collect();
-    let (lo, hi) = all.iter().fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(l, h), p| (l.min(*p), h.max(*p)),
-    );
-    let size = (hi - lo).max_element().max(1e-300);
-    for (i, (p, c)) in ours.iter().zip(theirs).enumerate() {
-        if c["error"].is_string() {
-            continue; // ezdxf cannot build this curve (it errs, batten reads it): no oracle
-        }
-        let segs: Vec<&Segment> = p.segments().collect();
-        let on: Vec<DVec3> = c["on"].as_array().unwrap().iter().map(point).collect();
-        let poly: Vec<DVec3> = c["poly"].as_array().unwrap().iter().map(point).collect();
-        for q in &on {
-            let d = distance_to_segments(*q, &segs);
-            if !(d <= 1e-6 * size) {
-                return Err(format!(
-                    "curve {i} ({}): ezdxf's point {q} is {d:e} from batten's curve (size {size:e})",
-                    c["type"]
-                ));
-            }
-        }
-        // ezdxf flattens within 1e-4 of the curve's own size.
-        let own = on.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(l, h), p| (l.min(*p), h.max(*p)),
-        );
-        let chord = 1e-4 * (own.1 - own.0).max_element() + 1e-6 * size;
-        for s in &segs {
-            for k in 0..=8 {
-                let q = s.eval(k as f64 / 8.0);
-                let d = distance_to_polyline(q, &poly);
-                if !(d <= chord) {
-                    return Err(format!(
-                        "curve {i} ({}): batten's point {q} is {d:e} from ezdxf's curve (bound {chord:e})",
-                        c["type"]
-                    ));
-                }
-            }
-        }
-    }
-    Ok(ours.len())
 }
 
 #[test]
@@ -233,7 +69,7 @@ fn every_corpus_file_reads_and_matches_ezdxf() {
         let verdict = match (doc, a.get("curves")) {
             (_, None) => Ok(0), // ezdxf cannot read it: nothing to compare with
             (Err(e), Some(_)) => Err(format!("batten: {e}; ezdxf reads it")),
-            (Ok(d), Some(c)) => compare(d, c.as_array().unwrap()),
+            (Ok(d), Some(c)) => compare(d, c.as_array().unwrap(), 1e-6),
         };
         match (verdict, known) {
             (Ok(n), false) => {

@@ -10,7 +10,12 @@ into their blocks' entities recursively (ezdxf's virtual_entities, which apply t
 transform). "on" holds points exactly on the curve (ends, and 33 parameters of each arc,
 ellipse and spline, from ezdxf's construction tools); "poly" is ezdxf's flattening of the
 curve within 1e-4 of the curve's own size, for the check in the other direction.
-Usage: python3 tools/dxf_oracle.py FILE...
+
+With --audit (for files batten wrote) the file must load with ezdxf's strict readfile (no
+recovery), and the line also holds "audit": {"errors": [...], "fixes": [...]}, what
+ezdxf's auditor found and repaired.
+
+Usage: python3 tools/dxf_oracle.py [--audit] FILE...
 """
 
 import json
@@ -145,15 +150,27 @@ def curves(entities, out, depth=0):
 
 
 def main():
-    for name in sys.argv[1:]:
+    args = sys.argv[1:]
+    audit = bool(args) and args[0] == "--audit"
+    for name in args[1:] if audit else args:
         try:
-            try:
+            line = {"file": name}
+            if audit:
                 doc = ezdxf.readfile(name)
-            except ezdxf.DXFStructureError:
-                doc, _ = recover.readfile(name)
+                auditor = doc.audit()
+                line["audit"] = {
+                    "errors": [f"{e.code}: {e.message}" for e in auditor.errors],
+                    "fixes": [f"{e.code}: {e.message}" for e in auditor.fixes],
+                }
+            else:
+                try:
+                    doc = ezdxf.readfile(name)
+                except ezdxf.DXFStructureError:
+                    doc, _ = recover.readfile(name)
             out = []
             curves(doc.modelspace(), out)
-            print(json.dumps({"file": name, "curves": out}))
+            line["curves"] = out
+            print(json.dumps(line))
         except Exception as err:
             print(json.dumps({"file": name, "error": f"{type(err).__name__}: {err}"}))
         sys.stdout.flush()

@@ -3,7 +3,7 @@
 use super::{
     CliError, display, drawing_size, format_of, level_of, progress, read_input, write_output,
 };
-use crate::{BasisArg, ConvertArgs};
+use crate::{BasisArg, ConvertArgs, DxfVersionArg};
 use batten::clean::{simplify_subpath, snap};
 use batten::continuity::{EnforceOptions, Tolerances, enforce};
 use batten::fit::{FitOptions, fit};
@@ -158,6 +158,11 @@ fn convert_one(
     // --tolerance is in the document's unit; glTF's writer works in metres.
     opts.gltf.tolerance = a.tolerance * doc.frame.unit.factor_to(io::Unit::M);
     opts.gltf.fill = a.fill;
+    opts.dxf.version = match a.dxf_version {
+        DxfVersionArg::R12 => io::dxf::Version::R12,
+        DxfVersionArg::R2000 => io::dxf::Version::R2000,
+    };
+    opts.dxf.tolerance = a.tolerance;
     let (mut bytes, warnings) =
         io::write_bytes(&doc, to, &opts).map_err(|e| CliError::from_io(&display(out), &e))?;
     if a.fill && to == Format::Obj {

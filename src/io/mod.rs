@@ -265,6 +265,8 @@ pub struct WriteOptions {
     /// For glTF and GLB (the layout is chosen by the format: GLB binary, glTF with its
     /// buffer embedded, so that one file holds everything).
     pub gltf: gltf::WriteOptions,
+    /// For DXF.
+    pub dxf: dxf::WriteOptions,
 }
 
 /// Writes a document in the given format into one file's bytes, with the warnings the
@@ -287,10 +289,8 @@ pub fn write_bytes(
             Vec::new(),
         ),
         Format::Dxf => {
-            return Err(Error::Unrepresentable {
-                path: 0,
-                message: "batten reads DXF but does not write it yet".into(),
-            });
+            let (text, warnings) = dxf::to_string(paths, frame, &opts.dxf)?;
+            (text.into_bytes(), warnings)
         }
         Format::Gltf | Format::Glb => {
             let mut o = opts.gltf.clone();

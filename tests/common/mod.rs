@@ -50,3 +50,4 @@ pub fn corpus_missing(what: &str) {
     }
     eprintln!("{msg} skipped");
 }
+pub mod ezdxf;

@@ -4,12 +4,16 @@
 //! states, BLOCKS, and the curve entities of ENTITIES: LINE, LWPOLYLINE and POLYLINE (bulges
 //! as exact circular arcs), ARC, CIRCLE, ELLIPSE (exact elliptic arcs), SPLINE (the
 //! B-spline or NURBS as it is: degree, knots, weights, control points), INSERT (blocks
-//! expanded, nested, with MINSERT arrays). See `formats/dxf/README.md`.
+//! expanded, nested, with MINSERT arrays). The writer ([`to_string`], [`write()`]) gives
+//! R2000 or R12 files with every curve kept as the entity that holds it exactly (R12's
+//! missing SPLINE and ELLIPSE within a tolerance). See `formats/dxf/README.md`.
 
 mod read;
 pub(crate) mod tags;
+mod write;
 
 pub use read::read;
+pub use write::{Version, WriteOptions, to_string, write};
 
 /// How deep block references may nest before the reader skips one (a cycle is found as
 /// soon as it closes).

@@ -127,6 +127,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Document, Error> {
     };
     r.doc.frame = Frame::model(Unit::Unitless, None);
     let mut entities = Vec::new();
+    let mut comment_unit = None;
     let mut i = 0;
     while i < all.len() {
         let t = &all[i];
@@ -134,7 +135,15 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Document, Error> {
             break;
         }
         if t.code == 999 {
-            i += 1; // a comment
+            // A comment; batten's writer keeps a unit DXF has no code for in one.
+            if let Some(u) = t
+                .text()
+                .strip_prefix(super::write::FRAME_COMMENT)
+                .and_then(|s| Unit::from_symbol(s.trim()))
+            {
+                comment_unit = Some(u);
+            }
+            i += 1;
             continue;
         }
         if t.code == 9 && all.get(i + 1).is_some_and(|v| v.code != 0) {
@@ -191,6 +200,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Document, Error> {
         } else {
             end
         };
+    }
+    if let (Some(u), Unit::Unitless) = (comment_unit, r.doc.frame.unit) {
+        r.doc.frame.unit = u;
     }
     let mut visiting = HashSet::new();
     let ents = entities;
@@ -941,8 +953,13 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                 metadata.push((key.into(), v));
             }
         }
+        // Group 60: the entity's own visibility (R13 and later).
+        let invisible = e.int(60) == Some(1);
+        if invisible {
+            metadata.push(("dxf:hidden".into(), "invisible".into()));
+        }
         if let Some(l) = self.layers.get(&layer) {
-            if l.frozen || l.off {
+            if (l.frozen || l.off) && !invisible {
                 metadata.push((
                     "dxf:hidden".into(),
                     if l.frozen {

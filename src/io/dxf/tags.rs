@@ -42,14 +42,19 @@ pub(crate) enum Value<'a> {
 
 impl Tag<'_> {
     /// The value as text (Latin-1 where it is not UTF-8: pre-2007 files are in the
-    /// drawing's code page).
+    /// drawing's code page), with the `\U+XXXX` escapes of pre-2007 files decoded.
     pub fn text(&self) -> Cow<'_, str> {
         match &self.value {
             Value::Text(b) => {
                 let b = trim_end(b);
-                match std::str::from_utf8(b) {
+                let s = match std::str::from_utf8(b) {
                     Ok(s) => Cow::Borrowed(s),
                     Err(_) => Cow::Owned(b.iter().map(|&c| c as char).collect()),
+                };
+                if s.contains("\\U+") {
+                    Cow::Owned(unescape(&s))
+                } else {
+                    s
                 }
             }
             Value::Real(x) => Cow::Owned(x.to_string()),
@@ -83,6 +88,34 @@ impl Tag<'_> {
             _ => false,
         }
     }
+}
+
+/// Decodes `\U+XXXX` (four hex digits, a UTF-16 code unit of the Basic Multilingual
+/// Plane); anything else is kept as it is.
+fn unescape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut rest = s;
+    while let Some(k) = rest.find("\\U+") {
+        out.push_str(&rest[..k]);
+        let hex = rest
+            .get(k + 3..k + 7)
+            .filter(|h| h.bytes().all(|c| c.is_ascii_hexdigit()));
+        match hex
+            .and_then(|h| u32::from_str_radix(h, 16).ok())
+            .and_then(char::from_u32)
+        {
+            Some(c) => {
+                out.push(c);
+                rest = &rest[k + 7..];
+            }
+            None => {
+                out.push_str("\\U+");
+                rest = &rest[k + 3..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 fn trim_end(b: &[u8]) -> &[u8] {
