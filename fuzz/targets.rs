@@ -65,7 +65,8 @@ pub fn svg_css_dtd(data: &[u8]) {
 }
 
 /// DXF bytes (ASCII or binary), strict and lenient: when strict succeeds, lenient gives
-/// the same paths; what is read writes to SVG and OBJ.
+/// the same paths; what is read writes to SVG, OBJ and DXF (R2000 and R12), and batten
+/// reads its own DXF back strictly.
 pub fn dxf(data: &[u8]) {
     let strict = batten::io::dxf::read(
         data,
@@ -91,6 +92,7 @@ pub fn dxf(data: &[u8]) {
             },
         );
         let _ = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions::default());
+        dxf_back(&doc.paths, &doc.frame);
     }
 }
 
@@ -173,6 +175,22 @@ fn same_shape(a: &[Path], b: &[Path], rel: f64, what: &str) {
 
 /// Parse, write, parse again, compare: SVG path data through the SVG writer, and OBJ
 /// through the OBJ writer in each path's own type.
+/// Writes the paths as DXF R2000 and R12; what is written must read back strictly, with
+/// as many paths as entities were written for.
+fn dxf_back(paths: &[Path], frame: &batten::io::Frame) {
+    use batten::io::dxf;
+    for v in [dxf::Version::R2000, dxf::Version::R12] {
+        if let Ok((text, _)) = dxf::to_string(paths, frame, &dxf::WriteOptions::version(v)) {
+            let strict = dxf::ReadOptions {
+                strict: true,
+                ..Default::default()
+            };
+            dxf::read(text.as_bytes(), &strict)
+                .unwrap_or_else(|e| panic!("batten cannot read its own DXF ({v:?}): {e}\n{text}"));
+        }
+    }
+}
+
 pub fn roundtrip(data: &[u8]) {
     let d = String::from_utf8_lossy(data);
     let (raw, _) = svg::path_data::parse_raw(&d);
@@ -190,6 +208,7 @@ pub fn roundtrip(data: &[u8]) {
                 .unwrap_or_else(|e| panic!("batten cannot read its own SVG: {e}\n{text}"));
             same_shape(&paths, &back.paths, 1e-9, "svg");
         }
+        dxf_back(&paths, &svg::user_space());
     }
     if let Ok(doc) = obj::read_bytes(data) {
         let opts = obj::WriteOptions {

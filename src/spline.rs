@@ -699,6 +699,29 @@ pub fn natural_cubic<V: Vector>(
     param: Parameterization,
     closed: bool,
 ) -> Result<BezierSpline<V>> {
+    interpolating_cubic(points, param, closed, None)
+}
+
+/// The clamped cubic spline: C2 through every point (at least 2) with the given first
+/// derivatives (with respect to the knots from `param`) at the first and last point. The
+/// same `O(n)` tridiagonal system as [`natural_cubic`], its end rows fixing the tangents.
+pub fn clamped_cubic<V: Vector>(
+    points: &[V],
+    param: Parameterization,
+    start_tangent: V,
+    end_tangent: V,
+) -> Result<BezierSpline<V>> {
+    check_points("spline end tangent", &[start_tangent, end_tangent], 2)?;
+    interpolating_cubic(points, param, false, Some((start_tangent, end_tangent)))
+}
+
+/// [`natural_cubic`], or with the end tangents `ends` given (open only).
+fn interpolating_cubic<V: Vector>(
+    points: &[V],
+    param: Parameterization,
+    closed: bool,
+    ends: Option<(V, V)>,
+) -> Result<BezierSpline<V>> {
     check_points("spline point", points, if closed { 3 } else { 2 })?;
     let n = points.len();
     let h = param.intervals(points, closed)?;
@@ -738,6 +761,12 @@ pub fn natural_cubic<V: Vector>(
             diag[i] += 2.0 / h[r];
             rhs[i] += delta(r) * (3.0 / (h[r] * h[r]));
         }
+    }
+    if let Some((d0, d1)) = ends {
+        // Clamped ends: the first and last unknowns are the given tangents.
+        (sub[0], diag[0], sup[0], rhs[0]) = (0.0, 1.0, 0.0, d0);
+        let l = count - 1;
+        (sub[l], diag[l], sup[l], rhs[l]) = (0.0, 1.0, 0.0, d1);
     }
     let solved = if closed {
         linalg::cyclic_tridiagonal(&sub, &diag, &sup, &mut rhs)

@@ -236,8 +236,60 @@ fn malformed_inputs_are_errors_or_warnings_with_their_line() {
             format!("{HEAD}0\nSPLINE\n71\n0\n40\n0\n40\n1\n10\n0\n20\n0\n{line}{TAIL}"),
         ),
         (
-            "a spline of fit points only",
-            format!("{HEAD}0\nSPLINE\n71\n3\n74\n2\n11\n0\n21\n0\n11\n1\n21\n1\n{line}{TAIL}"),
+            "a spline of one fit point, repeated",
+            format!("{HEAD}0\nSPLINE\n71\n3\n74\n2\n11\n1\n21\n1\n11\n1\n21\n1\n{line}{TAIL}"),
+        ),
+        (
+            "a fit point that is not a number",
+            format!("{HEAD}0\nSPLINE\n71\n3\n74\n2\n11\nx\n21\n0\n11\n1\n21\n1\n{line}{TAIL}"),
+        ),
+        (
+            "an LWPOLYLINE vertex count that disagrees",
+            format!("{HEAD}0\nLWPOLYLINE\n90\n5\n10\n0\n20\n0\n10\n1\n20\n0\n{line}{TAIL}"),
+        ),
+        (
+            "a SPLINE knot count that disagrees",
+            format!(
+                "{HEAD}0\nSPLINE\n71\n1\n72\n5\n73\n2\n40\n0\n40\n0\n40\n1\n40\n1\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a SPLINE control point count that disagrees",
+            format!(
+                "{HEAD}0\nSPLINE\n71\n1\n72\n4\n73\n7\n40\n0\n40\n0\n40\n1\n40\n1\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a hatch spline edge whose counts disagree",
+            format!(
+                "{HEAD}0\nHATCH\n2\nSOLID\n91\n1\n92\n1\n93\n1\n72\n4\n94\n1\n73\n0\n74\n0\n95\n9\n96\n2\n40\n0\n40\n0\n40\n1\n40\n1\n10\n0\n20\n0\n10\n1\n20\n1\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a hatch polyline path with fewer vertices than it says",
+            format!(
+                "{HEAD}0\nHATCH\n2\nSOLID\n91\n1\n92\n2\n72\n0\n73\n1\n93\n4\n10\n0\n20\n0\n10\n1\n20\n0\n10\n1\n20\n1\n97\n0\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "an insert scaled by zero",
+            format!(
+                "0\nSECTION\n2\nBLOCKS\n0\nBLOCK\n2\nB\n10\n0\n20\n0\n{line}0\nENDBLK\n0\nENDSEC\n{HEAD}0\nINSERT\n2\nB\n10\n0\n20\n0\n41\n0\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "a MINSERT of zero columns",
+            format!(
+                "0\nSECTION\n2\nBLOCKS\n0\nBLOCK\n2\nB\n10\n0\n20\n0\n{line}0\nENDBLK\n0\nENDSEC\n{HEAD}0\nINSERT\n2\nB\n10\n0\n20\n0\n70\n0\n71\n2\n{line}{TAIL}"
+            ),
+        ),
+        (
+            "an ellipse ratio that is not a number",
+            format!("{HEAD}0\nELLIPSE\n10\n0\n20\n0\n11\n1\n21\n0\n40\nnan\n{line}{TAIL}"),
+        ),
+        (
+            "a file cut inside an entity",
+            format!("{HEAD}{line}0\nLINE\n10\n0\n20"),
         ),
         (
             "an unknown block",
@@ -337,7 +389,7 @@ fn malformed_inputs_are_errors_or_warnings_with_their_line() {
             assert!(!d.paths.is_empty(), "{what}: the good LINE was lost");
         }
     }
-    assert!(cases.len() >= 31, "{}", cases.len());
+    assert!(cases.len() >= 41, "{}", cases.len());
 }
 
 #[test]
@@ -391,4 +443,64 @@ fn dxf_to_svg_keeps_units_layers_and_what_is_hidden() {
         panic!()
     };
     assert!((h.center - DVec3::new(70.0, 10.0, 0.0)).length() < 1e-12);
+}
+
+/// SPLINEs given by fit points only: batten's interpolation (a cubic through the points
+/// with chord-length knots; natural ends, or the end tangents at unit speed) agrees with
+/// ezdxf's within 1e-9 of the size; a closed one is periodic: through every fit point and
+/// C2 where it closes.
+#[test]
+fn fit_point_splines_are_interpolated_as_cad_programs_do() {
+    let fit = "11\n0\n21\n0\n31\n0\n11\n3\n21\n4\n31\n0\n11\n7\n21\n3\n31\n0\n11\n8\n21\n-2\n31\n0\n11\n12\n21\n0\n31\n0\n";
+    // An R2000 header: ezdxf reads the end tangents of R2000 files only.
+    let text = format!(
+        "0\nSECTION\n2\nHEADER\n9\n$ACADVER\n1\nAC1015\n0\nENDSEC\n{HEAD}0\nSPLINE\n100\nAcDbEntity\n8\n0\n100\nAcDbSpline\n70\n1032\n71\n3\n74\n5\n{fit}\
+         0\nSPLINE\n100\nAcDbEntity\n8\n0\n100\nAcDbSpline\n70\n1032\n71\n3\n74\n5\n12\n0\n22\n1\n32\n0\n13\n1\n23\n-1\n33\n0\n{fit}\
+         0\nSPLINE\n100\nAcDbEntity\n8\n0\n100\nAcDbSpline\n70\n8\n71\n3\n74\n2\n11\n0\n21\n5\n31\n0\n11\n4\n21\n8\n31\n0\n{TAIL}"
+    );
+    let d = strict(&text).unwrap();
+    assert_eq!(d.paths.len(), 3);
+    for p in &d.paths {
+        let Segment::BSpline(b) = &p.subpaths[0].segments[0] else {
+            panic!("{:?}", p.subpaths[0].segments[0])
+        };
+        assert_eq!(b.degree(), 3);
+        assert!(b.weights().is_none());
+    }
+    let Segment::BSpline(b) = &d.paths[0].subpaths[0].segments[0] else {
+        unreachable!()
+    };
+    // Simple interior knots (the curve is C2), at the chord lengths.
+    assert_eq!(b.knots().len(), 5 + 6, "{:?}", b.knots());
+    assert!((b.knots()[4] - 5.0).abs() < 1e-12, "{:?}", b.knots());
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let f = dir.join("fit-point-splines.dxf");
+    std::fs::write(&f, &text).unwrap();
+    if let Some(py) = python() {
+        let a = oracle(&py, &[f]);
+        compare(&d, a[0]["curves"].as_array().unwrap(), 1e-9).unwrap();
+    }
+    // Closed (70 bit 1): periodic through the five points.
+    let closed = format!("{HEAD}0\nSPLINE\n70\n1033\n71\n3\n74\n5\n{fit}{TAIL}");
+    let d = strict(&closed).unwrap();
+    assert!(d.paths[0].subpaths[0].closed);
+    let Segment::BSpline(b) = &d.paths[0].subpaths[0].segments[0] else {
+        unreachable!()
+    };
+    let (lo, hi) = b.domain();
+    let start = b.derivatives(lo, 2);
+    let end = b.derivatives(hi, 2);
+    for k in 0..3 {
+        assert!(
+            (start[k] - end[k]).length() < 1e-9 * (1.0 + start[k].length()),
+            "derivative {k}: {} vs {}",
+            start[k],
+            end[k]
+        );
+    }
+    for q in [[0.0, 0.0], [3.0, 4.0], [7.0, 3.0], [8.0, -2.0], [12.0, 0.0]] {
+        let q = DVec3::new(q[0], q[1], 0.0);
+        let seg = &d.paths[0].subpaths[0].segments[0];
+        assert!(batten::measure::nearest(seg, q).1 < 1e-9, "{q}");
+    }
 }

@@ -5,10 +5,11 @@ For each DXF file named on the command line, prints one JSON line:
 or {"file": ..., "error": "..."} when ezdxf cannot read it.
 
 The curves are the model space's curve entities in file order (LINE, LWPOLYLINE, POLYLINE
-that is not a mesh, ARC, CIRCLE, ELLIPSE, SPLINE with control points), INSERTs exploded
+that is not a mesh, ARC, CIRCLE, ELLIPSE, SPLINE, HATCH), INSERTs exploded
 into their blocks' entities recursively (ezdxf's virtual_entities, which apply the block
 transform). "on" holds points exactly on the curve (ends, and 33 parameters of each arc,
-ellipse and spline, from ezdxf's construction tools); "poly" is ezdxf's flattening of the
+ellipse and spline, from ezdxf's construction tools: a SPLINE of fit points only is
+interpolated as ezdxf does, as a cubic with chord-length knots); "poly" is ezdxf's flattening of the
 curve within 1e-4 of the curve's own size, for the check in the other direction.
 
 With --audit (for files batten wrote) the file must load with ezdxf's strict readfile (no
@@ -139,8 +140,6 @@ def curves(entities, out, depth=0):
         if kind not in CURVES:
             continue
         if kind == "POLYLINE" and (e.is_poly_face_mesh or e.is_polygon_mesh):
-            continue
-        if kind == "SPLINE" and e.dxf.n_control_points == 0 and not e.control_points:
             continue
         try:
             on, poly = hatch_pieces(e) if kind == "HATCH" else pieces(e)

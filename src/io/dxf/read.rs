@@ -500,6 +500,15 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                     }
                     k += 1;
                 }
+                if let Some(said) = e.int(90).filter(|c| *c != verts.len() as i64) {
+                    self.problem(
+                        e.pos(),
+                        format!(
+                            "LWPOLYLINE says {said} vertices (90) and has {}: the vertices read",
+                            verts.len()
+                        ),
+                    )?;
+                }
                 let closed = e.int(70).unwrap_or(0) & 1 != 0;
                 match bulge_path(&verts, closed, ocs(n)) {
                     Some(s) => vec![s],
@@ -560,7 +569,16 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                 k += usize::from(at(k, 93).is_some());
                 let mut verts = Vec::new();
                 for _ in 0..count.min(t.len()) {
-                    let Some(p) = pt(k, 10) else { break };
+                    let Some(p) = pt(k, 10) else {
+                        self.problem(
+                            bad(k),
+                            format!(
+                                "HATCH polyline path says {count} vertices and has {}: those read",
+                                verts.len()
+                            ),
+                        )?;
+                        break;
+                    };
                     k += 2;
                     let mut b = 0.0;
                     if has_bulge && at(k, 42).is_some() {
@@ -670,7 +688,16 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                             ) else {
                                 break;
                             };
-                            let _ = (nk, nc);
+                            if knots.len() != nk || points.len() != nc {
+                                self.problem(
+                                    bad(k),
+                                    format!(
+                                        "HATCH spline edge says {nk} knots and {nc} control points and has {} and {}: those read",
+                                        knots.len(),
+                                        points.len()
+                                    ),
+                                )?;
+                            }
                             let w = (rational
                                 && weights.len() == points.len()
                                 && weights.iter().any(|w| *w != 1.0))
@@ -728,31 +755,46 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
         let mut knots = Vec::new();
         let mut weights = Vec::new();
         let mut points = Vec::new();
+        let mut fit = Vec::new();
         let t = e.tags;
         let mut k = 1;
+        let point_at = |k: usize, c: i32| {
+            let y = t
+                .get(k + 1)
+                .filter(|t| t.code == c + 10)
+                .and_then(Tag::real);
+            let z = t
+                .get(k + 2)
+                .filter(|t| t.code == c + 20)
+                .and_then(Tag::real);
+            t[k].real()
+                .zip(y)
+                .map(|(x, y)| DVec3::new(x, y, z.unwrap_or(0.0)))
+        };
         while k < t.len() {
             match t[k].code {
                 40 => knots.push(t[k].real()),
                 41 => weights.push(t[k].real()),
-                10 => {
-                    let y = t.get(k + 1).filter(|t| t.code == 20).and_then(Tag::real);
-                    let z = t.get(k + 2).filter(|t| t.code == 30).and_then(Tag::real);
-                    points.push(
-                        t[k].real()
-                            .zip(y)
-                            .map(|(x, y)| DVec3::new(x, y, z.unwrap_or(0.0))),
-                    );
-                }
+                10 => points.push(point_at(k, 10)),
+                11 => fit.push(point_at(k, 11)),
                 _ => {}
             }
             k += 1;
         }
+        for (code, what, n) in [
+            (72, "knots", knots.len()),
+            (73, "control points", points.len()),
+            (74, "fit points", fit.len()),
+        ] {
+            if let Some(said) = e.int(code).filter(|c| *c != n as i64) {
+                self.problem(
+                    e.pos(),
+                    format!("SPLINE says {said} {what} ({code}) and has {n}: those read"),
+                )?;
+            }
+        }
         if points.is_empty() {
-            self.problem(
-                e.pos(),
-                "SPLINE without control points (fit points only) is not read yet: skipped".into(),
-            )?;
-            return Ok(None);
+            return self.fit_spline(e, fit);
         }
         let (Some(knots), Some(points), Some(weights)) = (
             knots.into_iter().collect::<Option<Vec<f64>>>(),
@@ -789,6 +831,50 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                 Ok(None)
             }
         }
+    }
+
+    /// A SPLINE given by fit points only, interpolated as CAD programs do (ezdxf's notes
+    /// on AutoCAD and BricsCAD): a cubic through every fit point with chord-length knots,
+    /// the end tangents (12, 13) as unit-speed derivatives when both are given, else zero
+    /// second derivatives at the ends; periodic (C2 across the closure) when the spline is
+    /// closed (70 bit 1). Repeated fit points are passed over.
+    fn fit_spline(&mut self, e: Entity, fit: Vec<Option<DVec3>>) -> Result<Option<Subpath>, Error> {
+        let Some(mut fit) = fit.into_iter().collect::<Option<Vec<DVec3>>>() else {
+            return self.skip_spline(e, "a fit point that is not finite numbers");
+        };
+        fit.dedup();
+        let closed = e.int(70).unwrap_or(0) & 1 != 0 && fit.len() >= 3;
+        if closed && fit.first() == fit.last() {
+            fit.pop();
+        }
+        if fit.len() < 2 {
+            return self.skip_spline(e, "neither control points nor two distinct fit points");
+        }
+        self.points += fit.len();
+        let tangent = |c: i32| e.point(c).and_then(|v| v.try_normalize());
+        let param = crate::spline::Parameterization::ChordLength;
+        let spline = match (closed, tangent(12), tangent(13)) {
+            (false, Some(a), Some(b)) => crate::spline::clamped_cubic(&fit, param, a, b),
+            _ => crate::spline::natural_cubic(&fit, param, closed),
+        };
+        let built = spline.map_err(|err| err.to_string()).and_then(|s| {
+            let pieces: Vec<crate::bezier::Bezier<DVec3>> = s
+                .segments()
+                .filter_map(|c| crate::bezier::Bezier::new(c.points.to_vec()).ok())
+                .collect();
+            let b = BSpline::from_bezier(&pieces, s.knots()).map_err(|err| err.to_string())?;
+            // C2 joints: the interior knots go down to multiplicity 1.
+            Ok(b.remove_knots(1e-12 * b.hull_size()))
+        });
+        match built {
+            Ok(b) => Ok(Some(Subpath::new(vec![Segment::BSpline(b)], closed))),
+            Err(err) => self.skip_spline(e, &err),
+        }
+    }
+
+    fn skip_spline(&mut self, e: Entity, why: &str) -> Result<Option<Subpath>, Error> {
+        self.problem(e.pos(), format!("SPLINE with {why}: skipped"))?;
+        Ok(None)
     }
 
     /// POLYLINE with its VERTEX entities: 2D (OCS, bulges) and 3D polylines; curve- and
@@ -870,9 +956,29 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
             e.real(42).unwrap_or(1.0),
             e.real(43).unwrap_or(1.0),
         );
+        // A z scale of 0 is common in 2D drawings (it flattens, harmlessly); x or y 0
+        // collapses the block.
+        if s.x * s.y == 0.0 {
+            return self.problem(
+                e.pos(),
+                format!(
+                    "INSERT of '{name}' scaled by zero ({}, {}): skipped",
+                    s.x, s.y
+                ),
+            );
+        }
         let rot = e.real(50).unwrap_or(0.0).to_radians();
         let n = e.extrusion().unwrap_or(DVec3::Z);
-        let (cols, rows) = (e.int(70).unwrap_or(1).max(1), e.int(71).unwrap_or(1).max(1));
+        let (cols, rows) = (e.int(70).unwrap_or(1), e.int(71).unwrap_or(1));
+        if cols < 1 || rows < 1 {
+            self.problem(
+                e.pos(),
+                format!(
+                    "MINSERT of '{name}' with {cols} columns and {rows} rows: one of each read"
+                ),
+            )?;
+        }
+        let (cols, rows) = (cols.max(1), rows.max(1));
         let (dx, dy) = (e.real(44).unwrap_or(0.0), e.real(45).unwrap_or(0.0));
         let copies = cols.saturating_mul(rows);
         if copies as u64 > MAX_INSERTS as u64 || self.inserts + copies as usize > MAX_INSERTS {
