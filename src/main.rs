@@ -205,7 +205,8 @@ pub struct ConvertArgs {
     /// by at most half a unit of the last place.
     #[arg(long, value_name = "N")]
     pub precision: Option<usize>,
-    /// Stop at the first problem in SVG path data instead of keeping what precedes it.
+    /// Stop at the first problem in the input (any format) instead of passing over what
+    /// breaks a rule with a warning.
     #[arg(long)]
     pub strict: bool,
     /// Allow writing over an input file.

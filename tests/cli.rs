@@ -782,12 +782,32 @@ fn a_failing_file_does_not_stop_the_batch() {
         s(&outdir),
         "--to",
         "svg",
+        "--strict",
     ]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(
         e.contains(&format!("{}:5:", s(&broken))),
         "file and line named: {e}"
+    );
+    // Lenient (the default): the broken curve is passed over with a warning naming its
+    // line, and the file converts.
+    let lenient = d.join("lenient");
+    std::fs::create_dir_all(&lenient).unwrap();
+    let o = run(&[
+        "convert",
+        s(&broken),
+        "--out-dir",
+        s(&lenient),
+        "--to",
+        "svg",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: 5: "), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the curve passed over"),
+        "{}",
+        stderr(&o)
     );
     assert!(outdir.join("wave.svg").exists() && outdir.join("bezier.svg").exists());
     assert!(!outdir.join("broken.svg").exists(), "no partial output");
@@ -1036,4 +1056,36 @@ fn flatten_at_a_hopeless_tolerance_fails_fast_with_a_message() {
         "{err}"
     );
     assert!(start.elapsed().as_secs_f64() < 5.0);
+}
+
+/// `convert` to DXF: `--to dxf` with `--out-dir`, `-o x.dxf`, and `--dxf-version r12`; an
+/// Inkscape-style drawing in mm comes out upright in mm, and R12 says what it flattened.
+#[test]
+fn convert_writes_dxf_r2000_and_r12() {
+    let d = scratch("dxf");
+    let input = "formats/svg/drawing-mm.svg";
+    ok(&["convert", input, "--to", "dxf", "--out-dir", s(&d)]);
+    let out = d.join("drawing-mm.dxf");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("$ACADVER\n1\nAC1015\n"));
+    assert!(text.contains("$INSUNITS\n70\n4\n"), "mm");
+    let v = inspect_json(s(&out), &[]);
+    assert_eq!(v["unit"], "mm");
+    // The drawing's first path starts at (10, 45) mm, y up (SVG y = 5 from the top of 50).
+    let doc = io::read_file(&out, None).unwrap();
+    let start = doc.paths[0].subpaths[0].segments[0].start();
+    assert!(
+        (start - batten::DVec3::new(10.0, 45.0, 0.0)).length() < 1e-12,
+        "{start}"
+    );
+    let r12 = d.join("r12.dxf");
+    let o = ok(&["convert", input, "-o", s(&r12), "--dxf-version", "r12"]);
+    assert!(std::fs::read_to_string(&r12).unwrap().contains("AC1009"));
+    assert!(
+        stderr(&o).contains("R12 has no $INSUNITS"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(io::read_file(&r12, None).unwrap().frame.unit, io::Unit::Mm);
+    no_temp_files(&d);
 }

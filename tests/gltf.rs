@@ -131,13 +131,27 @@ fn degenerate_primitives_give_clear_errors() {
             "LINE_STRIP needs at least 2 vertices, found 1",
         ),
     ] {
-        match gltf::read_file(&dir.join(file)) {
+        let strict = gltf::ReadOptions {
+            strict: true,
+            ..Default::default()
+        };
+        match gltf::read_file_with(&dir.join(file), &strict) {
             Err(Error::Invalid { json_path, message }) => {
                 assert_eq!(json_path, "meshes[0].primitives[0].indices", "{file}");
                 assert!(message.contains(needle), "{file}: {message}");
             }
             other => panic!("{file}: {other:?}"),
         }
+        // Lenient (the default): the primitive is passed over with a warning naming it.
+        let d = gltf::read_file(&dir.join(file)).unwrap();
+        assert!(
+            d.warnings.iter().any(
+                |w| w.message.starts_with("meshes[0].primitives[0].indices: ")
+                    && w.message.contains(needle)
+            ),
+            "{file}: {:?}",
+            d.warnings
+        );
     }
 }
 
@@ -165,7 +179,11 @@ fn every_corpus_file_loads_and_variants_agree() {
         Default::default();
     for f in &files {
         let degenerate = f.to_string_lossy().contains("DegeneratePrimitives");
-        match gltf::read_file(f) {
+        let strict = gltf::ReadOptions {
+            strict: true,
+            ..Default::default()
+        };
+        match gltf::read_file_with(f, &strict) {
             Ok(doc) => {
                 assert!(!degenerate, "{}", f.display());
                 let model = f.file_stem().unwrap().to_string_lossy().into_owned();
@@ -638,7 +656,11 @@ fn writes_files_for_the_validator() {
     )
     .unwrap();
     // ... which batten's reader refuses too.
-    let e = gltf::read(&serde_json::to_vec(&j).unwrap(), &ReadOptions::default()).unwrap_err();
+    let strict = ReadOptions {
+        strict: true,
+        ..ReadOptions::default()
+    };
+    let e = gltf::read(&serde_json::to_vec(&j).unwrap(), &strict).unwrap_err();
     assert!(e.to_string().contains("needs"), "{e}");
 }
 

@@ -52,7 +52,13 @@ fn encode(mut doc: Value, bin: &[u8]) -> Vec<u8> {
 }
 
 fn read(bytes: &[u8]) -> Result<batten::io::Document, Error> {
-    gltf::read(bytes, &ReadOptions::default())
+    gltf::read(
+        bytes,
+        &ReadOptions {
+            strict: true,
+            ..ReadOptions::default()
+        },
+    )
 }
 
 /// Asserts an `Invalid` error at `path` whose message contains `needle`.
@@ -322,17 +328,29 @@ fn buffer_uri_errors() {
     invalid(&encode(d, &bin), "buffers[0]", "no directory");
     let mut d = doc.clone();
     d["buffers"][0]["uri"] = json!("../../etc/passwd");
-    let opts = ReadOptions {
+    let mut opts = ReadOptions {
         base_dir: Some(std::env::temp_dir()),
+        strict: true,
         ..ReadOptions::default()
     };
-    match gltf::read(&encode(d, &bin), &opts) {
+    let bytes = encode(d, &bin);
+    match gltf::read(&bytes, &opts) {
         Err(Error::Invalid { json_path, message }) => {
             assert_eq!(json_path, "buffers[0]");
             assert!(message.contains("only relative paths below"), "{message}");
         }
         other => panic!("{other:?}"),
     }
+    // Lenient: nothing that needs the buffer is read, and each element says why.
+    opts.strict = false;
+    let d = gltf::read(&bytes, &opts).unwrap();
+    assert!(d.paths.is_empty());
+    assert_eq!(d.warnings.len(), 2, "{:?}", d.warnings);
+    assert!(
+        d.warnings
+            .iter()
+            .all(|w| w.message.starts_with("buffers[0]: ") && w.message.contains("only relative"))
+    );
 }
 
 #[test]
@@ -375,4 +393,53 @@ fn arbitrary_bytes_never_panic() {
             let _ = read(&b[..cut]);
         }
     }
+}
+
+/// The class of magnum's test files: one animation whose accessor has `count: 0` among
+/// good ones. Lenient (the default) reads every valid path with one warning naming
+/// `accessors[N].count`; strict refuses the file at that accessor.
+#[test]
+fn a_count_zero_accessor_passes_over_its_channel_only() {
+    let (mut doc, mut bin) = base();
+    // A second animation: keys 0 and 2 on accessor 3, an empty output (accessor 4).
+    bin.extend(f32s(&[0.0, 2.0])); // 8 bytes at 116
+    doc["buffers"][0]["byteLength"] = json!(124);
+    doc["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"buffer": 0, "byteOffset": 116, "byteLength": 8}));
+    let acc = doc["accessors"].as_array_mut().unwrap();
+    acc.push(json!({"bufferView": 3, "componentType": 5126, "count": 2, "type": "SCALAR"}));
+    acc.push(json!({"componentType": 5126, "count": 0, "type": "VEC3"}));
+    doc["animations"].as_array_mut().unwrap().push(json!({
+        "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}],
+        "samplers": [{"input": 3, "output": 4, "interpolation": "LINEAR"}]}));
+    let bytes = encode(doc, &bin);
+    invalid(&bytes, "accessors[4].count", "is 0");
+    let d = gltf::read(&bytes, &ReadOptions::default()).unwrap();
+    let named: Vec<_> = d
+        .warnings
+        .iter()
+        .filter(|w| w.message.contains("accessors[4].count"))
+        .collect();
+    assert_eq!(named.len(), 1, "{:?}", d.warnings);
+    assert!(
+        named[0]
+            .message
+            .contains("animations[1].channels[0] passed over")
+    );
+    // The line strip and the good CUBICSPLINE animation are kept: two keys, one cubic
+    // whose end points are the keys' values (all zero here) and whose knots are the times.
+    assert_eq!(d.paths.len(), 2, "{:?}", d.paths);
+    let anim = d
+        .paths
+        .iter()
+        .find(|p| {
+            p.metadata
+                .iter()
+                .any(|(k, v)| k == "gltf.animation" && v == "0")
+        })
+        .unwrap();
+    assert_eq!(anim.subpaths[0].segments.len(), 1);
+    assert_eq!(anim.subpaths[0].knots(), Some(&[0.0, 1.0][..]));
 }

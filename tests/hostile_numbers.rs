@@ -51,7 +51,7 @@ fn obj_numbers() {
         ("v 0 0 -infinity", 7),
         ("v 1e999 0 0", 3),
     ] {
-        match obj::read(&format!("{v}\n")) {
+        match obj::read_with(&format!("{v}\n"), &obj::ReadOptions::strict(true)) {
             Err(Error::Syntax {
                 line,
                 column,
@@ -71,8 +71,9 @@ fn obj_numbers() {
     let back = obj::read(&text).unwrap();
     assert_eq!(back.paths[0].subpaths, doc.paths[0].subpaths);
     // A weight of zero or below in a rational curve is an error, NaN weights too.
-    let e = obj::read(
+    let e = obj::read_with(
         "v 0 0 0 nan\nv 1 0 0\ncstype rat bezier\ndeg 1\ncurv 0 1 1 2\nparm u 0 1\nend\n",
+        &obj::ReadOptions::strict(true),
     );
     assert!(e.is_err());
 }

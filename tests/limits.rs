@@ -151,19 +151,19 @@ fn obj_degree_index_and_curve_size() {
         s.push_str("\nparm u 0 1\nend\n");
         s
     };
-    assert!(obj::read(&deg(obj::MAX_DEGREE)).is_ok());
-    let e = obj::read(&deg(obj::MAX_DEGREE + 1))
+    assert!(strict_obj(&deg(obj::MAX_DEGREE)).is_ok());
+    let e = strict_obj(&deg(obj::MAX_DEGREE + 1))
         .unwrap_err()
         .to_string();
     assert!(e.contains("degree 21: must be 1 to 20"), "{e}");
     // Indices: one past the vertices, and one past u64.
-    let e = obj::read("v 0 0 0\nv 1 0 0\nl 1 3\n")
+    let e = strict_obj("v 0 0 0\nv 1 0 0\nl 1 3\n")
         .unwrap_err()
         .to_string();
     assert!(e.contains("index 3 is out of range: 2 defined"), "{e}");
-    let e = obj::read("v 0 0 0\nl 1 -2\n").unwrap_err().to_string();
+    let e = strict_obj("v 0 0 0\nl 1 -2\n").unwrap_err().to_string();
     assert!(e.contains("out of range"), "{e}");
-    let e = obj::read("v 0 0 0\nl 1 18446744073709551616\n")
+    let e = strict_obj("v 0 0 0\nl 1 18446744073709551616\n")
         .unwrap_err()
         .to_string();
     assert!(
@@ -180,7 +180,7 @@ fn obj_degree_index_and_curve_size() {
     }
     s.push('\n');
     s.push_str("end\n");
-    let e = obj::read(&s).unwrap_err().to_string();
+    let e = strict_obj(&s).unwrap_err().to_string();
     assert!(
         e.contains(&format!(
             "more than {} control points",
@@ -206,7 +206,11 @@ fn gltf_with(accessor: serde_json::Value, bin_len: usize) -> Vec<u8> {
 
 #[test]
 fn gltf_accessor_against_its_buffer_and_zero_filled_size() {
-    let read = |b: &[u8]| gltf::read(b, &gltf::ReadOptions::default());
+    let strict = gltf::ReadOptions {
+        strict: true,
+        ..Default::default()
+    };
+    let read = |b: &[u8]| gltf::read(b, &strict);
     // 10 VEC3 floats need 120 bytes: exactly fits, one more element does not.
     let acc = |count: u64| serde_json::json!({"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3"});
     assert!(read(&gltf_with(acc(10), 120)).is_ok());
@@ -318,4 +322,8 @@ fn io_error_kinds_for_limits() {
     // Limit errors are ordinary errors: Syntax with a place where the format has lines.
     let e = svg::read(&doubling(22, ""), &svg::ReadOptions::default()).unwrap_err();
     assert!(matches!(e, Error::Syntax { .. }));
+}
+
+fn strict_obj(text: &str) -> Result<batten::io::Document, batten::io::Error> {
+    obj::read_with(text, &obj::ReadOptions::strict(true))
 }

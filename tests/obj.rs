@@ -655,8 +655,22 @@ fn malformed_files_are_rejected_with_their_rule() {
         ),
     ];
     assert!(cases.len() >= 30);
+    let strict = obj::ReadOptions::strict(true);
     for (text, line, needle) in &cases {
+        // Lenient (the default): the same problem is a warning on the same line, and
+        // nothing is kept that the file does not say; or, for a limit, the same error.
         match obj::read(text) {
+            Ok(d) => assert!(
+                d.warnings
+                    .iter()
+                    .any(|w| w.line == Some(*line) && w.message.contains(needle)),
+                "{text:?}: lenient warnings {:?}",
+                d.warnings
+            ),
+            Err(Error::Syntax { line: l, .. }) => assert_eq!(l, *line, "{text:?}"),
+            Err(e) => panic!("{text:?}: {e}"),
+        }
+        match obj::read_with(text, &strict) {
             Err(Error::Syntax {
                 line: l, message, ..
             }) => {
@@ -670,7 +684,7 @@ fn malformed_files_are_rejected_with_their_rule() {
         }
     }
     // Columns point at the offending token, also across a continuation.
-    match obj::read("v 0 0 0\nl 1 \\\n  7\n") {
+    match obj::read_with("v 0 0 0\nl 1 \\\n  7\n", &strict) {
         Err(Error::Syntax { line, column, .. }) => assert_eq!((line, column), (3, 3)),
         other => panic!("{other:?}"),
     }

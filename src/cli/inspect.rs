@@ -221,9 +221,13 @@ fn table(r: &Value) -> String {
     );
     for e in r["paths"].as_array().into_iter().flatten() {
         let name = e["name"].as_str().unwrap_or("(unnamed)");
+        let layer = e["layer"]
+            .as_str()
+            .map(|l| format!(" on layer {l}"))
+            .unwrap_or_default();
         let _ = writeln!(
             out,
-            "path {} subpath {} {name}: {}, {}, {} segments, degree {}, length {:.6}",
+            "path {} subpath {} {name}{layer}: {}, {}, {} segments, degree {}, length {:.6}",
             e["path"],
             e["subpath"],
             e["kind"].as_str().unwrap_or(""),

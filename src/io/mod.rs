@@ -183,7 +183,9 @@ impl Format {
 pub const MAX_INPUT_BYTES: u64 = gltf::MAX_FILE_BYTES;
 
 /// Reads a document in the given format. `base_dir` is where glTF's external buffers are
-/// looked up. `strict` applies to SVG (stop at the first error in path data).
+/// looked up. Every format follows one policy: lenient by default (an element that breaks
+/// a rule is passed over with a warning naming its line or JSON path, the rest is read),
+/// and with `strict` the first problem is an error.
 pub fn read_bytes(
     bytes: &[u8],
     format: Format,
@@ -215,7 +217,7 @@ pub fn read_bytes(
             })?;
             svg::read(text, &svg::ReadOptions::strict(strict))
         }
-        Format::Obj => obj::read_bytes(bytes),
+        Format::Obj => obj::read_bytes_with(bytes, &obj::ReadOptions::strict(strict)),
         Format::Dxf => dxf::read(
             bytes,
             &dxf::ReadOptions {
@@ -227,6 +229,7 @@ pub fn read_bytes(
             bytes,
             &gltf::ReadOptions {
                 base_dir: base_dir.map(|d| d.to_path_buf()),
+                strict,
                 ..gltf::ReadOptions::default()
             },
         ),

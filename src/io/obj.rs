@@ -32,9 +32,38 @@ use std::borrow::Cow;
 /// The highest degree the specification allows.
 pub const MAX_DEGREE: usize = 20;
 
-/// Reads an OBJ file's text.
+/// How to read an OBJ file.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct ReadOptions {
+    /// Stop at the first statement that breaks a rule. By default (lenient) such a
+    /// statement is passed over with a warning naming its line: a curve whose `curv`,
+    /// `parm` or `end` breaks a rule is dropped whole, a vertex that does not parse keeps
+    /// its index (so that later indices still mean what the file says) and every element
+    /// that uses it is passed over too. Limits on the work (`MAX_CONTROL_POINTS`) are
+    /// errors either way.
+    pub strict: bool,
+}
+
+impl ReadOptions {
+    /// Strict (`true`) or lenient reading.
+    pub fn strict(strict: bool) -> Self {
+        ReadOptions { strict }
+    }
+}
+
+/// Reads an OBJ file's text, leniently (see [`ReadOptions`]).
 pub fn read(text: &str) -> Result<Document, Error> {
-    let mut doc = Reader::default().run(text)?;
+    read_with(text, &ReadOptions::default())
+}
+
+/// Reads an OBJ file's text with options.
+pub fn read_with(text: &str, opts: &ReadOptions) -> Result<Document, Error> {
+    let reader = Reader {
+        strict: opts.strict,
+        ..Reader::default()
+    };
+    let mut doc = reader.run(text)?;
     read_frame(text, &mut doc);
     Ok(doc)
 }
@@ -99,10 +128,15 @@ fn read_frame(text: &str, doc: &mut Document) {
     }
 }
 
-/// Reads OBJ bytes, which must be UTF-8 (ASCII in practice).
+/// Reads OBJ bytes, which must be UTF-8 (ASCII in practice), leniently.
 pub fn read_bytes(bytes: &[u8]) -> Result<Document, Error> {
+    read_bytes_with(bytes, &ReadOptions::default())
+}
+
+/// Reads OBJ bytes with options.
+pub fn read_bytes_with(bytes: &[u8], opts: &ReadOptions) -> Result<Document, Error> {
     match std::str::from_utf8(bytes) {
-        Ok(t) => read(t),
+        Ok(t) => read_with(t, opts),
         Err(e) => {
             let good = &bytes[..e.valid_up_to()];
             let line = good.iter().filter(|b| **b == b'\n').count() + 1;
@@ -297,6 +331,12 @@ struct Reader {
     curve: Option<Curve>,
     in_surface: Option<usize>,
     doc: Document,
+    /// Stop at the first problem.
+    strict: bool,
+    /// Lenient: a curve statement failed; its `parm` and `end` statements are passed over.
+    skip_to_end: bool,
+    /// The error is a limit on the work, never passed over.
+    fatal: bool,
 }
 
 type Tok<'a> = (usize, &'a str);
@@ -310,14 +350,28 @@ impl Reader {
                 }
                 Ok(())
             }
-            Item::Line(l) => self.statement(&l),
+            Item::Line(l) => match self.statement(&l) {
+                Err(Error::Syntax { line, message, .. }) if !self.strict && !self.fatal => {
+                    self.pass_over(&l, line, message);
+                    Ok(())
+                }
+                r => r,
+            },
         })?;
         if let Some(c) = &self.curve {
-            return Err(Error::Syntax {
-                line: c.line,
-                column: c.column,
-                message: "the curve has no 'end' statement before the end of the file".into(),
+            let message = "the curve has no 'end' statement before the end of the file";
+            if self.strict {
+                return Err(Error::Syntax {
+                    line: c.line,
+                    column: c.column,
+                    message: message.into(),
+                });
+            }
+            self.doc.warnings.push(Warning {
+                line: Some(c.line),
+                message: format!("{message}: passed over"),
             });
+            self.curve = None;
         }
         self.flush_polylines();
         let mut counts = Vec::new();
@@ -350,12 +404,42 @@ impl Reader {
         }
     }
 
+    /// Lenient reading: the statement `l` broke a rule (`message`, at `line`); it is passed
+    /// over with a warning, keeping vertex indices and dropping a curve it was part of.
+    fn pass_over(&mut self, l: &Logical, line: usize, message: String) {
+        let kw = tokens(&l.text).next().map_or("", |(_, k)| k);
+        match kw {
+            // The index stays taken: elements that use it fail (not finite) in turn.
+            "v" => self.v.push(DVec4::splat(f64::NAN)),
+            "vp" => self.vp.push(DVec3::splat(f64::NAN)),
+            _ => {}
+        }
+        let in_curve = self.curve.is_some() || matches!(kw, "curv" | "curv2" | "parm");
+        let what = if in_curve && kw != "end" {
+            self.curve = None;
+            self.skip_to_end = true;
+            "the curve passed over"
+        } else if kw == "end" {
+            "the curve passed over"
+        } else {
+            "the statement passed over"
+        };
+        self.doc.warnings.push(Warning {
+            line: Some(line),
+            message: format!("{message}: {what}"),
+        });
+    }
+
     fn statement(&mut self, l: &Logical) -> Result<(), Error> {
         let text: &str = &l.text;
         let mut toks = tokens(text);
         let Some((kw_at, kw)) = toks.next() else {
             return Ok(());
         };
+        if self.skip_to_end && matches!(kw, "parm" | "end") {
+            self.skip_to_end = kw != "end";
+            return Ok(());
+        }
         let args: Vec<Tok> = toks.collect();
         if let Some(start) = self.in_surface {
             // Inside an unsupported surface: skip to its end.
@@ -510,6 +594,16 @@ impl Reader {
             .map(|&(at, t)| self.index(l, at, t, self.v.len(), "vertex"))
             .collect::<Result<Vec<_>, _>>()?;
         let pts: Vec<DVec3> = idx.iter().map(|i| self.v[*i].truncate()).collect();
+        if let Some(k) = pts.iter().position(|p| !p.is_finite()) {
+            return Err(Self::err(
+                l,
+                args[k].0,
+                format!(
+                    "vertex {} is not finite (a vertex that did not read)",
+                    args[k].1
+                ),
+            ));
+        }
         let segments = pts
             .windows(2)
             .map(|w| Segment::Line([w[0], w[1]]))
@@ -752,6 +846,7 @@ impl Reader {
             .curve_points
             .saturating_add(curve.indices.len().saturating_mul(per_point));
         if self.curve_points > super::MAX_CONTROL_POINTS {
+            self.fatal = true;
             return Err(Error::Syntax {
                 line: curve.line,
                 column: curve.column,

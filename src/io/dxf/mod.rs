@@ -13,7 +13,7 @@ pub(crate) mod tags;
 mod write;
 
 pub use read::read;
-pub use write::{Version, WriteOptions, to_string, write};
+pub use write::{MAX_R12_VERTICES, Version, WriteOptions, to_string, write};
 
 /// How deep block references may nest before the reader skips one (a cycle is found as
 /// soon as it closes).

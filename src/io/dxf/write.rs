@@ -73,6 +73,11 @@ impl WriteOptions {
     }
 }
 
+/// The most vertices the R12 polylines standing for curves (splines and ellipses) may have
+/// in one document: 2^21 (about 100 MB of DXF). The writer estimates the count before it
+/// flattens anything and fails past it.
+pub const MAX_R12_VERTICES: usize = 1 << 21;
+
 /// The comment that carries a unit DXF has no `$INSUNITS` code for (or any unit, in R12,
 /// which has no `$INSUNITS`), read back by [`super::read()`]: `999` then
 /// `batten:frame unit <symbol>`.
@@ -149,6 +154,7 @@ pub fn to_string(
         },
         join: size * 1e-9,
         flattened: 0,
+        vertices: 0,
         unhatched: 0,
         layers: Layers::new(r12),
         linetypes: BTreeMap::new(),
@@ -342,8 +348,9 @@ struct Writer {
     tolerance: f64,
     /// Segments whose ends are this close are written as one entity.
     join: f64,
-    /// Curves flattened for R12.
+    /// Curves flattened for R12, and their vertices.
     flattened: usize,
+    vertices: usize,
     /// HATCH boundaries written as curves.
     unhatched: usize,
     layers: Layers,
@@ -657,11 +664,22 @@ impl Writer {
 
     /// A polyline standing for a curve (R12), within the tolerance.
     fn flattened(&mut self, segs: &[Segment], style: &Style) -> Result<(), String> {
+        let estimate: f64 = segs
+            .iter()
+            .map(|s| crate::measure::flatten_estimate(s, self.tolerance))
+            .sum();
+        if !(self.vertices as f64 + estimate <= MAX_R12_VERTICES as f64) {
+            return Err(format!(
+                "the R12 polylines for the curves would need more than {MAX_R12_VERTICES} vertices within {}: raise the tolerance, or write R2000, which keeps the curves",
+                fmt_f64(self.tolerance)
+            ));
+        }
         let sub = Subpath::new(segs.to_vec(), false);
         let pts = sub
             .flatten_bounded(self.tolerance)
             .map_err(|e| format!("cannot write this curve as an R12 polyline: {e}"))?;
         self.flattened += 1;
+        self.vertices += pts.len();
         let z = pts[0].z;
         if pts.iter().all(|p| p.z == z) {
             let v: Vec<(DVec2, f64)> = pts.iter().map(|p| (p.truncate(), 0.0)).collect();
