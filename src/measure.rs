@@ -286,6 +286,24 @@ fn distance_to_chord<V: Vector>(p: V, a: V, b: V) -> f64 {
 
 /// The largest distance of a control polygon's interior points from its chord: by the
 /// convex hull property, no point of the curve is farther from the chord.
+/// A deviation bound `f` of control points (given the points and the factor they were
+/// divided by), computed on the points scaled to at most 1 where their magnitude is beyond
+/// 1e100 or below 1e-100: the bounds square coordinates, and at 1e300 a square is infinite
+/// and a quotient by it zero, so an unscaled bound can be finite and wrong (a chord of a
+/// curve that bends by 1e293 was accepted at a tolerance of 1e288). The bound scales with
+/// the points. Infinite only for points that are not finite.
+fn finite_deviation<V: Vector>(p: &[V], f: impl Fn(&[V], f64) -> f64) -> f64 {
+    let s = p.iter().fold(0.0f64, |m, q| m.max(q.max_abs()));
+    if (1e-100..=1e100).contains(&s) || s == 0.0 {
+        return f(p, 1.0);
+    }
+    if !s.is_finite() {
+        return f64::INFINITY;
+    }
+    let scaled: Vec<V> = p.iter().map(|q| *q * (1.0 / s)).collect();
+    f(&scaled, s) * s
+}
+
 fn hull_deviation<V: Vector>(p: &[V]) -> f64 {
     let (a, b) = (p[0], p[p.len() - 1]);
     p[1..p.len() - 1]
@@ -451,8 +469,10 @@ fn flatten_piece<V: Vector>(
 ) {
     let h = b.t - a.t;
     let piece = [a.p, a.p + a.d * (h / 3.0), b.p - b.d * (h / 3.0), b.p];
-    let dev = cubic_deviation(&piece, tolerance);
-    if dev <= tolerance || depth >= 24 || h <= 1e-15 {
+    let dev = finite_deviation(&piece, |p, scale| {
+        <&[V; 4]>::try_from(p).map_or(f64::INFINITY, |p| cubic_deviation(p, tolerance / scale))
+    });
+    if dev <= tolerance || depth >= 24 || h <= 1e-15 || !dev.is_finite() {
         out.push(b.p);
         return;
     }
@@ -510,8 +530,8 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
     let mut stack: Vec<(f64, f64, u32)> = vec![(0.0, 1.0, 0)];
     while let Some((t0, t1, depth)) = stack.pop() {
         let piece = curve.subsegment(t0, t1);
-        let dev = hull_deviation(piece.points());
-        if dev <= tolerance || depth >= 40 || t1 - t0 <= 1e-15 {
+        let dev = finite_deviation(piece.points(), |p, _| hull_deviation(p));
+        if dev <= tolerance || depth >= 40 || t1 - t0 <= 1e-15 || !dev.is_finite() {
             out.push(if t1 == 1.0 { last } else { piece.end() });
             continue;
         }

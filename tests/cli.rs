@@ -1089,3 +1089,98 @@ fn convert_writes_dxf_r2000_and_r12() {
     assert_eq!(io::read_file(&r12, None).unwrap().frame.unit, io::Unit::Mm);
     no_temp_files(&d);
 }
+
+/// The class of inputs that once ran for minutes: one coordinate of 1e20 (also 1e300 and a
+/// subnormal) in an OBJ rational Bezier curve, an OBJ trimming curve, an SVG cubic and an
+/// SVG arc. Each converts to every output format, plain and with --flatten, --fit,
+/// --enforce and R12 DXF, ending with exit 0 or 1 (and a message for 1). A run that takes
+/// over 10 s is killed and fails the test; the slowest run is printed.
+#[test]
+fn hostile_magnitudes_convert_with_bounded_work() {
+    let d = scratch("hostile");
+    let mut inputs = Vec::new();
+    for x in ["99999999999999999999", "1e300", "5e-324"] {
+        let files = [
+            (
+                "rat.obj",
+                format!(
+                    "v 0 0 0 1\nv {x} 1 0 0.7\nv 2 0 0 1\ncstype rat bezier\ndeg 2\ncurv 0 1 1 2 3\nparm u 0 1\nend\n"
+                ),
+            ),
+            (
+                "trim.obj",
+                format!(
+                    "vp 0 0\nvp {x} 1\nvp 1 1\ncstype bezier\ndeg 2\ncurv2 1 2 3\nparm u 0 1\nend\nv 0 0 0\nv 1 0 0\nl 1 2\n"
+                ),
+            ),
+            (
+                "cubic.svg",
+                format!(
+                    "<svg xmlns='http://www.w3.org/2000/svg'><path d='M0 0 C {x} 1 2 3 4 5 L 7 8'/></svg>"
+                ),
+            ),
+            (
+                "arc.svg",
+                format!(
+                    "<svg xmlns='http://www.w3.org/2000/svg'><path d='M0 0 A {x} 5 0 1 1 4 5 L 0 9'/></svg>"
+                ),
+            ),
+        ];
+        for (name, text) in files {
+            let f = d.join(format!("{x}-{name}"));
+            std::fs::write(&f, text).unwrap();
+            inputs.push(f);
+        }
+    }
+    let mut slowest = (std::time::Duration::ZERO, String::new());
+    for f in &inputs {
+        for out in ["svg", "obj", "glb", "dxf"] {
+            for opts in [
+                &[][..],
+                &["--flatten", "0.01"],
+                &["--fit", "0.01"],
+                &["--enforce", "g1"],
+                &["--dxf-version", "r12"],
+            ] {
+                let o = d.join(format!("out.{out}"));
+                let mut args = vec!["convert", s(f), "-o", s(&o), "--force", "-q"];
+                args.extend_from_slice(opts);
+                let start = std::time::Instant::now();
+                let mut child = bin()
+                    .args(&args)
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap();
+                let status = loop {
+                    if let Some(st) = child.try_wait().unwrap() {
+                        break st;
+                    }
+                    if start.elapsed() > std::time::Duration::from_secs(10) {
+                        child.kill().unwrap();
+                        panic!("{args:?} ran over 10 s");
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                };
+                let took = start.elapsed();
+                let mut err = String::new();
+                std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+                match status.code() {
+                    Some(0) => {}
+                    Some(1) => {
+                        assert!(!err.trim().is_empty(), "{args:?}: exit 1 without a message")
+                    }
+                    c => panic!("{args:?}: exit {c:?}: {err}"),
+                }
+                if took > slowest.0 {
+                    slowest = (took, format!("{args:?}"));
+                }
+            }
+        }
+    }
+    println!(
+        "{} runs; the slowest took {:?}: {}",
+        inputs.len() * 20,
+        slowest.0,
+        slowest.1
+    );
+}

@@ -305,3 +305,44 @@ fn arc_bounds_with_a_start_far_from_zero() {
         }
     }
 }
+
+/// Control points near the top of the f64 range: the deviation bounds overflow at their
+/// own magnitude (squares of 1e300), and an infinite bound never met the tolerance, so the
+/// flattener subdivided for ever. Scaled, the bound is finite: the polyline is short and
+/// within the tolerance, for cubics and for higher degrees.
+#[test]
+fn flattening_at_1e300_terminates_within_its_tolerance() {
+    let p = |x: f64, y: f64| DVec2::new(x, y);
+    for pts in [
+        vec![p(0.0, 0.0), p(1e300, 1.0), p(2.0, 3e299), p(4e299, 5.0)],
+        vec![
+            p(0.0, 0.0),
+            p(1e300, 1.0),
+            p(2.0, 3e299),
+            p(-4e299, 5.0),
+            p(3e299, 3e299),
+        ],
+    ] {
+        let tol = 1e288;
+        let mut out = vec![pts[0]];
+        flatten_bezier(&pts, tol, &mut out);
+        // No more chords than uniform subdivision provably needs.
+        let seg =
+            Segment::Bezier(Bezier::new(pts.iter().map(|v| v.extend(0.0)).collect()).unwrap());
+        let uniform = batten::measure::flatten_estimate(&seg, tol);
+        assert!(
+            (out.len() - 1) as f64 <= uniform,
+            "{} chords, uniform {uniform}",
+            out.len() - 1
+        );
+        let curve = Bezier::new(pts.clone()).unwrap();
+        // Distances measured at a scale where their squares do not overflow.
+        let s = 1e-290;
+        let scaled: Vec<DVec2> = out.iter().map(|v| *v * s).collect();
+        for k in 0..=16 {
+            let q = curve.eval(k as f64 / 16.0);
+            let d = distance_to_polyline(q * s, &scaled) / s;
+            assert!(d <= tol * (1.0 + 1e-9), "degree {}: {d:e}", pts.len() - 1);
+        }
+    }
+}
