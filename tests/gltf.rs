@@ -283,9 +283,16 @@ fn cubicspline_sampler_matches_the_specification_formula() {
     assert_eq!(sub.segments.len(), 3);
     let knots: Vec<f64> = times.iter().map(|&t| t as f64).collect();
     assert_eq!(sub.knots().unwrap(), &knots[..]);
+    let worst = hermite_worst(sub, &knots, &outputs);
+    assert!(worst < 1e-12, "worst {worst}");
+}
+
+/// The largest distance between a subpath read from a CUBICSPLINE sampler and the glTF 2.0
+/// specification's formula (Appendix C, "Interpolation", cubic spline) for its keys.
+fn hermite_worst(sub: &batten::Subpath, knots: &[f64], outputs: &[[f32; 3]]) -> f64 {
     let v3 = |a: [f32; 3]| DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64);
     let mut worst = 0.0f64;
-    for k in 0..3 {
+    for k in 0..knots.len() - 1 {
         let td = knots[k + 1] - knots[k];
         let (vk, bk) = (v3(outputs[3 * k + 1]), v3(outputs[3 * k + 2]));
         let (ak1, vk1) = (v3(outputs[3 * k + 3]), v3(outputs[3 * k + 4]));
@@ -300,6 +307,53 @@ fn cubicspline_sampler_matches_the_specification_formula() {
             worst = worst.max((sub.segments[k].eval(t) - spec).length());
         }
     }
+    worst
+}
+
+/// magnum's test files have one accessor with `count: 0` beside good animations. Lenient
+/// reading (the default) keeps the good CUBICSPLINE path, exactly as the specification's
+/// formula gives it, with one warning naming `accessors[2].count`; strict reading refuses
+/// the file there.
+#[test]
+fn a_count_zero_accessor_leaves_the_good_animations() {
+    let times = [0.0f32, 0.5, 2.0, 2.25];
+    let mut rng = Rng(0x9E3779B97F4A7C15);
+    let mut r = || rng.range(-10.0, 10.0) as f32;
+    let outputs: Vec<[f32; 3]> = (0..12).map(|_| [r(), r(), r()]).collect();
+    let mut doc: Value = serde_json::from_slice(&cubicspline_doc(&times, &outputs)).unwrap();
+    doc["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"name": "empty"}));
+    doc["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"componentType": 5126, "count": 0, "type": "VEC3"}));
+    doc["animations"].as_array_mut().unwrap().push(json!({
+        "name": "nothing",
+        "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}],
+        "samplers": [{"input": 0, "output": 2, "interpolation": "LINEAR"}]}));
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let strict = ReadOptions {
+        strict: true,
+        ..ReadOptions::default()
+    };
+    match gltf::read(&bytes, &strict) {
+        Err(batten::io::Error::Invalid { json_path, .. }) => {
+            assert_eq!(json_path, "accessors[2].count")
+        }
+        other => panic!("{other:?}"),
+    }
+    let d = gltf::read(&bytes, &ReadOptions::default()).unwrap();
+    let named: Vec<_> = d
+        .warnings
+        .iter()
+        .filter(|w| w.message.contains("accessors[2].count"))
+        .collect();
+    assert_eq!(named.len(), 1, "{:?}", d.warnings);
+    assert_eq!(d.paths.len(), 1);
+    let knots: Vec<f64> = times.iter().map(|&t| t as f64).collect();
+    let worst = hermite_worst(&d.paths[0].subpaths[0], &knots, &outputs);
     assert!(worst < 1e-12, "worst {worst}");
 }
 

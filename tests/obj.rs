@@ -713,3 +713,50 @@ fn continuation_comments_and_unknown_statements() {
     assert!(w.iter().any(|m| m.contains("surf")), "{w:?}");
     let _ = Segment::line(DVec3::ZERO, DVec3::X);
 }
+
+/// A bad curve among good ones: lenient reading (the default) keeps the good curves and
+/// polylines as the file says them, with one warning naming the bad curve's line; a bad
+/// vertex keeps its index, and the element that uses it is passed over too. Strict reading
+/// stops at the first problem.
+#[test]
+fn a_bad_curve_among_good_ones_is_passed_over_alone() {
+    let text = "v 0 0 0\nv 1 1 0\nv 2 0 0\nv 3 x 0\nv 4 0 0\n\
+                cstype bezier\ndeg 2\ncurv 0 1 1 2 3\nparm u 0 1\nend\n\
+                curv 0 1 1 2\nparm u 0 1\nend\n\
+                curv 0 1 3 4 5\nparm u 0 1\nend\n\
+                l 1 3 5\nl 2 4\n";
+    let strict = obj::read_with(text, &obj::ReadOptions::strict(true));
+    assert!(
+        matches!(strict, Err(Error::Syntax { line: 4, .. })),
+        "{strict:?}"
+    );
+    let d = obj::read(text).unwrap();
+    let lines: Vec<Option<usize>> = d.warnings.iter().map(|w| w.line).collect();
+    // Line 4: the vertex; 11: the curve with 2 points for degree 2; 14: the curve that
+    // uses vertex 4; 18: the polyline that uses it.
+    assert_eq!(
+        lines,
+        [Some(4), Some(11), Some(14), Some(18)],
+        "{:?}",
+        d.warnings
+    );
+    // Kept: the first curve (vertices 1 2 3) and the polyline 1 3 5, exactly.
+    assert_eq!(d.paths.len(), 2, "{:?}", d.paths);
+    let c = &d.paths[0].subpaths[0].segments[0];
+    assert_eq!(
+        c.control_points().unwrap(),
+        [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(2.0, 0.0, 0.0)
+        ]
+    );
+    assert_eq!(
+        d.paths[1].subpaths[0].polyline_points().unwrap(),
+        [
+            DVec3::ZERO,
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(4.0, 0.0, 0.0)
+        ]
+    );
+}
