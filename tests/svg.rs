@@ -832,3 +832,33 @@ proptest! {
         prop_assert_eq!(got.to_bits(), want.to_bits(), "{}", text);
     }
 }
+
+/// A bad path among good ones: lenient reading (the default) keeps the good paths whole and
+/// what precedes the error in the bad one, with one warning on its line; strict stops there.
+#[test]
+fn a_bad_path_among_good_ones_is_kept_up_to_its_error() {
+    let text = "<svg xmlns='http://www.w3.org/2000/svg'>\n\
+                <path d='M 0 0 L 10 0'/>\n\
+                <path d='M 0 5 L 10 5 L 3 # 4'/>\n\
+                <path d='M 0 9 C 1 1 2 2 3 3'/>\n</svg>";
+    let strict = ReadOptions {
+        strict: true,
+        ..ReadOptions::default()
+    };
+    assert!(matches!(
+        svg::read(text, &strict),
+        Err(Error::Syntax { line: 3, .. })
+    ));
+    let d = svg::read(text, &ReadOptions::default()).unwrap();
+    assert_eq!(d.paths.len(), 3);
+    assert_eq!(d.warnings.len(), 1, "{:?}", d.warnings);
+    assert_eq!(d.warnings[0].line, Some(3));
+    // The bad path keeps its first line, exactly as written.
+    let kept = &d.paths[1].subpaths[0].segments;
+    assert_eq!(kept.len(), 1);
+    assert_eq!(
+        kept[0],
+        Segment::Line([DVec3::new(0.0, 5.0, 0.0), DVec3::new(10.0, 5.0, 0.0)])
+    );
+    assert_eq!(d.paths[2].subpaths[0].segments.len(), 1);
+}
