@@ -48,6 +48,8 @@
 //! - [`measure`]: arc length, nearest point, bounds, flattening.
 
 #![warn(missing_docs)]
+// Dev-dependencies are linked into the unit tests too, so the lint is off there.
+#![cfg_attr(not(test), warn(unused_crate_dependencies))]
 // `!(x > 0.0)` is deliberate where it appears: unlike `x <= 0.0` it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
@@ -58,6 +60,7 @@ pub mod clean;
 pub mod continuity;
 mod dd;
 pub mod error;
+#[cfg(feature = "fill")]
 pub mod fill;
 pub mod fit;
 pub mod io;
@@ -72,6 +75,8 @@ pub use basis::{Basis, Conversion, CustomBasis, Matrix4, T_BH, T_CH, Tension};
 pub use bezier::{Bezier, CubicBez, RationalBezier};
 pub use bspline::BSpline;
 pub use error::{Error, Result};
+/// The f64 vector library batten's types are built on.
+pub use glam;
 pub use lagrange::Lagrange;
 pub use path::{Arc, CurveKind, CurveSource, Path, Segment, Subpath};
 pub use vector::{DVec2, DVec3, DVec4, Homogeneous, Vector};

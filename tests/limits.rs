@@ -254,19 +254,7 @@ fn file_size_for_in_memory_reads() {
         }
         std::fs::remove_file(&p).unwrap();
     }
-    // The command line says the same, naming the file.
-    let p = dir.join("big.svg");
-    std::fs::File::create(&p)
-        .unwrap()
-        .set_len(io::MAX_INPUT_BYTES + 1)
-        .unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_batten"))
-        .args(["inspect", p.to_str().unwrap()])
-        .output()
-        .unwrap();
-    std::fs::remove_file(&p).unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("big.svg: 1073741825 bytes"));
+    // The command says the same: cli/tests/cli.rs.
 }
 
 fn zigzag(n_edges: usize, f: impl Fn(usize) -> DVec3) -> Subpath {

@@ -1,10 +1,14 @@
 //! Layer 6: readers and writers, one module per format. They translate between a file and
 //! the model in [`crate::path`]; no geometry algorithm lives here.
 
+#[cfg(feature = "dxf")]
 pub mod dxf;
 pub mod frame;
+#[cfg(feature = "gltf")]
 pub mod gltf;
+#[cfg(feature = "obj")]
 pub mod obj;
+#[cfg(feature = "svg")]
 pub mod svg;
 
 pub use frame::{Frame, Unit};
@@ -106,6 +110,7 @@ impl From<std::io::Error> for Error {
 
 /// Formats a number so that it reads back as the same f64, in the shortest form: plain
 /// digits for ordinary magnitudes, an exponent for very large or small ones.
+#[allow(dead_code)] // not every format is built
 pub(crate) fn fmt_f64(x: f64) -> String {
     let a = x.abs();
     if x == 0.0 || (1e-5..1e16).contains(&a) {
@@ -121,6 +126,7 @@ pub(crate) fn fmt_f64(x: f64) -> String {
 pub const MAX_CONTROL_POINTS: usize = 1 << 24;
 
 /// How many control points a segment holds (lines 2, arcs 3 as a rational quadratic).
+#[allow(dead_code)] // not every format is built
 pub(crate) fn control_point_count(s: &crate::path::Segment) -> usize {
     use crate::path::Segment;
     match s {
@@ -179,8 +185,23 @@ impl Format {
 }
 
 /// The largest input [`read_bytes`] and [`read_file`] accept: 1 GiB (as glTF's
-/// [`gltf::MAX_FILE_BYTES`]).
-pub const MAX_INPUT_BYTES: u64 = gltf::MAX_FILE_BYTES;
+/// `gltf::MAX_FILE_BYTES`).
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
+
+/// The error for a format this build of the library was compiled without.
+#[allow(dead_code)]
+fn not_built(format: Format) -> Error {
+    Error::Unrepresentable {
+        path: 0,
+        message: format!(
+            "batten was built without the `{}` feature",
+            match format {
+                Format::Glb => "gltf",
+                f => f.extension(),
+            }
+        ),
+    }
+}
 
 /// Reads a document in the given format. `base_dir` is where glTF's external buffers are
 /// looked up. Every format follows one policy: lenient by default (an element that breaks
@@ -201,7 +222,9 @@ pub fn read_bytes(
             ),
         });
     }
+    #[allow(unreachable_patterns)]
     match format {
+        #[cfg(feature = "svg")]
         Format::Svg => {
             let text = std::str::from_utf8(bytes).map_err(|e| Error::Syntax {
                 line: 1 + bytes[..e.valid_up_to()]
@@ -217,7 +240,9 @@ pub fn read_bytes(
             })?;
             svg::read(text, &svg::ReadOptions::strict(strict))
         }
+        #[cfg(feature = "obj")]
         Format::Obj => obj::read_bytes_with(bytes, &obj::ReadOptions::strict(strict)),
+        #[cfg(feature = "dxf")]
         Format::Dxf => dxf::read(
             bytes,
             &dxf::ReadOptions {
@@ -225,6 +250,7 @@ pub fn read_bytes(
                 ..Default::default()
             },
         ),
+        #[cfg(feature = "gltf")]
         Format::Gltf | Format::Glb => gltf::read(
             bytes,
             &gltf::ReadOptions {
@@ -233,6 +259,10 @@ pub fn read_bytes(
                 ..gltf::ReadOptions::default()
             },
         ),
+        _ => {
+            let _ = (base_dir, strict);
+            Err(not_built(format))
+        }
     }
 }
 
@@ -262,13 +292,17 @@ pub fn read_file(path: &std::path::Path, format: Option<Format>) -> Result<Docum
 #[derive(Clone, Debug, Default)]
 pub struct WriteOptions {
     /// For SVG.
+    #[cfg(feature = "svg")]
     pub svg: svg::WriteOptions,
     /// For OBJ.
+    #[cfg(feature = "obj")]
     pub obj: obj::WriteOptions,
     /// For glTF and GLB (the layout is chosen by the format: GLB binary, glTF with its
     /// buffer embedded, so that one file holds everything).
+    #[cfg(feature = "gltf")]
     pub gltf: gltf::WriteOptions,
     /// For DXF.
+    #[cfg(feature = "dxf")]
     pub dxf: dxf::WriteOptions,
 }
 
@@ -276,25 +310,31 @@ pub struct WriteOptions {
 /// writer gave. Each writer maps the paths from the document's frame to its format's: SVG
 /// y down (the file's own coordinates when the document came from SVG), OBJ the model
 /// frame, glTF the model frame in metres.
+#[allow(unreachable_code)] // built without any format, every arm returns an error
 pub fn write_bytes(
     doc: &Document,
     format: Format,
     opts: &WriteOptions,
 ) -> Result<(Vec<u8>, Vec<Warning>), Error> {
     let (paths, frame) = (&doc.paths[..], &doc.frame);
+    #[allow(unreachable_patterns)]
     Ok(match format {
+        #[cfg(feature = "svg")]
         Format::Svg => {
             let (text, warnings) = svg::to_string(paths, frame, &opts.svg)?;
             (text.into_bytes(), warnings)
         }
+        #[cfg(feature = "obj")]
         Format::Obj => (
             obj::to_string(paths, frame, &opts.obj)?.into_bytes(),
             Vec::new(),
         ),
+        #[cfg(feature = "dxf")]
         Format::Dxf => {
             let (text, warnings) = dxf::to_string(paths, frame, &opts.dxf)?;
             (text.into_bytes(), warnings)
         }
+        #[cfg(feature = "gltf")]
         Format::Gltf | Format::Glb => {
             let mut o = opts.gltf.clone();
             o.layout = if format == Format::Glb {
@@ -306,6 +346,10 @@ pub fn write_bytes(
                 let out = gltf::write(paths, frame, &o)?;
                 (out.main, out.warnings)
             }
+        }
+        _ => {
+            let _ = (paths, frame, opts);
+            return Err(not_built(format));
         }
     })
 }

@@ -1681,6 +1681,7 @@ fn homog(p: &[DVec3]) -> Bezier<DVec4> {
 
 /// A triangle mesh as OBJ `v` and `f` lines under `o name`, with relative (negative)
 /// indices, so that it can follow any OBJ text (e.g. [`to_string`]'s) unchanged.
+#[cfg(feature = "fill")]
 pub fn mesh_to_string(mesh: &crate::fill::Mesh, name: Option<&str>) -> String {
     let mut s = String::new();
     if let Some(n) = name {

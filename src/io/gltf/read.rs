@@ -17,7 +17,7 @@ use std::path::PathBuf;
 
 /// The largest file [`read_file`] loads into memory (and the largest external buffer it
 /// loads): 1 GiB.
-pub const MAX_FILE_BYTES: u64 = 1 << 30;
+pub const MAX_FILE_BYTES: u64 = crate::io::MAX_INPUT_BYTES;
 
 /// The most components an accessor without a buffer view (all zeros, possibly with sparse
 /// substitutions) may declare: 2^24. Such an accessor has no data to check its count

@@ -9,7 +9,7 @@ use std::process::{Command, Output, Stdio};
 
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_batten"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     c.env_remove("BATTEN_FAIL_WRITE_AFTER");
     c
 }
@@ -38,7 +38,8 @@ fn with_stdin(args: &[&str], file: &str) -> Output {
         .spawn()
         .unwrap();
     use std::io::Write;
-    let bytes = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join(file)).unwrap();
+    let bytes =
+        std::fs::read(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(file)).unwrap();
     child.stdin.take().unwrap().write_all(&bytes).unwrap();
     child.wait_with_output().unwrap()
 }
@@ -69,7 +70,7 @@ fn read(p: &Path) -> Document {
 
 fn sample(rel: &str) -> Document {
     read(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
+        &Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .join("formats")
             .join(rel),
     )
@@ -222,7 +223,7 @@ fn enforce_then_require_passes_on_every_sample_with_corners_kept() {
     let mut samples = Vec::new();
     for dir in ["svg", "obj", "gltf"] {
         for e in std::fs::read_dir(
-            Path::new(env!("CARGO_MANIFEST_DIR"))
+            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
                 .join("formats")
                 .join(dir),
         )
@@ -390,7 +391,8 @@ fn check_schema(v: &Value, schema: &Value, at: &str) {
 fn inspect_json_follows_its_schema() {
     let schema: Value = serde_json::from_str(
         &std::fs::read_to_string(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("schema/inspect.schema.json"),
+            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+                .join("schema/inspect.schema.json"),
         )
         .unwrap(),
     )
@@ -832,7 +834,11 @@ fn outputs_are_atomic_and_inputs_protected() {
     no_temp_files(&d);
     // The input is never written over, unless --force.
     let copy = d.join("copy.obj");
-    std::fs::copy("formats/obj/wave.obj", &copy).unwrap();
+    std::fs::copy(
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("formats/obj/wave.obj"),
+        &copy,
+    )
+    .unwrap();
     let original = std::fs::read(&copy).unwrap();
     let o = run(&["convert", s(&copy), "-o", s(&copy), "--basis", "bezier"]);
     assert_eq!(o.status.code(), Some(1));
@@ -1016,7 +1022,7 @@ fn inspect_names_a_bspline_with_its_knots() {
     assert_eq!(b["knots"][1]["multiplicity"], 2);
     assert_eq!(b["knots"][1]["guaranteed"], "C1");
     // The table names it too.
-    let out = Command::new(env!("CARGO_BIN_EXE_batten"))
+    let out = bin()
         .args(["inspect", "formats/obj/nurbs.obj"])
         .output()
         .unwrap();
@@ -1182,5 +1188,24 @@ fn hostile_magnitudes_convert_with_bounded_work() {
         inputs.len() * 20,
         slowest.0,
         slowest.1
+    );
+}
+
+/// An input over `io::MAX_INPUT_BYTES` is refused by name, before it is read.
+#[test]
+fn inputs_over_the_limit_are_refused_by_name() {
+    let d = scratch("big");
+    let p = d.join("big.svg");
+    std::fs::File::create(&p)
+        .unwrap()
+        .set_len(io::MAX_INPUT_BYTES + 1)
+        .unwrap();
+    let o = run(&["inspect", s(&p)]);
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("big.svg: 1073741825 bytes"),
+        "{}",
+        stderr(&o)
     );
 }

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn obj_files() -> Vec<PathBuf> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let mut files: Vec<PathBuf> = Vec::new();
     let mut dirs = vec![root.join("formats/obj")];
     match std::env::var_os("BATTEN_CORPUS").map(PathBuf::from) {

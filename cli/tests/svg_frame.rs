@@ -9,7 +9,7 @@ use std::path::{Path as FsPath, PathBuf};
 use std::process::Command;
 
 fn sample() -> PathBuf {
-    FsPath::new(env!("CARGO_MANIFEST_DIR")).join("formats/svg/drawing-mm.svg")
+    FsPath::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("formats/svg/drawing-mm.svg")
 }
 
 fn scratch(name: &str) -> PathBuf {
