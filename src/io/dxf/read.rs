@@ -42,6 +42,27 @@ impl<'t, 'a> Entity<'t, 'a> {
         self.first(code).map(|t| t.text().into_owned())
     }
 
+    /// The first groups of the codes every entity may have (5 handle, 6 linetype, 8 layer,
+    /// 60 visibility, 62 colour, 67 space), found in one pass over the entity.
+    fn common(&self) -> Common<'t, 'a> {
+        let mut c = Common::default();
+        for t in &self.tags[1..] {
+            let slot = match t.code {
+                5 => &mut c.handle,
+                6 => &mut c.linetype,
+                8 => &mut c.layer,
+                60 => &mut c.visibility,
+                62 => &mut c.color,
+                67 => &mut c.space,
+                _ => continue,
+            };
+            if slot.is_none() {
+                *slot = Some(t);
+            }
+        }
+        c
+    }
+
     /// The point of codes `c`, `c + 10`, `c + 20` (z 0 when absent); `None` when x or y is
     /// missing or not a finite number.
     fn point(&self, c: i32) -> Option<DVec3> {
@@ -60,6 +81,17 @@ impl<'t, 'a> Entity<'t, 'a> {
             Some(n) => n.try_normalize(),
         }
     }
+}
+
+/// An entity's common groups ([`Entity::common`]).
+#[derive(Default)]
+struct Common<'t, 'a> {
+    handle: Option<&'t Tag<'a>>,
+    linetype: Option<&'t Tag<'a>>,
+    layer: Option<&'t Tag<'a>>,
+    visibility: Option<&'t Tag<'a>>,
+    color: Option<&'t Tag<'a>>,
+    space: Option<&'t Tag<'a>>,
 }
 
 /// The OCS of an extrusion direction, as the map from object to world coordinates (the
@@ -371,7 +403,10 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
         while k < ents.len() {
             let e = ents[k];
             let kind = e.kind();
-            if depth == 0 && !self.opts.paper_space && e.int(67) == Some(1) {
+            if depth == 0
+                && !self.opts.paper_space
+                && e.common().space.and_then(Tag::int) == Some(1)
+            {
                 self.paper += 1;
                 k += 1;
                 continue;
@@ -1040,7 +1075,9 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
             subpaths.iter().map(|s| s.transformed(&m)).collect()
         };
         let kind = e.kind().into_owned();
-        let mut layer = e.text(8).unwrap_or_else(|| "0".into());
+        let common = e.common();
+        let text = |t: Option<&Tag>| t.map(|t| t.text().into_owned());
+        let mut layer = text(common.layer).unwrap_or_else(|| "0".into());
         if layer == "0" {
             if let Some(l) = inherited {
                 layer = l.to_string();
@@ -1054,13 +1091,17 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
             // A hatch's boundary: marked, with its pattern (SOLID for a fill).
             metadata.push(("dxf:hatch".into(), e.text(2).unwrap_or_default()));
         }
-        for (code, key) in [(62, "dxf:color"), (6, "dxf:linetype"), (5, "dxf:handle")] {
-            if let Some(v) = e.text(code) {
+        for (tag, key) in [
+            (common.color, "dxf:color"),
+            (common.linetype, "dxf:linetype"),
+            (common.handle, "dxf:handle"),
+        ] {
+            if let Some(v) = text(tag) {
                 metadata.push((key.into(), v));
             }
         }
         // Group 60: the entity's own visibility (R13 and later).
-        let invisible = e.int(60) == Some(1);
+        let invisible = common.visibility.and_then(Tag::int) == Some(1);
         if invisible {
             metadata.push(("dxf:hidden".into(), "invisible".into()));
         }
@@ -1076,7 +1117,7 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                     .into(),
                 ));
             }
-            if e.first(62).is_none() {
+            if common.color.is_none() {
                 if let Some(c) = l.color {
                     metadata.push(("dxf:layer-color".into(), c.abs().to_string()));
                 }
