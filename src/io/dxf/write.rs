@@ -50,7 +50,8 @@ pub struct WriteOptions {
     pub version: Version,
     /// For R12 only: how far the polylines that stand for ellipses and splines may deviate
     /// from the curves, absolute, in the document's unit (default 1e-3). It is raised to
-    /// 1e-12 of the drawing's size where it is smaller, so that the work stays bounded.
+    /// 1e-9 of the drawing's size where it is smaller (with a warning), so that the work
+    /// stays bounded: a full circle then takes at most about 70,000 chords.
     pub tolerance: f64,
 }
 
@@ -72,6 +73,9 @@ impl WriteOptions {
         }
     }
 }
+
+/// The smallest R12 flattening tolerance, relative to the drawing's size.
+const TOLERANCE_FLOOR: f64 = 1e-9;
 
 /// The most vertices the R12 polylines standing for curves (splines and ellipses) may have
 /// in one document: 2^21 (about 100 MB of DXF). The writer estimates the count before it
@@ -148,9 +152,9 @@ pub fn to_string(
         owner: String::new(),
         warnings: Vec::new(),
         tolerance: if opts.tolerance > 0.0 {
-            opts.tolerance.max(size * 1e-12)
+            opts.tolerance.max(size * TOLERANCE_FLOOR)
         } else {
-            size * 1e-12
+            size * TOLERANCE_FLOOR
         },
         join: size * 1e-9,
         flattened: 0,
@@ -198,10 +202,18 @@ pub fn to_string(
     }
     if w.flattened > 0 {
         let tol = w.tolerance;
+        let raised = if tol > opts.tolerance {
+            format!(
+                " (raised from {}: at least {TOLERANCE_FLOOR:e} of the drawing's size)",
+                fmt_f64(opts.tolerance)
+            )
+        } else {
+            String::new()
+        };
         w.warnings.push(Warning {
             line: None,
             message: format!(
-                "R12 has no SPLINE and no ELLIPSE: {} curves written as polylines within {}",
+                "R12 has no SPLINE and no ELLIPSE: {} curves written as polylines within {}{raised}",
                 w.flattened,
                 fmt_f64(tol)
             ),
