@@ -704,3 +704,37 @@ fn r12_gets_polylines_within_the_tolerance_and_keeps_the_unit() {
         "hidden layer"
     );
 }
+
+/// A Bezier chain whose pieces meet within the drawing's tolerance (1e-9 of a 1e6 drawing)
+/// but not within their own (1e-9 of a chain of size 1): written as one SPLINE per piece,
+/// not refused.
+#[test]
+fn a_chain_with_a_gap_below_the_drawing_tolerance_is_written_piece_by_piece() {
+    let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+    let a = Bezier::new(vec![p(0.0, 0.0), p(0.3, 0.5), p(0.6, 0.5), p(1.0, 0.0)]).unwrap();
+    let b = Bezier::new(vec![p(1.0, 1e-7), p(1.3, -0.5), p(1.6, -0.5), p(2.0, 0.0)]).unwrap();
+    let doc = Document {
+        paths: vec![
+            path(
+                vec![Subpath::new(
+                    vec![Segment::Bezier(a), Segment::Bezier(b)],
+                    false,
+                )],
+                &[],
+            ),
+            path(
+                vec![Subpath::new(
+                    vec![Segment::Line([p(0.0, 0.0), p(1e6, 0.0)])],
+                    false,
+                )],
+                &[],
+            ),
+        ],
+        warnings: Vec::new(),
+        frame: Frame::model(Unit::Mm, None),
+    };
+    let (bytes, _) = dxf_bytes(&doc, dxf::Version::R2000);
+    let back = strict_read(&bytes).unwrap();
+    assert_eq!(back.paths.len(), 3, "two SPLINEs and the LINE");
+    same_curves(&doc, &back, 1e-12 * size(&doc)).unwrap();
+}

@@ -846,7 +846,18 @@ impl Writer {
             })
             .collect();
         let breaks: Vec<f64> = (0..=pieces.len()).map(|i| i as f64).collect();
-        let b = BSpline::from_bezier(&pieces, &breaks).map_err(|e| e.to_string())?;
+        let b = match BSpline::from_bezier(&pieces, &breaks) {
+            Ok(b) => b,
+            // The pieces meet within the drawing's tolerance but not within the chain's
+            // own (a small chain far from the rest): one SPLINE per piece.
+            Err(_) if pieces.len() > 1 => {
+                for s in segs {
+                    self.beziers(std::slice::from_ref(s), style)?;
+                }
+                return Ok(());
+            }
+            Err(e) => return Err(e.to_string()),
+        };
         let size = b.hull_size();
         let b = if pieces.len() > 1 {
             b.remove_knots(1e-13 * size)
