@@ -175,12 +175,17 @@ fn same_shape(a: &[Path], b: &[Path], rel: f64, what: &str) {
 
 /// Parse, write, parse again, compare: SVG path data through the SVG writer, and OBJ
 /// through the OBJ writer in each path's own type.
-/// Writes the paths as DXF R2000 and R12; what is written must read back strictly, with
-/// as many paths as entities were written for.
+/// Writes the paths as DXF R2000 and R12; what is written must read back strictly. R12
+/// flattens at 1e-6 of the paths' scale: at the absolute default (1e-3) a 44-byte elliptic
+/// arc spanning 68,050 units takes about 40,000 chords (2 MB of R12), 0.07 s in a release
+/// build but over the 1 s limit under the fuzzer's instrumentation (kept in
+/// regressions/roundtrip).
 fn dxf_back(paths: &[Path], frame: &batten::io::Frame) {
     use batten::io::dxf;
     for v in [dxf::Version::R2000, dxf::Version::R12] {
-        if let Ok((text, _)) = dxf::to_string(paths, frame, &dxf::WriteOptions::version(v)) {
+        let mut opts = dxf::WriteOptions::version(v);
+        opts.tolerance = (scale(paths) * 1e-6).max(1e-3);
+        if let Ok((text, _)) = dxf::to_string(paths, frame, &opts) {
             let strict = dxf::ReadOptions {
                 strict: true,
                 ..Default::default()
