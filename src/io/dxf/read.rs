@@ -270,7 +270,7 @@ fn split<'t, 'a>(tags: &'t [Tag<'a>]) -> Vec<Entity<'t, 'a>> {
 }
 
 /// `$INSUNITS` to a unit (DXF reference, HEADER variables).
-fn unit_of(code: i64) -> Option<Unit> {
+pub(super) fn unit_of(code: i64) -> Option<Unit> {
     Some(match code {
         0 => Unit::Unitless,
         1 => Unit::In,

@@ -87,32 +87,10 @@ pub const MAX_R12_VERTICES: usize = 1 << 21;
 /// `batten:frame unit <symbol>`.
 pub(crate) const FRAME_COMMENT: &str = "batten:frame unit ";
 
-/// `$INSUNITS` of a unit (DXF reference, HEADER variables); `None` for the units DXF has no
+/// `$INSUNITS` of a unit: the reader's table read backwards; `None` for the units DXF has no
 /// code for (px, pt, pc).
 pub(crate) fn insunits(u: Unit) -> Option<i64> {
-    Some(match u {
-        Unit::Unitless => 0,
-        Unit::In => 1,
-        Unit::Ft => 2,
-        Unit::Mi => 3,
-        Unit::Mm => 4,
-        Unit::Cm => 5,
-        Unit::M => 6,
-        Unit::Km => 7,
-        Unit::Microinch => 8,
-        Unit::Mil => 9,
-        Unit::Yd => 10,
-        Unit::Angstrom => 11,
-        Unit::Nm => 12,
-        Unit::Um => 13,
-        Unit::Dm => 14,
-        Unit::Dam => 15,
-        Unit::Hm => 16,
-        Unit::Gm => 17,
-        Unit::Au => 18,
-        Unit::Ly => 19,
-        _ => return None,
-    })
+    (0..=19).find(|&c| super::read::unit_of(c) == Some(u))
 }
 
 /// Writes the paths as a DXF file into `out`, with the warnings of [`to_string`].
@@ -297,45 +275,52 @@ impl Layers {
         }
     }
 
-    /// The written name of a source layer name: R12 names are upper case letters, digits,
-    /// `$`, `-` and `_` (31 at most); later versions forbid `<>/\":;?*|=`` ` and a few
-    /// more, and control characters.
+    /// The written name of a source layer name (cached).
     fn name(&mut self, source: &str) -> String {
         if let Some(n) = self.names.get(source) {
             return n.clone();
         }
-        let mut n: String = if self.r12 {
-            source
-                .chars()
-                .map(|c| {
-                    let c = c.to_ascii_uppercase();
-                    if c.is_ascii_alphanumeric() || "$-_".contains(c) {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .take(31)
-                .collect()
-        } else {
-            source
-                .chars()
-                .map(|c| {
-                    if c.is_control() || "<>/\\\":;?*|=`,".contains(c) {
-                        '_'
-                    } else {
-                        c
-                    }
-                })
-                .take(255)
-                .collect()
-        };
-        n = n.trim().to_string();
-        if n.is_empty() {
-            n = "0".into();
-        }
+        let n = table_name(source, self.r12);
         self.names.insert(source.to_string(), n.clone());
         n
+    }
+}
+
+/// A name valid in a DXF table: R12 names are upper case letters, digits, `$`, `-` and `_`
+/// (31 at most); later versions forbid `<>/\":;?*|=`` ` and a few more, and control
+/// characters.
+fn table_name(source: &str, r12: bool) -> String {
+    let n: String = if r12 {
+        source
+            .chars()
+            .map(|c| {
+                let c = c.to_ascii_uppercase();
+                if c.is_ascii_alphanumeric() || "$-_".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .take(31)
+            .collect()
+    } else {
+        source
+            .chars()
+            .map(|c| {
+                if c.is_control() || "<>/\\\":;?*|=`,".contains(c) {
+                    '_'
+                } else {
+                    c
+                }
+            })
+            .take(255)
+            .collect()
+    };
+    let n = n.trim();
+    if n.is_empty() {
+        "0".into()
+    } else {
+        n.to_string()
     }
 }
 
@@ -448,7 +433,7 @@ impl Writer {
             .and_then(|c| c.trim().parse::<i64>().ok())
             .filter(|c| (0..=256).contains(c));
         let linetype = meta("dxf:linetype")
-            .map(|l| self.layers_free_name(l))
+            .map(|l| table_name(l, self.r12))
             .filter(|l| !l.eq_ignore_ascii_case("BYLAYER"));
         if let Some(l) = &linetype {
             if !["BYBLOCK", "CONTINUOUS"]
@@ -464,14 +449,6 @@ impl Writer {
             linetype,
             invisible: invisible && !self.r12,
         }
-    }
-
-    /// A table entry name written as a layer name would be (without being a layer).
-    fn layers_free_name(&mut self, s: &str) -> String {
-        let saved = self.layers.names.clone();
-        let n = self.layers.name(s);
-        self.layers.names = saved;
-        n
     }
 
     /// The groups every entity starts with.
