@@ -20,7 +20,7 @@ use crate::path::{Segment, Subpath};
 use glam::DVec3;
 
 /// How to fit.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FitOptions {
     /// The largest distance allowed between an input point and the output curve.
     pub tolerance: f64,

@@ -1,7 +1,9 @@
 //! Joint analysis and enforcement on paths.
 
-use batten::continuity::{Continuity, EnforceOptions, Tolerances, analyze, enforce};
-use batten::{Arc, DVec3, Error, Segment, Subpath};
+use batten::continuity::{
+    Continuity, EnforceOptions, Reason, Tolerances, Unenforced, analyze, enforce,
+};
+use batten::{Arc, DVec3, Error, RationalBezier, Segment, Subpath};
 use proptest::prelude::*;
 
 fn v(x: f64, y: f64) -> DVec3 {
@@ -150,7 +152,13 @@ fn lines_stay_straight_and_curves_align_to_them() {
     // Joint 0: the cubic's handle takes the line's derivative (C1). Joint 1: the cubic's
     // end handle takes the next line's derivative. Joint 2: two lines, a 5.7 degree kink,
     // below the corner angle: nothing can move.
-    assert_eq!(r.unenforceable, vec![2]);
+    assert_eq!(
+        r.unenforceable,
+        vec![Unenforced {
+            joint: 2,
+            reason: Reason::Rigid
+        }]
+    );
     assert!(r.corners.is_empty());
     assert_eq!(sub.segments[0], Segment::Line([v(-1.0, 0.0), v(1.0, 0.0)]));
     let after = analyze(&sub, &Tolerances::default());
@@ -240,7 +248,7 @@ proptest! {
         // Corners are exactly the joints that bent more than the corner angle.
         for j in analyze(&sub, &opts.tolerances) {
             let corner_now = report.corners.contains(&j.index);
-            prop_assert_eq!(corner_now, j.continuity < level && (j.angle_deg > corner || j.angle_deg.is_nan()));
+            prop_assert_eq!(corner_now, j.continuity < level && j.angle_deg > corner);
         }
         // The points the curve passes through did not move.
         for (a, b) in sub.segments.iter().zip(&fixed.segments) {
@@ -322,4 +330,323 @@ fn bend_lines_smooths_kinked_polylines_and_keeps_corners() {
 
 fn rigid_angle(s: &Subpath, joint: usize) -> f64 {
     analyze(s, &Tolerances::default())[joint].angle_deg
+}
+
+/// The kind of one segment of a mixed chain.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Line,
+    Circular,
+    Elliptic,
+    Quadratic,
+    Cubic,
+    Conic,
+}
+
+/// One segment of a mixed chain: its kind, a length scale, a sweep for arcs (degrees), a
+/// weight for conics, free numbers for the other points, and the turn at its start:
+/// 0 (already smooth), a small kink, or a corner.
+type Piece = (Kind, f64, f64, f64, [f64; 4], u8, f64);
+
+fn piece() -> impl Strategy<Value = Piece> {
+    (
+        prop_oneof![
+            Just(Kind::Line),
+            Just(Kind::Circular),
+            Just(Kind::Elliptic),
+            Just(Kind::Quadratic),
+            Just(Kind::Cubic),
+            Just(Kind::Conic),
+        ],
+        0.5..20.0f64,
+        prop_oneof![-300.0..-10.0f64, 10.0..300.0f64],
+        0.2..3.0f64,
+        prop::array::uniform4(-1.0..1.0f64),
+        0u8..8,
+        0.01..5.0f64,
+    )
+}
+
+fn rot(d: DVec3, deg: f64) -> DVec3 {
+    let (s, c) = deg.to_radians().sin_cos();
+    DVec3::new(d.x * c - d.y * s, d.x * s + d.y * c, 0.0)
+}
+
+fn left(d: DVec3) -> DVec3 {
+    DVec3::new(-d.y, d.x, 0.0)
+}
+
+/// A chain of lines, circular and elliptic arcs (any sweep, sheared ellipses too),
+/// quadratics, cubics and rational quadratics, C0 by construction, each segment starting
+/// in the direction the previous one ended turned by its `turn`: 0, a kink below 5
+/// degrees, or a corner of 40 to 120 degrees.
+fn build(pieces: &[Piece]) -> Subpath {
+    let mut p = v(0.0, 0.0);
+    let mut dir = v(1.0, 0.0);
+    let mut segs = Vec::new();
+    for &(kind, len, sweep, w, f, turn_kind, kink) in pieces {
+        let turn = match turn_kind {
+            0 | 1 => 0.0,
+            2 => 40.0 + kink * 16.0,
+            3 => -kink,
+            _ => kink,
+        };
+        let d = rot(dir, turn);
+        let off = |a: f64, b: f64| p + d * (len * (0.5 + a.abs())) + left(d) * (len * b);
+        let seg = match kind {
+            Kind::Line => Segment::Line([p, p + d * len]),
+            Kind::Circular | Kind::Elliptic => {
+                // The tangent at the start is sweep * v: v along d for a positive sweep.
+                // u is off d: perpendicular for a circle, any length and a shear along d
+                // for an ellipse.
+                let sgn = sweep.signum();
+                let u = match kind {
+                    Kind::Circular => left(d) * (-len * sgn),
+                    _ => left(d) * (-len * (0.3 + f[0].abs()) * sgn) + d * (len * 0.5 * f[1]),
+                };
+                Segment::Arc(Arc {
+                    center: p - u,
+                    u,
+                    v: d * (len * sgn),
+                    start: 0.0,
+                    sweep: sweep.to_radians(),
+                })
+            }
+            Kind::Quadratic => {
+                Segment::bezier(vec![p, p + d * len * 0.5, off(f[0], f[1])]).unwrap()
+            }
+            Kind::Cubic => {
+                let h = if turn_kind == 1 { p } else { p + d * len * 0.4 };
+                let p2 = if turn_kind == 1 {
+                    p + d * len * 0.3
+                } else {
+                    off(f[0], f[1])
+                };
+                Segment::bezier(vec![p, h, p2, off(f[2], f[3]) + d * len]).unwrap()
+            }
+            Kind::Conic => Segment::Rational(
+                RationalBezier::new(&[p, p + d * len * 0.5, off(f[0], f[1])], &[1.0, w, 1.0])
+                    .unwrap(),
+            ),
+        };
+        p = seg.end();
+        dir = seg.tangent_direction(true, 0.0).unwrap();
+        segs.push(seg);
+    }
+    Subpath::new(segs, false)
+}
+
+/// The length of a segment's control polygon (an arc's: of its exact rational pieces).
+fn polygon_length(s: &Segment) -> f64 {
+    let poly = |p: &[DVec3]| p.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>();
+    match s {
+        Segment::Arc(a) => a.to_rational().iter().map(|r| poly(&r.points())).sum(),
+        s => poly(&s.control_points().unwrap()),
+    }
+}
+
+/// Whether `sub` passes through `points` in order (each within `eps`), starting at the
+/// first: the on-curve points of the input are among the joints of the result.
+fn passes_through(sub: &Subpath, points: &[DVec3], eps: f64) -> bool {
+    let mut ends =
+        std::iter::once(sub.segments[0].start()).chain(sub.segments.iter().map(|s| s.end()));
+    points.iter().all(|q| ends.any(|e| e.distance(*q) <= eps))
+        && sub.segments[0].start().distance(points[0]) <= eps
+        && sub
+            .segments
+            .last()
+            .unwrap()
+            .end()
+            .distance(points[points.len() - 1])
+            <= eps
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn mixed_chains_reach_their_level_with_bounded_movement(
+        pieces in prop::collection::vec(piece(), 2..7),
+        c1 in any::<bool>(),
+        bend_lines in any::<bool>(),
+    ) {
+        let level = if c1 { Continuity::C1 } else { Continuity::G1 };
+        let sub = build(&pieces);
+        let opts = EnforceOptions { bend_lines, ..EnforceOptions::default() };
+        let tol = opts.tolerances;
+        let mut fixed = sub.clone();
+        let report = enforce(&mut fixed, level, &opts).unwrap();
+        // Every joint of the result meets the level, is a corner, or is a joint of two lines
+        // that may not bend.
+        for j in analyze(&fixed, &tol) {
+            if j.continuity >= level {
+                continue;
+            }
+            if report.corners.contains(&j.index) {
+                prop_assert!(j.angle_deg > opts.corner_angle_deg, "{:?}", j);
+                continue;
+            }
+            let why = report.unenforceable.iter().find(|u| u.joint == j.index);
+            prop_assert_eq!(why.map(|u| u.reason), Some(Reason::Rigid), "joint {:?} {:?}", j, report);
+            prop_assert!(!bend_lines);
+            prop_assert!(matches!(fixed.segments[j.incoming], Segment::Line(_)));
+            prop_assert!(matches!(fixed.segments[j.outgoing], Segment::Line(_)));
+        }
+        // The points the curve passes through stay (arcs to the rounding of their centre form).
+        let size = sub.segments.iter().map(polygon_length).sum::<f64>();
+        let mut on_curve = vec![sub.segments[0].start()];
+        on_curve.extend(sub.segments.iter().map(Segment::end));
+        prop_assert!(passes_through(&fixed, &on_curve, 1e-12 * size));
+        // G1 movement: no more than the largest kink (radians) times the longest polygon,
+        // plus a third of a polygon where a zero-length handle was given a length.
+        if !c1 {
+            let kinks = analyze(&sub, &tol);
+            let worst = kinks
+                .iter()
+                .filter(|j| j.continuity < level && j.angle_deg <= opts.corner_angle_deg)
+                .map(|j| j.angle_deg.to_radians())
+                .fold(0.0, f64::max);
+            let longest = sub.segments.iter().map(polygon_length).fold(0.0, f64::max);
+            let zero_handles = pieces.iter().any(|p| p.5 == 1 && matches!(p.0, Kind::Cubic));
+            let bound = worst * longest + if zero_handles { longest / 3.0 } else { 0.0 };
+            prop_assert!(report.max_displacement <= bound * (1.0 + 1e-9) + 1e-12 * size,
+                "moved {} > {} ({:?})", report.max_displacement, bound, report);
+        }
+        // Arcs stay arcs where the rule says: the last segment is an arc whose start joint
+        // is a kink against a segment that cannot turn, and its far end is open. (A
+        // circular arc of at most 120 degrees: the refit then moves it well within the
+        // bound; an eccentric ellipse near a half turn may need more and is made rational.)
+        let n = sub.segments.len();
+        let last_kink = analyze(&sub, &tol).last().copied().unwrap();
+        let circular = matches!(pieces[n - 1].0, Kind::Circular);
+        if !c1
+            && circular
+            && matches!(sub.segments[n - 1], Segment::Arc(a) if a.sweep.abs() <= 120f64.to_radians())
+            && matches!(sub.segments[n - 2], Segment::Line(_) | Segment::Arc(_))
+            && last_kink.continuity < level
+            && last_kink.angle_deg <= opts.corner_angle_deg
+            && last_kink.angle_deg > 0.01
+        {
+            prop_assert!(matches!(fixed.segments.last(), Some(Segment::Arc(_))), "{:?}", report);
+        }
+        // Enforcing twice changes nothing.
+        let mut again = fixed.clone();
+        let second = enforce(&mut again, level, &opts).unwrap();
+        prop_assert!(second.changed.is_empty(), "{:?}", second);
+        prop_assert_eq!(again, fixed);
+    }
+}
+
+/// A line, then an arc with a kink at their joint whose far end is open, or against a
+/// second line.
+fn line_then_arc(arc: Arc, kink_deg: f64, then_line: bool) -> Subpath {
+    let start = arc.eval(0.0);
+    let d = rot(arc.eval_derivative(0.0).normalize(), -kink_deg);
+    let mut segs = vec![Segment::Line([start - d * 5.0, start]), Segment::Arc(arc)];
+    if then_line {
+        let e = arc.eval(1.0);
+        segs.push(Segment::Line([
+            e,
+            e + arc.eval_derivative(1.0).normalize() * 4.0,
+        ]));
+    }
+    Subpath::new(segs, false)
+}
+
+#[test]
+fn arcs_with_a_free_end_are_refitted_as_arcs() {
+    let circle = Arc {
+        center: v(0.0, 0.0),
+        u: v(3.0, 0.0),
+        v: v(0.0, 3.0),
+        start: -0.3,
+        sweep: 90f64.to_radians(),
+    };
+    // An ellipse with semi-diameters that are not perpendicular, swept clockwise.
+    let ellipse = Arc {
+        center: v(1.0, 2.0),
+        u: v(4.0, 1.0),
+        v: v(0.5, 2.0),
+        start: 0.4,
+        sweep: -70f64.to_radians(),
+    };
+    for (arc, kink) in [(circle, 3.0), (ellipse, 2.0), (circle, -4.5)] {
+        let sub = line_then_arc(arc, kink, false);
+        let tol = Tolerances::default();
+        assert!((analyze(&sub, &tol)[0].angle_deg - kink.abs()).abs() < 1e-9);
+        let mut fixed = sub.clone();
+        let r = enforce(&mut fixed, Continuity::G1, &EnforceOptions::default()).unwrap();
+        let Segment::Arc(new) = fixed.segments[1] else {
+            panic!("not an arc: {r:?}");
+        };
+        assert_eq!(r.converted.len(), 1, "{r:?}");
+        assert_eq!(fixed.segments[0], sub.segments[0], "the line stays");
+        assert!(analyze(&fixed, &tol)[0].continuity >= Continuity::G1);
+        // Same end points, to the rounding of the centre form; in the same plane.
+        let scale = 10.0;
+        assert!(new.eval(0.0).distance(arc.eval(0.0)) < 1e-14 * scale);
+        assert!(new.eval(1.0).distance(arc.eval(1.0)) < 1e-14 * scale);
+        assert_eq!(new.eval(0.5).z, 0.0);
+        assert_eq!(new.sweep.signum(), arc.sweep.signum());
+        // Moved no more than the kink times the arc's control polygon, and measured.
+        let moved = (0..=64)
+            .map(|k| {
+                arc.eval(k as f64 / 64.0)
+                    .distance(new.eval(k as f64 / 64.0))
+            })
+            .fold(0.0, f64::max);
+        assert!(moved > 0.0 && moved <= r.max_displacement * (1.0 + 1e-12));
+        assert!(r.max_displacement <= kink.abs().to_radians() * polygon_length(&sub.segments[1]));
+        // Idempotent.
+        let mut again = fixed.clone();
+        assert!(
+            enforce(&mut again, Continuity::G1, &EnforceOptions::default())
+                .unwrap()
+                .changed
+                .is_empty()
+        );
+        assert_eq!(again, fixed);
+    }
+}
+
+#[test]
+fn arcs_held_at_both_ends_become_rational_cubics_at_their_kinks() {
+    let arc = Arc {
+        center: v(0.0, 0.0),
+        u: v(3.0, 0.0),
+        v: v(0.0, 2.0),
+        start: 0.0,
+        sweep: 200f64.to_radians(),
+    };
+    let sub = line_then_arc(arc, 3.0, true);
+    let tol = Tolerances::default();
+    for level in [Continuity::G1, Continuity::C1] {
+        let mut fixed = sub.clone();
+        let r = enforce(&mut fixed, level, &EnforceOptions::default()).unwrap();
+        // 200 degrees: three rational pieces; the first (at the kink) raised to a cubic.
+        // For C1 the last one too (the joint with the second line is G1 but not C1).
+        assert_eq!(fixed.segments.len(), 5, "{r:?}");
+        assert!(r.unenforceable.is_empty(), "{r:?}");
+        let degrees: Vec<usize> = fixed.segments[1..4]
+            .iter()
+            .map(|s| match s {
+                Segment::Rational(q) => q.degree(),
+                s => panic!("{s:?}"),
+            })
+            .collect();
+        let last = if level == Continuity::C1 { 3 } else { 2 };
+        assert_eq!(degrees, [3, 2, last]);
+        assert_eq!(fixed.segments[0], sub.segments[0]);
+        assert_eq!(fixed.segments[4], sub.segments[2]);
+        for j in analyze(&fixed, &tol) {
+            assert!(j.continuity >= level, "{j:?}");
+        }
+        // The untouched middle piece is still on the ellipse.
+        let mid = fixed.segments[2].eval(0.5);
+        let (x, y) = (mid.x / 3.0, mid.y / 2.0);
+        assert!((x * x + y * y - 1.0).abs() < 1e-12);
+        if level == Continuity::G1 {
+            assert!(r.max_displacement <= 3f64.to_radians() * polygon_length(&sub.segments[1]));
+        }
+    }
 }

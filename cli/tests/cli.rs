@@ -221,7 +221,7 @@ fn corners(v: &Value) -> usize {
 fn enforce_then_require_passes_on_every_sample_with_corners_kept() {
     let d = scratch("enforce");
     let mut samples = Vec::new();
-    for dir in ["svg", "obj", "gltf"] {
+    for dir in ["svg", "obj", "gltf", "dxf"] {
         for e in std::fs::read_dir(
             Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
                 .join("formats")
@@ -259,6 +259,71 @@ fn enforce_then_require_passes_on_every_sample_with_corners_kept() {
     }
     // kinks.svg (at least) needed the enforcement.
     assert!(failed_before >= 1);
+}
+
+/// `icon-arcs.svg`: kinks between lines, circular and elliptic arcs and a cubic. After
+/// `--enforce g1` every output format passes `--require g1` (glTF aside: its f32 storage
+/// rounds directions by about 1e-7 rad, above the 1e-9 rad tolerance), the report counts
+/// the arcs kept as arcs, and the corners stay.
+#[test]
+fn enforce_smooths_arcs_and_lines_and_says_what_it_did() {
+    let d = scratch("icon");
+    let icon = "formats/svg/icon-arcs.svg";
+    let o = run(&["inspect", icon, "--require", "g1"]);
+    assert_eq!(o.status.code(), Some(1));
+    let named = stderr(&o).matches("below G1").count();
+    assert!(named >= 8, "{}", stderr(&o));
+    for ext in ["svg", "obj", "dxf"] {
+        let out = d.join(format!("fixed.{ext}"));
+        let o = ok(&["convert", icon, "-o", s(&out), "--enforce", "g1"]);
+        let e = stderr(&o);
+        assert!(e.contains("0 unenforceable"), "{e}");
+        assert!(e.contains("2 arcs refitted as arcs"), "{e}");
+        let o = run(&["inspect", s(&out), "--require", "g1"]);
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+        assert_eq!(
+            corners(&inspect_json(icon, &[])),
+            corners(&inspect_json(s(&out), &[])),
+            "{ext}"
+        );
+    }
+}
+
+/// A joint next to a segment of no length cannot be made G1: `convert` names it on
+/// standard error (also with --quiet) and exits 1 with --strict, 0 without.
+#[test]
+fn unenforceable_joints_are_named_and_fail_strict() {
+    let d = scratch("unenforceable");
+    let input = d.join("dot.obj");
+    std::fs::write(&input, "v 0 0 0\nv 1 0 0\nv 1 0 0\nv 2 0.05 0\nl 1 2 3 4\n").unwrap();
+    let out = d.join("out.obj");
+    let args = [
+        "convert",
+        s(&input),
+        "-o",
+        s(&out),
+        "--enforce",
+        "g1",
+        "-q",
+        "--force",
+    ];
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains(
+            "path 0 subpath 0 joint 0 at [1, 0, 0]: unenforceable: a side is a single point"
+        ),
+        "{e}"
+    );
+    assert!(e.contains("joint 1 at [1, 0, 0]"), "{e}");
+    let mut strict = args.to_vec();
+    strict.push("--strict");
+    assert_eq!(run(&strict).status.code(), Some(1));
+    // inspect agrees: those joints are below G1 and are not corners.
+    let o = run(&["inspect", s(&out), "--require", "g1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("2 joint(s) below G1"), "{}", stderr(&o));
 }
 
 #[test]
@@ -1058,7 +1123,7 @@ fn flatten_at_a_hopeless_tolerance_fails_fast_with_a_message() {
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("--flatten: path 0 subpath 0") && err.contains("2^24"),
+        err.contains("flatten: path 0 subpath 0") && err.contains("2^24"),
         "{err}"
     );
     assert!(start.elapsed().as_secs_f64() < 5.0);

@@ -27,6 +27,38 @@ pub struct Document {
     pub frame: Frame,
 }
 
+impl Document {
+    /// The smallest box holding every curve (each segment's exact bounds, see
+    /// [`crate::measure::bounds`]), or `None` when there is no segment.
+    pub fn bounds(&self) -> Option<(glam::DVec3, glam::DVec3)> {
+        let mut lo = glam::DVec3::splat(f64::INFINITY);
+        let mut hi = glam::DVec3::splat(f64::NEG_INFINITY);
+        for s in self.paths.iter().flat_map(Path::segments) {
+            let (a, b) = crate::measure::bounds(s);
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        (lo.x <= hi.x).then_some((lo, hi))
+    }
+
+    /// The diagonal of [`Document::bounds`], the scale that relative tolerances refer to;
+    /// 1 when there is nothing, a single point, or a non-finite box.
+    pub fn size(&self) -> f64 {
+        match self.bounds() {
+            Some((lo, hi)) => {
+                let d = (hi - lo).length();
+                if d.is_finite() && d > 0.0 { d } else { 1.0 }
+            }
+            None => 1.0,
+        }
+    }
+
+    /// The number of segments over all paths.
+    pub fn segment_count(&self) -> usize {
+        self.paths.iter().map(|p| p.segments().count()).sum()
+    }
+}
+
 /// Something a reader or writer passed over.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Warning {

@@ -1242,6 +1242,11 @@ pub struct WriteOptions {
     /// Relative tolerance (times the path's size) for deciding that control points shared
     /// by neighbouring segments agree, for the types that share them. Default 1e-9.
     pub tolerance: f64,
+    /// Also write each closed planar path as a triangle mesh (`v` and `f` under `o
+    /// NAME_fill`, even-odd fill, see [`crate::fill`]), its curves flattened within this
+    /// distance. Default `None`: curves only.
+    #[cfg(feature = "fill")]
+    pub fill: Option<f64>,
 }
 
 impl Default for WriteOptions {
@@ -1249,6 +1254,8 @@ impl Default for WriteOptions {
         WriteOptions {
             curve_type: CurveType::Bezier,
             tolerance: 1e-9,
+            #[cfg(feature = "fill")]
+            fill: None,
         }
     }
 }
@@ -1324,6 +1331,17 @@ pub fn to_string(
             } else {
                 w.curve(sub, &ty, keep_rat, opts.tolerance)
                     .map_err(|message| Error::Unrepresentable { path: pi, message })?;
+            }
+        }
+    }
+    #[cfg(feature = "fill")]
+    if let Some(tol) = opts.fill {
+        for p in paths {
+            if let Ok(m) = crate::fill::fill_path(p, tol) {
+                if !m.triangles.is_empty() {
+                    let name = p.name.as_ref().map(|n| format!("{}_fill", one_word(n)));
+                    w.text.push_str(&mesh_to_string(&m, name.as_deref()));
+                }
             }
         }
     }

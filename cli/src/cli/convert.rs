@@ -1,14 +1,11 @@
 //! `batten convert`: read, clean up (snap, simplify, fit, enforce, flatten, fill), write.
 
-use super::{
-    CliError, display, drawing_size, format_of, level_of, progress, read_input, write_output,
-};
+use super::{CliError, display, format_of, level_of, progress, read_input, write_output};
 use crate::{BasisArg, ConvertArgs, DxfVersionArg};
-use batten::clean::{simplify_subpath, snap};
-use batten::continuity::{EnforceOptions, Tolerances, enforce};
-use batten::fit::{FitOptions, fit};
-use batten::io::{self, Document, Format, obj::CurveType};
-use batten::{CurveKind, CurveSource, Segment, Subpath};
+use batten::clean::{EnforceStep, Pipeline};
+use batten::continuity::EnforceOptions;
+use batten::fit::FitOptions;
+use batten::io::{self, Format, obj::CurveType};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -90,7 +87,7 @@ pub fn run(a: &ConvertArgs) -> Result<ExitCode, CliError> {
         ));
     }
     let bar = progress(jobs.len(), a.quiet);
-    let results: Vec<Result<String, CliError>> = jobs
+    let results: Vec<Result<Converted, CliError>> = jobs
         .par_iter()
         .map(|(input, out, to)| {
             let r = convert_one(a, input, out, *to);
@@ -104,12 +101,22 @@ pub fn run(a: &ConvertArgs) -> Result<ExitCode, CliError> {
         b.finish_and_clear();
     }
     // Exit 2 when a file failed for a usage reason (standard input without --from, an
-    // input without a known extension), 1 when one failed for its content.
+    // input without a known extension), 1 when one failed for its content (with --strict,
+    // also when enforcement left a joint below its level).
     let mut code = 0u8;
     for r in results {
         match r {
-            Ok(report) if !a.quiet => eprintln!("{report}"),
-            Ok(_) => {}
+            Ok(c) => {
+                if !a.quiet {
+                    eprintln!("{}", c.report);
+                }
+                for u in &c.unenforced {
+                    eprintln!("{u}");
+                }
+                if a.strict && !c.unenforced.is_empty() {
+                    code = code.max(1);
+                }
+            }
             Err(e) => {
                 code = code.max(if e.usage { 2 } else { 1 });
                 eprintln!("{e}");
@@ -124,7 +131,7 @@ fn convert_one(
     input: &std::path::Path,
     out: &std::path::Path,
     to: Format,
-) -> Result<String, CliError> {
+) -> Result<Converted, CliError> {
     let name = display(input);
     let (mut doc, _) = read_input(input, format_of(a.from), a.strict)?;
     let mut notes: Vec<String> = Vec::new();
@@ -143,7 +150,11 @@ fn convert_one(
     } else if to != Format::Svg {
         doc.to_model();
     }
-    clean_up(a, &mut doc, &mut notes).map_err(|m| CliError::input(&name, m))?;
+    let report = pipeline(a)
+        .run(&mut doc)
+        .map_err(|e| CliError::input(&name, e.to_string()))?;
+    notes.extend(report.notes());
+    let unenforced = report.enforce.map(|e| e.unenforceable).unwrap_or_default();
     let mut opts = io::WriteOptions::default();
     opts.svg.precision = a.precision;
     opts.svg.approximate = Some(a.tolerance);
@@ -158,24 +169,14 @@ fn convert_one(
     // --tolerance is in the document's unit; glTF's writer works in metres.
     opts.gltf.tolerance = a.tolerance * doc.frame.unit.factor_to(io::Unit::M);
     opts.gltf.fill = a.fill;
+    opts.obj.fill = a.fill.then(|| a.tolerance.min(doc.size() * 1e-3));
     opts.dxf.version = match a.dxf_version {
         DxfVersionArg::R12 => io::dxf::Version::R12,
         DxfVersionArg::R2000 => io::dxf::Version::R2000,
     };
     opts.dxf.tolerance = a.tolerance;
-    let (mut bytes, warnings) =
+    let (bytes, warnings) =
         io::write_bytes(&doc, to, &opts).map_err(|e| CliError::from_io(&display(out), &e))?;
-    if a.fill && to == Format::Obj {
-        let size = drawing_size(&doc);
-        for p in &doc.paths {
-            if let Ok(m) = batten::fill::fill_path(p, a.tolerance.min(size * 1e-3)) {
-                if !m.triangles.is_empty() {
-                    let name = p.name.as_ref().map(|n| format!("{n}_fill"));
-                    bytes.extend(io::obj::mesh_to_string(&m, name.as_deref()).into_bytes());
-                }
-            }
-        }
-    }
     write_output(out, &bytes, &a.inputs, a.force)?;
     for w in doc.warnings.iter().chain(&warnings) {
         notes.push(format!("warning: {w}"));
@@ -184,106 +185,49 @@ fn convert_one(
     for n in notes {
         report.push_str(&format!("\n  {n}"));
     }
-    Ok(report)
+    let unenforced = unenforced
+        .iter()
+        .map(|u| {
+            format!(
+                "{name}: path {} subpath {} joint {} at [{}, {}, {}]: unenforceable: {}",
+                u.path,
+                u.subpath,
+                u.joint,
+                u.position.x,
+                u.position.y,
+                u.position.z,
+                u.reason.describe()
+            )
+        })
+        .collect();
+    Ok(Converted { report, unenforced })
 }
 
-const BEZIER3: CurveSource = CurveSource {
-    kind: CurveKind::Bezier,
-    degree: 3,
-    rational: false,
-};
+/// What converting one file printed: the report, and the joints enforcement could not
+/// bring to its level (printed even with --quiet; an error with --strict).
+struct Converted {
+    report: String,
+    unenforced: Vec<String>,
+}
 
-/// The clean-up steps in their fixed order; notes say what each did.
-fn clean_up(a: &ConvertArgs, doc: &mut Document, notes: &mut Vec<String>) -> Result<(), String> {
-    if let Some(tol) = a.snap {
-        let r = snap(&mut doc.paths, tol);
-        notes.push(format!(
-            "snap: {} ends moved (at most {:.3e}), {} joints made, {} subpaths closed",
-            r.moved, r.max_move, r.joined, r.closed
-        ));
-    }
-    if let Some(tol) = a.simplify {
-        let before: usize = doc.paths.iter().map(|p| p.segments().count()).sum();
-        for p in &mut doc.paths {
-            for s in &mut p.subpaths {
-                *s = simplify_subpath(s, tol);
-            }
-        }
-        let after: usize = doc.paths.iter().map(|p| p.segments().count()).sum();
-        notes.push(format!("simplify: {before} -> {after} segments"));
-    }
-    if let Some(tol) = a.fit {
-        let opts = FitOptions {
-            tolerance: tol,
+/// The clean-up steps of the arguments as the library's pipeline.
+fn pipeline(a: &ConvertArgs) -> Pipeline {
+    Pipeline {
+        snap: a.snap,
+        simplify: a.simplify,
+        fit: a.fit.map(|tolerance| FitOptions {
+            tolerance,
             corner_angle: a.fit_corner_angle.to_radians(),
-        };
-        let (mut fitted, mut segs) = (0, 0);
-        for p in &mut doc.paths {
-            let mut changed = false;
-            for s in &mut p.subpaths {
-                if let Some(pts) = s.polyline_points() {
-                    if let Ok(f) = fit(&pts, s.closed, &opts) {
-                        segs += f.subpath.segments.len();
-                        *s = f.subpath;
-                        fitted += 1;
-                        changed = true;
-                    }
-                }
-            }
-            if changed {
-                p.source = Some(BEZIER3);
-            }
-        }
-        notes.push(format!("fit: {fitted} polylines -> {segs} cubic segments"));
+        }),
+        enforce: a.enforce.map(|level| EnforceStep {
+            level: level_of(level),
+            options: EnforceOptions {
+                corner_angle_deg: a.corner_angle,
+                // A kinked polyline can only become smooth by bending its lines.
+                bend_lines: true,
+                ..EnforceOptions::default()
+            },
+        }),
+        flatten: a.flatten,
     }
-    if let Some(level) = a.enforce {
-        let opts = EnforceOptions {
-            corner_angle_deg: a.corner_angle,
-            tolerances: Tolerances::for_size(drawing_size(doc)),
-            // A kinked polyline can only become smooth by bending its lines.
-            bend_lines: true,
-        };
-        let (mut changed, mut corners) = (0, 0);
-        for p in &mut doc.paths {
-            let mut touched = false;
-            for s in &mut p.subpaths {
-                let r = enforce(s, level_of(level), &opts).map_err(|e| e.to_string())?;
-                changed += r.changed.len();
-                corners += r.corners.len();
-                touched |= !r.changed.is_empty();
-            }
-            if touched
-                && p.source
-                    .as_ref()
-                    .is_some_and(|s| s.kind != CurveKind::Polyline)
-            {
-                p.source = Some(BEZIER3);
-            }
-        }
-        notes.push(format!(
-            "enforce: {changed} joints changed, {corners} corners kept"
-        ));
-    }
-    if let Some(tol) = a.flatten {
-        for (pi, p) in doc.paths.iter_mut().enumerate() {
-            for (si, s) in p.subpaths.iter_mut().enumerate() {
-                if s.polyline_points().is_none() && !s.segments.is_empty() {
-                    let pts = s
-                        .flatten_bounded(tol)
-                        .map_err(|e| format!("--flatten: path {pi} subpath {si}: {e}"))?;
-                    let segs = pts
-                        .windows(2)
-                        .map(|w| Segment::Line([w[0], w[1]]))
-                        .collect();
-                    *s = Subpath::new(segs, s.closed);
-                }
-            }
-            p.source = Some(CurveSource {
-                kind: CurveKind::Polyline,
-                degree: 1,
-                rational: false,
-            });
-        }
-    }
-    Ok(())
 }

@@ -2,9 +2,9 @@
 //! bounds) with its joint table; `--json` prints the schema documented in README.md, and
 //! `--require` turns it into a lint.
 
-use super::{CliError, display, drawing_size, format_of, level_of, read_input};
+use super::{CliError, display, format_of, level_of, read_input};
 use crate::InspectArgs;
-use batten::continuity::{JointReport, Tolerances, analyze};
+use batten::continuity::{JointReport, Tolerances, analyze, is_corner};
 use batten::io::{Document, Format};
 use batten::{CurveKind, DVec3, Path, Segment, Subpath};
 use serde_json::{Value, json};
@@ -143,7 +143,7 @@ fn joint(j: &JointReport, corner_angle: f64) -> Value {
         "angle_deg": j.angle_deg,
         "speed_ratio": j.speed_ratio,
         "continuity": j.continuity.name(),
-        "corner": j.angle_deg > corner_angle,
+        "corner": is_corner(j, corner_angle),
         "c1": j.c1,
         "g2": j.g2,
         "c2": j.c2,
@@ -153,7 +153,7 @@ fn joint(j: &JointReport, corner_angle: f64) -> Value {
 /// The report as one JSON value: `{file, format, paths: [...]}` with one entry per
 /// subpath.
 pub fn report(doc: &Document, format: Format, file: &str, corner_angle: f64) -> Value {
-    let size = drawing_size(doc);
+    let size = doc.size();
     let tol = Tolerances::for_size(size);
     let mut entries = Vec::new();
     for (pi, p) in doc.paths.iter().enumerate() {

@@ -291,18 +291,3 @@ pub fn progress(len: usize, quiet: bool) -> Option<indicatif::ProgressBar> {
     }
     Some(bar)
 }
-
-/// The diagonal of the bounding box of every segment of the document (1 when empty).
-pub fn drawing_size(doc: &Document) -> f64 {
-    let mut lo = batten::DVec3::splat(f64::INFINITY);
-    let mut hi = batten::DVec3::splat(f64::NEG_INFINITY);
-    for p in &doc.paths {
-        for s in p.segments() {
-            let (a, b) = batten::measure::bounds(s);
-            lo = lo.min(a);
-            hi = hi.max(b);
-        }
-    }
-    let d = (hi - lo).length();
-    if d.is_finite() && d > 0.0 { d } else { 1.0 }
-}

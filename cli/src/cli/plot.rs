@@ -2,7 +2,7 @@
 //! their joints coloured by continuity class, corners marked; with `--compare`, a second
 //! file beneath.
 
-use super::{CliError, display, drawing_size, format_of, read_input, write_output};
+use super::{CliError, display, format_of, read_input, write_output};
 use crate::PlotArgs;
 use batten::continuity::{Continuity, Tolerances, analyze};
 use batten::io::{Document, Format};
@@ -80,7 +80,7 @@ pub fn picture(
     corner_angle: f64,
 ) -> String {
     let flip = format != Format::Svg;
-    let size = drawing_size(doc);
+    let size = doc.size();
     let mut lo = (f64::INFINITY, f64::INFINITY);
     let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     let mut grow = |d: &Document| {
@@ -174,7 +174,7 @@ pub fn picture(
             for j in analyze(s, &tols) {
                 let (x, y) = project(j.position, flip);
                 let c = colour(j.continuity);
-                if j.angle_deg > corner_angle {
+                if batten::continuity::is_corner(&j, corner_angle) {
                     let r = 6.0 * unit;
                     let _ = writeln!(
                         out,

@@ -499,7 +499,13 @@ fn path_data(path: &Path, opts: &WriteOptions) -> Result<String, String> {
                     let Some((r, rot, large, sweep)) = a.to_svg_endpoint() else {
                         return Err("an arc outside the XY plane has no SVG command".into());
                     };
-                    let e = seg.end().truncate();
+                    let mut e = seg.end().truncate();
+                    // The closing arc ends where the subpath started: its end computed from
+                    // the centre form is a few ulps off, which a reader would take for a
+                    // gap and close with a line of no length.
+                    if closing && (e - start).abs().max_element() <= 64.0 * f64::EPSILON * scale {
+                        e = start;
+                    }
                     if (a.sweep.abs() - std::f64::consts::TAU).abs() < 1e-12
                         || a.sweep.abs() > std::f64::consts::TAU
                     {

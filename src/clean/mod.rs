@@ -1,5 +1,11 @@
 //! Cleaning up drawings: Ramer-Douglas-Peucker simplification of polylines, and snapping
-//! end points that nearly meet, chaining open subpaths into longer ones (and closing them).
+//! end points that nearly meet, chaining open subpaths into longer ones (and closing them);
+//! [`Pipeline`] runs these with fitting, enforcement and flattening on a whole document.
+
+mod pipeline;
+pub use pipeline::{
+    EnforceStep, EnforceSummary, JointRef, Pipeline, PipelineError, PipelineReport,
+};
 
 use crate::path::{Path, Segment, Subpath};
 use glam::DVec3;

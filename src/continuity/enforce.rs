@@ -1,0 +1,817 @@
+//! Enforcement of C0, G1 and C1 at the joints of a subpath: which side of a joint moves,
+//! how rigid segments (lines, arcs, rational curves) are made movable, and the report of
+//! what was done and what could not be.
+
+use super::{Continuity, JointReport, Tolerances, angle_between, classify, is_corner};
+use crate::bezier::{Bezier, RationalBezier};
+use crate::error::{Error, Result};
+use crate::path::{Arc, Segment, Subpath};
+use crate::vector::{DVec2, DVec3};
+
+/// Settings for [`enforce`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnforceOptions {
+    /// Joints whose tangents turn by more than this many degrees are intentional corners
+    /// (see [`super::is_corner`]): they are made C0 but otherwise left as they are.
+    /// Default 10.
+    pub corner_angle_deg: f64,
+    /// The tolerances that decide whether a joint already meets the level.
+    pub tolerances: Tolerances,
+    /// Lines at a smooth joint that needs work, where the other side can neither turn nor
+    /// be made to (another line), become cubics (the same straight line, handles at its
+    /// thirds) whose handles can turn, so that a kinked polyline can be made G1 or C1. Off
+    /// by default: lines are rigid, as CAD data expects, and a joint of two lines is
+    /// reported unenforceable.
+    pub bend_lines: bool,
+}
+
+impl Default for EnforceOptions {
+    fn default() -> Self {
+        EnforceOptions {
+            corner_angle_deg: 10.0,
+            tolerances: Tolerances::default(),
+            bend_lines: false,
+        }
+    }
+}
+
+/// Why a joint stays below the level after [`enforce`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Reason {
+    /// The ends are apart and neither can move (both sides arcs, rational segments or
+    /// unclamped B-splines).
+    Gap,
+    /// A side has no tangent direction at the joint: it is a single point.
+    NoDirection,
+    /// Neither side can turn: two lines without `bend_lines`, or unclamped B-splines.
+    Rigid,
+    /// The handles cannot carry the level: a handle lies on its end point with nothing to
+    /// give it a direction, or the common derivative C1 asks for is zero (the tangents are
+    /// opposite, a cusp).
+    Cusp,
+}
+
+impl Reason {
+    /// A short description for reports.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Reason::Gap => "the ends are apart and neither side can move",
+            Reason::NoDirection => "a side is a single point and has no tangent",
+            Reason::Rigid => "neither side can turn (lines or unclamped B-splines)",
+            Reason::Cusp => "the handles cannot meet (a cusp or a zero-length handle)",
+        }
+    }
+}
+
+/// A joint left below the level, and why.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unenforced {
+    /// The joint's index in the result's [`Subpath::joints`] order.
+    pub joint: usize,
+    /// Why it could not be brought to the level.
+    pub reason: Reason,
+}
+
+/// How [`enforce`] changed a segment's form before moving its handles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Change {
+    /// A quadratic (polynomial or rational) raised to a cubic: exact.
+    Elevated,
+    /// A line became the cubic on the same line (`bend_lines`): exact.
+    LineBent,
+    /// An arc became rational quadratic pieces of at most 90 degrees (the ones at a joint
+    /// that needs work raised to rational cubics, which have a handle at each end): exact.
+    ArcToRational,
+    /// An arc was replaced by the arc through the same end points with the neighbour's
+    /// tangent at the joint: still an arc (see [`enforce`] for when).
+    ArcRefitted,
+}
+
+/// A segment whose form [`enforce`] changed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Converted {
+    /// The segment's index in the result.
+    pub segment: usize,
+    /// What was done to it.
+    pub change: Change,
+}
+
+/// What [`enforce`] did. Joint and segment indices refer to the result, which has more
+/// segments than the input where an arc became rational pieces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EnforceReport {
+    /// Joints that were changed.
+    pub changed: Vec<usize>,
+    /// Joints kept as intentional corners.
+    pub corners: Vec<usize>,
+    /// Joints below the level that are not corners, with the reason.
+    pub unenforceable: Vec<Unenforced>,
+    /// Segments whose form changed.
+    pub converted: Vec<Converted>,
+    /// The largest distance any point of the curve moved: the largest control point
+    /// movement between a segment's exact form before (after the exact conversions) and
+    /// after, which bounds the movement of the curve since every point is a convex
+    /// combination of the control points; for a refitted arc, the largest distance at 65
+    /// equally spaced parameters.
+    pub max_displacement: f64,
+}
+
+/// Brings every joint of `sub` to `level` (C0, G1 or C1), keeping corners that bend more
+/// than `opts.corner_angle_deg`.
+///
+/// - C0: the two ends move to their midpoint, each carrying its handle along, or the
+///   movable side moves onto a fixed one (arcs and rational segments do not move).
+/// - G1: both handles turn onto the bisector of the two tangents, keeping their lengths;
+///   against a side that cannot turn, the other aligns with it.
+/// - C1: the common derivative `D` that moves the two handles least in total, with the
+///   knot intervals respected (`D = (u (P - b_in) + w (b_out - P)) / (u^2 + w^2)`, with
+///   `u = h_in / n_in`, `w = h_out / n_out`, `n` the factor with `P' = n (P - b)`: the
+///   degree, times `w_1 / w_0` for a rational segment). C1 is with respect to the
+///   subpath's knots (one unit per segment when it has none); knots are not changed, so
+///   C1 also sets handle lengths, a movement that is not bounded by the kink.
+///
+/// Which side moves, in this order of preference:
+/// 1. a side that has a handle: a Bezier curve of degree 2 or more (quadratics are raised
+///    to cubics, exactly), a rational curve of degree 3 or more, a clamped B-spline;
+/// 2. where neither has one, an arc whose other end is free (an open end of the subpath,
+///    a corner that stays a corner, or a neighbour with a handle) is replaced by the arc
+///    through the same end points that has the other side's tangent at the joint (both
+///    arcs take the bisector when both qualify): the affine image, under the arc's own
+///    `u`, `v`, of the circular arc through two points with a given tangent. It is taken
+///    only for G1, in the arc's plane, when the sweep keeps its sign and when no sampled
+///    point moves more than the turn (radians) times the arc's control polygon (below);
+/// 3. otherwise arcs and rational quadratics become rational cubics (an arc first becomes
+///    its exact rational quadratic pieces), whose handles turn;
+/// 4. otherwise, with `bend_lines`, lines become cubics.
+///
+/// Movement (G1): every moved handle turns about its end point by at most the joint's kink
+/// (half of it when both sides turn), keeping its length; the curve is a convex combination
+/// of its control points (positive weights), so no point of a segment moves more than the
+/// kink in radians times that segment's longest handle, which is at most the length `L` of
+/// its control polygon (an arc's: of its exact rational pieces). A refitted arc is held to
+/// the same `kink x L`. A handle lying on its end point is
+/// first moved a third of the way towards the control point that gives its direction
+/// (the tangent direction is kept), which moves the curve by up to a third of the control
+/// polygon.
+///
+/// Points the curve passes through do not move, except by C0 snapping (a refitted arc's
+/// end points agree to the rounding of its centre form). Joints that meet the level and
+/// whose segments needed no preparation are left untouched, so enforcing twice changes
+/// nothing. Fails for levels above C1 and for a NaN or negative corner angle.
+pub fn enforce(
+    sub: &mut Subpath,
+    level: Continuity,
+    opts: &EnforceOptions,
+) -> Result<EnforceReport> {
+    if level > Continuity::C1 {
+        return Err(Error::BadParameter {
+            name: "continuity level",
+            value: level as u8 as f64,
+            expected: "C0, G1 or C1 (G2 and C2 are reported, not enforced)",
+        });
+    }
+    if opts.corner_angle_deg.is_nan() || opts.corner_angle_deg < 0.0 {
+        return Err(Error::BadParameter {
+            name: "corner angle",
+            value: opts.corner_angle_deg,
+            expected: "an angle in degrees >= 0",
+        });
+    }
+    let mut report = EnforceReport::default();
+    let mut refitted = vec![false; sub.segments.len()];
+    let mut arc_moves = vec![0.0f64; sub.segments.len()];
+    if level == Continuity::G1 {
+        // (For C1 an arc is made rational at once: a refitted arc would still need its
+        // speed changed.)
+        refit_arcs(sub, level, opts, &mut refitted, &mut arc_moves);
+    }
+    let prepared = prepare(sub, level, opts, &refitted, &mut report);
+    let reference = prepared.reference;
+    let tol = &opts.tolerances;
+    let joints: Vec<(usize, usize)> = sub.joints().collect();
+    for (index, &(i, j)) in joints.iter().enumerate() {
+        let before = classify_at(sub, i, j, tol);
+        let mut changed = prepared.touched[i] || prepared.touched[j];
+        if before.continuity >= level {
+            if changed {
+                report.changed.push(index);
+            }
+            continue;
+        }
+        // C0.
+        if before.gap > tol.linear {
+            let (pa, pb) = (sub.segments[i].end(), sub.segments[j].start());
+            let target = match (
+                sub.segments[i].end_is_movable(),
+                sub.segments[j].end_is_movable(),
+            ) {
+                (true, true) => Some((pa + pb) * 0.5),
+                (false, true) => Some(pa),
+                (true, false) => Some(pb),
+                (false, false) => None,
+            };
+            let Some(m) = target else {
+                report.unenforceable.push(Unenforced {
+                    joint: index,
+                    reason: Reason::Gap,
+                });
+                if changed {
+                    report.changed.push(index);
+                }
+                continue;
+            };
+            sub.segments[i].move_end(true, m);
+            sub.segments[j].move_end(false, m);
+            changed = true;
+        }
+        if level >= Continuity::G1 {
+            if before.angle_deg.is_nan() {
+                report.unenforceable.push(Unenforced {
+                    joint: index,
+                    reason: Reason::NoDirection,
+                });
+            } else if is_corner(&before, opts.corner_angle_deg) {
+                report.corners.push(index);
+            } else if smooth_handles(sub, i, j, level).is_some() {
+                changed = true;
+                if classify_at(sub, i, j, tol).continuity < level {
+                    report.unenforceable.push(Unenforced {
+                        joint: index,
+                        reason: Reason::Cusp,
+                    });
+                }
+            } else {
+                let a = &sub.segments[i];
+                let b = &sub.segments[j];
+                let reason = if handle_of(a, true).is_none() && handle_of(b, false).is_none() {
+                    Reason::Rigid
+                } else {
+                    Reason::Cusp
+                };
+                report.unenforceable.push(Unenforced {
+                    joint: index,
+                    reason,
+                });
+            }
+        }
+        if changed {
+            report.changed.push(index);
+        }
+    }
+    report.max_displacement = reference
+        .iter()
+        .zip(&sub.segments)
+        .map(|(a, b)| control_displacement(a, b))
+        .chain(arc_moves)
+        .fold(0.0, f64::max);
+    Ok(report)
+}
+
+fn classify_at(sub: &Subpath, i: usize, j: usize, tol: &Tolerances) -> JointReport {
+    classify(
+        &sub.segments[i],
+        sub.knot_interval(i),
+        &sub.segments[j],
+        sub.knot_interval(j),
+        tol,
+    )
+}
+
+/// Whether a joint needs smoothing work: below the level and not a corner.
+fn needs_work(r: &JointReport, level: Continuity, corner_angle_deg: f64) -> bool {
+    r.continuity < level && !r.angle_deg.is_nan() && !is_corner(r, corner_angle_deg)
+}
+
+/// Whether a segment end can turn once quadratics are raised: a Bezier curve of degree 2 or
+/// more, a rational curve of degree 3 or more, a clamped B-spline with end handles.
+fn can_turn(s: &Segment) -> bool {
+    match s {
+        Segment::Bezier(b) => b.degree() >= 2,
+        Segment::Rational(r) => r.degree() >= 3,
+        Segment::BSpline(b) => b.is_clamped() && b.degree() >= 2 && b.points().len() >= 4,
+        _ => false,
+    }
+}
+
+/// Whether a rigid segment is curved and can be made to turn exactly (rule 3 of
+/// [`enforce`]): an arc or a rational quadratic.
+fn curved_rigid(s: &Segment) -> bool {
+    matches!(s, Segment::Arc(_)) || matches!(s, Segment::Rational(r) if r.degree() == 2)
+}
+
+/// The joint at the start (`at_end = false`) or end of segment `k`, as (index in joints
+/// order, incoming segment, outgoing segment), or `None` at an open end.
+fn joint_at(sub: &Subpath, k: usize, at_end: bool) -> Option<(usize, usize, usize)> {
+    let n = sub.segments.len();
+    let closing = sub.closed.then_some((n - 1, n - 1, 0));
+    if at_end {
+        if k + 1 < n {
+            Some((k, k, k + 1))
+        } else {
+            closing
+        }
+    } else if k > 0 {
+        Some((k - 1, k - 1, k))
+    } else {
+        closing
+    }
+}
+
+/// Rule 2 of [`enforce`]: arcs at joints whose other side is rigid are replaced by tangent
+/// arcs where the arc's other end is free.
+fn refit_arcs(
+    sub: &mut Subpath,
+    level: Continuity,
+    opts: &EnforceOptions,
+    refitted: &mut [bool],
+    arc_moves: &mut [f64],
+) {
+    let tol = opts.tolerances;
+    let joints: Vec<(usize, usize)> = sub.joints().collect();
+    for &(i, j) in &joints {
+        if i == j {
+            continue;
+        }
+        let r = classify_at(sub, i, j, &tol);
+        if !needs_work(&r, level, opts.corner_angle_deg) || r.gap > tol.linear {
+            continue;
+        }
+        let (a, b) = (&sub.segments[i], &sub.segments[j]);
+        if can_turn(a) || can_turn(b) {
+            continue;
+        }
+        let free = |k: usize, at_end: bool| {
+            !refitted[k]
+                && matches!(sub.segments[k], Segment::Arc(_))
+                && far_end_free(sub, k, at_end, opts)
+        };
+        let (fa, fb) = (free(i, true), free(j, false));
+        if !fa && !fb {
+            continue;
+        }
+        let (Some(da), Some(db)) = (
+            a.tangent_direction(true, 0.0),
+            b.tangent_direction(false, 0.0),
+        ) else {
+            continue;
+        };
+        // Both arcs take the bisector when both can; else one aligns with the other.
+        let mut plans: Vec<Vec<(usize, bool, DVec3, DVec3)>> = Vec::new();
+        if fa && fb {
+            if let Some(bis) = (da + db).try_normalize() {
+                plans.push(vec![(i, true, da, bis), (j, false, db, bis)]);
+            }
+        }
+        if fb {
+            plans.push(vec![(j, false, db, da)]);
+        }
+        if fa {
+            plans.push(vec![(i, true, da, db)]);
+        }
+        for plan in plans {
+            let saved: Vec<Segment> = plan.iter().map(|p| sub.segments[p.0].clone()).collect();
+            let mut moves = Vec::new();
+            let mut ok = true;
+            for &(k, at_end, own, target) in &plan {
+                let Segment::Arc(arc) = &sub.segments[k] else {
+                    ok = false;
+                    break;
+                };
+                match tangent_arc(arc, at_end, target, angle_between(own, target)) {
+                    Some((new, moved)) => {
+                        sub.segments[k] = Segment::Arc(new);
+                        moves.push(moved);
+                    }
+                    None => {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+            // The far ends must stay what made them free.
+            ok = ok
+                && plan
+                    .iter()
+                    .all(|&(k, at_end, _, _)| far_end_free(sub, k, at_end, opts));
+            if ok {
+                for (&(k, ..), m) in plan.iter().zip(moves) {
+                    refitted[k] = true;
+                    arc_moves[k] = m;
+                }
+                break;
+            }
+            for (&(k, ..), old) in plan.iter().zip(saved) {
+                sub.segments[k] = old;
+            }
+        }
+    }
+}
+
+/// Whether the end of arc `k` away from the joint at its `at_end` side is free: an open
+/// end, a corner, or a neighbour that can turn.
+fn far_end_free(sub: &Subpath, k: usize, at_end: bool, opts: &EnforceOptions) -> bool {
+    let Some((_, i, j)) = joint_at(sub, k, !at_end) else {
+        return true;
+    };
+    if i == j {
+        return false;
+    }
+    let other = if at_end { i } else { j };
+    if can_turn(&sub.segments[other]) {
+        return true;
+    }
+    let r = classify_at(sub, i, j, &opts.tolerances);
+    is_corner(&r, opts.corner_angle_deg)
+}
+
+/// The arc through the same end points as `a` whose tangent at its start (`at_end =
+/// false`) or end is `d`, and the largest distance between the two at 65 parameters; `None`
+/// when `d` is not in the arc's plane, the sweep would change sign or reach a full turn,
+/// or a point would move more than `turn` times the length of the control polygon of the
+/// arc's exact rational pieces.
+fn tangent_arc(a: &Arc, at_end: bool, d: DVec3, turn: f64) -> Option<(Arc, f64)> {
+    let new = if at_end {
+        let rev = Arc {
+            start: a.start + a.sweep,
+            sweep: -a.sweep,
+            ..*a
+        };
+        let r = tangent_arc_at_start(&rev, -d)?;
+        Arc {
+            start: r.start + r.sweep,
+            sweep: -r.sweep,
+            ..r
+        }
+    } else {
+        tangent_arc_at_start(a, d)?
+    };
+    let polygon: f64 = a
+        .to_rational()
+        .iter()
+        .map(|r| {
+            r.points()
+                .windows(2)
+                .map(|w| w[0].distance(w[1]))
+                .sum::<f64>()
+        })
+        .sum();
+    let moved = (0..=64)
+        .map(|k| {
+            let t = k as f64 / 64.0;
+            a.eval(t).distance(new.eval(t))
+        })
+        .fold(0.0, f64::max);
+    let fine = [new.center, new.u, new.v].iter().all(|p| p.is_finite())
+        && new.start.is_finite()
+        && moved <= turn * polygon;
+    fine.then_some((new, moved))
+}
+
+/// [`tangent_arc`] at the start, in the arc's circle space: with `M = [u v]` the arc is
+/// `c + M (cos, sin)`, the image of a unit circle; the circular arc through the pre-images
+/// `A`, `B` of the end points with the pre-image `t` of `d` as its tangent at `A` turns by
+/// twice the angle from the chord to `t`, and its image under the same map is the result.
+fn tangent_arc_at_start(a: &Arc, d: DVec3) -> Option<Arc> {
+    let (u, v) = (a.u, a.v);
+    let (g00, g01, g11) = (u.dot(u), u.dot(v), v.dot(v));
+    let det = g00 * g11 - g01 * g01;
+    if !(det > 0.0) {
+        return None;
+    }
+    let (bu, bv) = (u.dot(d), v.dot(d));
+    let t = DVec2::new((g11 * bu - g01 * bv) / det, (g00 * bv - g01 * bu) / det);
+    if (d - (u * t.x + v * t.y)).length() > 1e-9 * d.length() {
+        return None;
+    }
+    let t = t.try_normalize()?;
+    let (s0, c0) = a.start.sin_cos();
+    let (s1, c1) = (a.start + a.sweep).sin_cos();
+    let (pa, pb) = (DVec2::new(c0, s0), DVec2::new(c1, s1));
+    let chord = pb - pa;
+    if chord.length() < 1e-9 {
+        return None;
+    }
+    let phi = chord.perp_dot(t).atan2(chord.dot(t));
+    let sweep = -2.0 * phi;
+    if sweep == 0.0 || sweep.signum() != a.sweep.signum() {
+        return None;
+    }
+    let radius = chord.length() / (2.0 * (sweep / 2.0).sin().abs());
+    let centre = pa + t.perp() * (radius * sweep.signum());
+    let r = pa - centre;
+    Some(Arc {
+        center: a.center + u * centre.x + v * centre.y,
+        u: u * radius,
+        v: v * radius,
+        start: r.y.atan2(r.x),
+        sweep,
+    })
+}
+
+struct Prepared {
+    /// The exact forms of the result's segments before any handle moved.
+    reference: Vec<Segment>,
+    /// The result's segments that were converted or had a handle moved off its end point.
+    touched: Vec<bool>,
+}
+
+/// Makes each joint that needs work movable on the sides [`enforce`] chooses, with exact
+/// conversions (rules 1, 3 and 4), then moves handles lying on their end points. Replaces
+/// `sub`'s segments (and knots) with the result.
+fn prepare(
+    sub: &mut Subpath,
+    level: Continuity,
+    opts: &EnforceOptions,
+    refitted: &[bool],
+    report: &mut EnforceReport,
+) -> Prepared {
+    let n = sub.segments.len();
+    // Per segment: whether the joint at its start / end needs a handle on this side.
+    let (mut at_start, mut at_end) = (vec![false; n], vec![false; n]);
+    let mut bend = vec![false; n];
+    if level >= Continuity::G1 {
+        for (i, j) in sub.joints().collect::<Vec<_>>() {
+            let r = classify_at(sub, i, j, &opts.tolerances);
+            if !needs_work(&r, level, opts.corner_angle_deg) {
+                continue;
+            }
+            let (a, b) = (&sub.segments[i], &sub.segments[j]);
+            if can_turn(a) || can_turn(b) {
+                // Rule 1: the sides with handles move (quadratics are raised below).
+                at_end[i] |= can_turn(a);
+                at_start[j] |= can_turn(b);
+            } else if curved_rigid(a) || curved_rigid(b) {
+                at_end[i] |= curved_rigid(a);
+                at_start[j] |= curved_rigid(b);
+            } else if opts.bend_lines {
+                for k in [i, j] {
+                    if matches!(sub.segments[k], Segment::Line(_)) {
+                        bend[k] = true;
+                    }
+                }
+            }
+        }
+    }
+    let mut out: Vec<Segment> = Vec::with_capacity(n);
+    let mut intervals: Vec<f64> = Vec::with_capacity(n);
+    let mut touched: Vec<bool> = Vec::with_capacity(n);
+    // Per result segment: whether its start and its end need a handle of their own.
+    let mut flags: Vec<(bool, bool)> = Vec::with_capacity(n);
+    for (k, seg) in sub.segments.iter().enumerate() {
+        let h = sub.knot_interval(k);
+        let work = at_start[k] || at_end[k];
+        let mut push = |s: Segment, h: f64, change: Option<Change>, first: bool, last: bool| {
+            flags.push((
+                first && (at_start[k] || bend[k]),
+                last && (at_end[k] || bend[k]),
+            ));
+            if let Some(change) = change {
+                report.converted.push(Converted {
+                    segment: out.len(),
+                    change,
+                });
+            }
+            touched.push(change.is_some());
+            out.push(s);
+            intervals.push(h);
+        };
+        match seg {
+            Segment::Arc(a) if work => {
+                let pieces = a.to_rational();
+                let m = pieces.len();
+                for (q, p) in pieces.into_iter().enumerate() {
+                    let p = if (q == 0 && at_start[k]) || (q + 1 == m && at_end[k]) {
+                        p.elevate()
+                    } else {
+                        p
+                    };
+                    push(
+                        Segment::Rational(p),
+                        h / m as f64,
+                        Some(Change::ArcToRational),
+                        q == 0,
+                        q + 1 == m,
+                    );
+                }
+                if m == 0 {
+                    push(seg.clone(), h, None, true, true);
+                }
+            }
+            Segment::Rational(r) if work && r.degree() == 2 => {
+                push(
+                    Segment::Rational(r.elevate()),
+                    h,
+                    Some(Change::Elevated),
+                    true,
+                    true,
+                );
+            }
+            Segment::Bezier(b) if work && b.degree() == 2 => {
+                push(
+                    Segment::Bezier(b.elevate()),
+                    h,
+                    Some(Change::Elevated),
+                    true,
+                    true,
+                );
+            }
+            Segment::Line([p, q]) if bend[k] && p != q => {
+                let d = (*q - *p) / 3.0;
+                let c = Bezier::new(vec![*p, *p + d, *q - d, *q]).expect("finite line");
+                push(Segment::Bezier(c), h, Some(Change::LineBent), true, true);
+            }
+            _ => {
+                let change = refitted[k].then_some(Change::ArcRefitted);
+                push(seg.clone(), h, change, true, true);
+            }
+        }
+    }
+    let reference = out.clone();
+    // Handles on their end points: moved a third of the way towards the control point
+    // that gives their direction, so that each joint has a handle of its own. Both ends of
+    // a segment that moves: with a handle on its end point, the tangent there comes from
+    // the other handle, which the work at the other end turns.
+    for (k, s) in out.iter_mut().enumerate() {
+        if let Segment::Bezier(b) = s {
+            if b.degree() < 3 {
+                continue;
+            }
+            if !(flags[k].0 || flags[k].1) {
+                continue;
+            }
+            for e in [false, true] {
+                if let Some(h) = effective_handle(b, e) {
+                    let pts = b.points_mut();
+                    let i = if e { pts.len() - 2 } else { 1 };
+                    touched[k] |= pts[i] != h;
+                    pts[i] = h;
+                }
+            }
+        }
+    }
+    let knots = sub.knots().map(|k0| {
+        let mut k = vec![k0[0]];
+        for h in &intervals {
+            k.push(k[k.len() - 1] + h);
+        }
+        k
+    });
+    sub.segments = out;
+    if sub.set_knots(knots).is_err() {
+        // Pieces too short for the knots' resolution: one unit per segment instead.
+        let _ = sub.set_knots(None);
+    }
+    Prepared { reference, touched }
+}
+
+/// The largest distance between corresponding control points of two forms of a segment
+/// with the same kind and degree (0 for arcs, which are measured when refitted).
+fn control_displacement(a: &Segment, b: &Segment) -> f64 {
+    match (a.control_points(), b.control_points()) {
+        (Some(p), Some(q)) if p.len() == q.len() => p
+            .iter()
+            .zip(&q)
+            .map(|(x, y)| x.distance(*y))
+            .fold(0.0, f64::max),
+        _ => 0.0,
+    }
+}
+
+/// The handle next to an end of a segment that can turn, and the factor `n` with `P'(end)
+/// = n (end - handle)` in the segment's own parameter (sign taken towards the direction of
+/// travel): the degree for a Bezier curve, the degree times `w_1 / w_0` (or `w_{n-1} /
+/// w_n`) for a rational one, `p (b - a) / (u_{p+1} - a)` at the start of a clamped
+/// B-spline over `[a, b]` (and its mirror at the end).
+fn handle_of(s: &Segment, at_end: bool) -> Option<(DVec3, f64)> {
+    if !can_turn(s) {
+        return None;
+    }
+    match s {
+        Segment::Bezier(bz) if bz.degree() >= 3 => {
+            Some((effective_handle(bz, at_end)?, bz.degree() as f64))
+        }
+        Segment::Rational(r) => {
+            let (p, w) = (r.points(), r.weights());
+            let n = p.len();
+            let (end, handle, ratio) = if at_end {
+                (p[n - 1], p[n - 2], w[n - 2] / w[n - 1])
+            } else {
+                (p[0], p[1], w[1] / w[0])
+            };
+            (handle != end).then_some((handle, r.degree() as f64 * ratio))
+        }
+        Segment::BSpline(b) => {
+            let (pts, k, p) = (b.points(), b.knots(), b.degree());
+            let (lo, hi) = b.domain();
+            let n = pts.len();
+            let (end, handle, span) = if at_end {
+                (pts[n - 1], pts[n - 2], hi - k[n - 1])
+            } else {
+                (pts[0], pts[1], k[p + 1] - lo)
+            };
+            (handle != end && span > 0.0).then_some((handle, p as f64 * (hi - lo) / span))
+        }
+        _ => None,
+    }
+}
+
+/// The derivative factor of a segment end for the C1 formula: as [`handle_of`], 1 for
+/// segments without a handle.
+fn derivative_factor(s: &Segment, at_end: bool) -> f64 {
+    handle_of(s, at_end).map_or(1.0, |(_, n)| n)
+}
+
+/// The handle next to an end and the "effective" handle used for directions: for a
+/// degenerate handle (on its end point), the point a third of the way towards the first
+/// control point that differs from the end.
+fn effective_handle(b: &Bezier<DVec3>, at_end: bool) -> Option<DVec3> {
+    let p = b.points();
+    let (end, handle) = if at_end {
+        (p[p.len() - 1], p[p.len() - 2])
+    } else {
+        (p[0], p[1])
+    };
+    if handle != end {
+        return Some(handle);
+    }
+    let far = if at_end {
+        p.iter().rev().find(|q| **q != end)
+    } else {
+        p.iter().find(|q| **q != end)
+    }?;
+    Some(end + (*far - end) / 3.0)
+}
+
+fn set_handle(s: &mut Segment, at_end: bool, to: DVec3) {
+    let pts = match s {
+        Segment::Bezier(b) => b.points_mut(),
+        Segment::BSpline(b) => b.points_mut(),
+        Segment::Rational(r) => {
+            let (mut p, w) = (r.points(), r.weights());
+            let i = if at_end { p.len() - 2 } else { 1 };
+            p[i] = to;
+            if let Ok(new) = RationalBezier::new(&p, &w) {
+                *r = new;
+            }
+            return;
+        }
+        _ => return,
+    };
+    let i = if at_end { pts.len() - 2 } else { 1 };
+    pts[i] = to;
+}
+
+/// Aligns (G1) or equalizes (C1) the handles at joint (i, j). `None` when neither side
+/// can move or no direction is defined.
+fn smooth_handles(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> Option<()> {
+    let (ha, hb) = (sub.knot_interval(i), sub.knot_interval(j));
+    let a = &sub.segments[i];
+    let b = &sub.segments[j];
+    let p = a.end();
+    let hand_a = handle_of(a, true).map(|h| h.0);
+    let hand_b = handle_of(b, false).map(|h| h.0);
+    let (na, nb) = (derivative_factor(a, true), derivative_factor(b, false));
+    let (u, w) = (ha / na, hb / nb);
+    let (new_a, new_b) = match (hand_a, hand_b) {
+        (Some(qa), Some(qb)) => {
+            if level >= Continuity::C1 {
+                let d = ((p - qa) * u + (qb - p) * w) / (u * u + w * w);
+                if d.length() == 0.0 {
+                    return None;
+                }
+                (Some(p - d * u), Some(p + d * w))
+            } else {
+                let (la, lb) = ((p - qa).length(), (qb - p).length());
+                let dir = ((p - qa) / la + (qb - p) / lb).try_normalize()?;
+                (Some(p - dir * la), Some(p + dir * lb))
+            }
+        }
+        (None, Some(qb)) => {
+            // Align with the fixed incoming side.
+            let da = a.eval_derivative(1.0) / ha;
+            let dir = a.tangent_direction(true, 0.0)?;
+            if level >= Continuity::C1 {
+                (None, Some(p + da * w))
+            } else {
+                (None, Some(p + dir * (qb - p).length()))
+            }
+        }
+        (Some(qa), None) => {
+            let db = b.eval_derivative(0.0) / hb;
+            let dir = b.tangent_direction(false, 0.0)?;
+            if level >= Continuity::C1 {
+                (Some(p - db * u), None)
+            } else {
+                (Some(p - dir * (p - qa).length()), None)
+            }
+        }
+        (None, None) => return None,
+    };
+    if let Some(q) = new_a {
+        set_handle(&mut sub.segments[i], true, q);
+    }
+    if let Some(q) = new_b {
+        set_handle(&mut sub.segments[j], false, q);
+    }
+    Some(())
+}

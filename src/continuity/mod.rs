@@ -1,0 +1,252 @@
+//! Layer 4: continuity at the joints between segments: classification (C0, G1, C1, G2, C2)
+//! from evaluated end points and derivatives with respect to the global parameter, and
+//! enforcement of C0, G1 and C1 that keeps intentional corners.
+//!
+//! The classes follow OpenCASCADE's `GeomAbs_Shape` order. Each class here includes the
+//! ones below it: a joint is reported `G2` only when it is also C1, and `C1` only when it is
+//! also G1. The individual tests are in [`JointReport`] too, for a G2 joint that is not C1,
+//! or a C1 joint whose derivatives vanish and whose directions differ (a cusp).
+
+use crate::path::{Segment, Subpath};
+use crate::vector::DVec3;
+
+mod enforce;
+pub use enforce::{Change, Converted, EnforceOptions, EnforceReport, Reason, Unenforced, enforce};
+
+/// Continuity at a joint, ordered by strength.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Continuity {
+    /// The ends do not meet.
+    None,
+    /// Positional: the ends meet.
+    C0,
+    /// Tangent directions agree.
+    G1,
+    /// First derivatives agree (with respect to the global parameter).
+    C1,
+    /// C1 and the curvature vectors agree.
+    G2,
+    /// Second derivatives agree too.
+    C2,
+}
+
+impl Continuity {
+    /// The name used in reports and on the command line: `none`, `C0`, `G1`, `C1`, `G2`, `C2`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Continuity::None => "none",
+            Continuity::C0 => "C0",
+            Continuity::G1 => "G1",
+            Continuity::C1 => "C1",
+            Continuity::G2 => "G2",
+            Continuity::C2 => "C2",
+        }
+    }
+}
+
+/// The tolerances that classify a joint, as in CAD kernels: a linear one for distances and
+/// an angular one (radians) for directions. The angular tolerance also serves as the
+/// relative tolerance for comparing derivative magnitudes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// Largest gap between ends that still counts as meeting, in units of length.
+    pub linear: f64,
+    /// Largest angle between tangents (radians) that still counts as smooth; also the
+    /// relative tolerance on derivative and curvature magnitudes.
+    pub angular: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            linear: 1e-9,
+            angular: 1e-9,
+        }
+    }
+}
+
+impl Tolerances {
+    /// The defaults for a drawing of the given size (e.g. the diagonal of its bounds):
+    /// linear `1e-9 * size` (at least `1e-12`), angular `1e-9` rad.
+    pub fn for_size(size: f64) -> Tolerances {
+        Tolerances {
+            linear: (1e-9 * size).max(1e-12),
+            angular: 1e-9,
+        }
+    }
+}
+
+/// What [`analyze`] finds at one joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointReport {
+    /// The joint's index in [`Subpath::joints`] order (the closing joint of a closed
+    /// subpath last).
+    pub index: usize,
+    /// The incoming segment.
+    pub incoming: usize,
+    /// The outgoing segment.
+    pub outgoing: usize,
+    /// The midpoint of the two ends.
+    pub position: DVec3,
+    /// The distance between the two ends.
+    pub gap: f64,
+    /// The angle between the tangent directions, in degrees (0 when smooth); NaN when a
+    /// side has no direction (a segment that is a single point).
+    pub angle_deg: f64,
+    /// `|D_out| / |D_in|`, the ratio of the speeds with respect to the global parameter
+    /// (1 when C1); NaN when the incoming speed is zero.
+    pub speed_ratio: f64,
+    /// `|K_in - K_out|`, the difference of the curvature vectors; NaN where a derivative
+    /// vanishes.
+    pub curvature_difference: f64,
+    /// The class.
+    pub continuity: Continuity,
+    /// The ends meet and the first derivatives agree. Where both derivatives vanish this
+    /// holds while the tangent directions may still differ (a cusp): such a joint is C1
+    /// as a parametric curve but classed C0, since it is not G1.
+    pub c1: bool,
+    /// Tangents and curvature vectors agree, whatever the derivative magnitudes.
+    pub g2: bool,
+    /// Second derivatives agree.
+    pub c2: bool,
+}
+
+/// The angle between two unit vectors, accurate for small angles.
+fn angle_between(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+fn curvature_vector(d: DVec3, a: DVec3) -> DVec3 {
+    let s2 = d.length_squared();
+    if s2 == 0.0 {
+        return DVec3::NAN;
+    }
+    let t = d / s2.sqrt();
+    (a - t * a.dot(t)) / s2
+}
+
+/// Classifies the joint where segment `a` (knot interval `ha`) ends and `b` (interval `hb`)
+/// begins.
+pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) -> JointReport {
+    let (pa, pb) = (a.end(), b.start());
+    let gap = pa.distance(pb);
+    let (da_local, db_local) = (a.eval_derivative(1.0), b.eval_derivative(0.0));
+    let (da, db) = (da_local / ha, db_local / hb);
+    let (aa, ab) = (
+        a.eval_second_derivative(1.0) / (ha * ha),
+        b.eval_second_derivative(0.0) / (hb * hb),
+    );
+    let angle = match (
+        a.tangent_direction(true, 0.0),
+        b.tangent_direction(false, 0.0),
+    ) {
+        (Some(u), Some(v)) => angle_between(u, v),
+        _ => f64::NAN,
+    };
+    let c0 = gap <= tol.linear;
+    let g1 = c0 && angle <= tol.angular;
+    let (sa, sb) = (da.length(), db.length());
+    let c1 = c0 && (da - db).length() <= tol.angular * sa.max(sb);
+    let (ka, kb) = (curvature_vector(da, aa), curvature_vector(db, ab));
+    let kdiff = (ka - kb).length();
+    // Absolute floor: a curvature difference whose sagitta over the local segment length is
+    // within the linear tolerance.
+    let local = da_local.length().min(db_local.length());
+    let k_floor = if local > 0.0 {
+        8.0 * tol.linear / (local * local)
+    } else {
+        0.0
+    };
+    let g2 = g1 && kdiff <= tol.angular * ka.length().max(kb.length()) + k_floor;
+    let h = ha.min(hb);
+    let a_floor = 2.0 * tol.linear / (h * h);
+    let c2 = c1 && (aa - ab).length() <= tol.angular * aa.length().max(ab.length()) + a_floor;
+    let continuity = if g1 && c1 && g2 && c2 {
+        Continuity::C2
+    } else if g1 && c1 && g2 {
+        Continuity::G2
+    } else if g1 && c1 {
+        Continuity::C1
+    } else if g1 {
+        Continuity::G1
+    } else if c0 {
+        Continuity::C0
+    } else {
+        Continuity::None
+    };
+    JointReport {
+        index: 0,
+        incoming: 0,
+        outgoing: 0,
+        position: (pa + pb) * 0.5,
+        gap,
+        angle_deg: angle.to_degrees(),
+        speed_ratio: sb / sa,
+        curvature_difference: kdiff,
+        continuity,
+        c1,
+        g2,
+        c2,
+    }
+}
+
+/// Classifies every joint of a subpath, the closing joint of a closed one included, with
+/// derivatives taken with respect to the global parameter (the knots).
+pub fn analyze(sub: &Subpath, tol: &Tolerances) -> Vec<JointReport> {
+    sub.joints()
+        .enumerate()
+        .map(|(index, (i, j))| {
+            let r = classify(
+                &sub.segments[i],
+                sub.knot_interval(i),
+                &sub.segments[j],
+                sub.knot_interval(j),
+                tol,
+            );
+            JointReport {
+                index,
+                incoming: i,
+                outgoing: j,
+                ..r
+            }
+        })
+        .collect()
+}
+
+/// Classifies the joints inside a B-spline: one report per interior breakpoint, between the
+/// Bezier pieces that meet there, with derivatives taken with respect to the spline's own
+/// parameter (the pieces' knot intervals), exactly as [`analyze`] does for a Bezier chain
+/// with knots. `index` is the breakpoint's position among the interior ones (`incoming`
+/// and `outgoing` the pieces). The measured class is at least what the knot's multiplicity
+/// guarantees (see [`crate::bspline::BSpline::knot_continuity`]); it is higher where the
+/// control points happen to make the curve smoother.
+pub fn analyze_knots(b: &crate::bspline::BSpline<DVec3>, tol: &Tolerances) -> Vec<JointReport> {
+    let seg = Segment::BSpline(b.clone());
+    let pieces = seg.pieces();
+    let breaks = b.breakpoints();
+    (1..pieces.len())
+        .map(|j| {
+            let r = classify(
+                &pieces[j - 1],
+                breaks[j] - breaks[j - 1],
+                &pieces[j],
+                breaks[j + 1] - breaks[j],
+                tol,
+            );
+            JointReport {
+                index: j - 1,
+                incoming: j - 1,
+                outgoing: j,
+                ..r
+            }
+        })
+        .collect()
+}
+
+/// Whether a joint is an intentional corner at `corner_angle_deg`: its tangents turn by
+/// more than that many degrees. [`enforce`] keeps such joints as they are and `batten
+/// inspect --require` does not count them; both use this rule. A joint without a tangent
+/// direction on one side (`angle_deg` NaN: a segment that is a single point) is not a corner.
+pub fn is_corner(joint: &JointReport, corner_angle_deg: f64) -> bool {
+    joint.angle_deg > corner_angle_deg
+}
