@@ -8,7 +8,7 @@
 use batten::continuity::{Continuity, EnforceOptions, Tolerances, enforce};
 use batten::fit::{FitOptions, fit};
 use batten::io::{gltf, obj, svg};
-use batten::{DVec2, DVec3, Path, Segment, Subpath};
+use batten::{Arc, DVec2, DVec3, Path, RationalBezier, Segment, Subpath};
 
 /// SVG path data: parsing never panics, error offsets lie inside the text.
 pub fn svg_path_data(data: &[u8]) {
@@ -294,6 +294,65 @@ pub fn fit_enforce(data: &[u8]) {
         };
         for level in [Continuity::C0, Continuity::G1, Continuity::C1] {
             let _ = enforce(&mut sub, level, &opts);
+        }
+        // Mixed chains: lines, arcs, quadratics, cubics and conics from the same points,
+        // the kind of each from the data; enforcement must not panic, and what it gives
+        // is finite where the input was and changes nothing when run again.
+        let mut segs = Vec::new();
+        let mut i = 0;
+        while i + 1 < pts.len() {
+            let pick = data.get(1 + i).copied().unwrap_or(0);
+            let (a, b) = (pts[i], pts[i + 1]);
+            let (seg, used) = match pick % 5 {
+                1 => {
+                    let r = a.distance(b) * (0.5 + f64::from(pick >> 3) / 8.0);
+                    let arc = Arc::from_svg_endpoint(
+                        [a.x, a.y],
+                        [r, r * 0.7],
+                        f64::from(pick),
+                        pick & 8 != 0,
+                        pick & 16 != 0,
+                        [b.x, b.y],
+                    );
+                    (arc.map(Segment::Arc), 1)
+                }
+                2 if i + 2 < pts.len() => (Segment::bezier(vec![a, b, pts[i + 2]]).ok(), 2),
+                3 if i + 3 < pts.len() => {
+                    (Segment::bezier(vec![a, b, pts[i + 2], pts[i + 3]]).ok(), 3)
+                }
+                4 if i + 2 < pts.len() => (
+                    RationalBezier::new(
+                        &[a, b, pts[i + 2]],
+                        &[1.0, 0.1 + f64::from(pick) / 32.0, 1.0],
+                    )
+                    .ok()
+                    .map(Segment::Rational),
+                    2,
+                ),
+                _ => (Some(Segment::Line([a, b])), 1),
+            };
+            segs.push(seg.unwrap_or(Segment::Line([a, pts[i + used]])));
+            i += used;
+        }
+        let sub = Subpath::new(segs, closed);
+        for level in [Continuity::G1, Continuity::C1] {
+            let mut s = sub.clone();
+            if enforce(&mut s, level, &opts).is_ok() {
+                for seg in &s.segments {
+                    for c in seg.control_points().unwrap_or_default() {
+                        assert!(c.is_finite(), "enforce gave {c}");
+                    }
+                }
+                // On the small grid (mode bit 0), enforcing again changes nothing.
+                if mode & 1 != 0 {
+                    let mut again = s.clone();
+                    let second = enforce(&mut again, level, &opts).unwrap();
+                    assert!(
+                        second.changed.is_empty(),
+                        "not idempotent: {second:?}\nINPUT {sub:?}\nFIRST {s:?}"
+                    );
+                }
+            }
         }
         let poly = Path::new(vec![Subpath::new(
             pts.windows(2)

@@ -624,7 +624,8 @@ fn arcs_held_at_both_ends_become_rational_cubics_at_their_kinks() {
         let mut fixed = sub.clone();
         let r = enforce(&mut fixed, level, &EnforceOptions::default()).unwrap();
         // 200 degrees: three rational pieces; the first (at the kink) raised to a cubic.
-        // For C1 the last one too (the joint with the second line is G1 but not C1).
+        // For C1 the joints where a side has no handle of its own get their speeds from
+        // the knots, which this subpath did not have: nothing else moves.
         assert_eq!(fixed.segments.len(), 5, "{r:?}");
         assert!(r.unenforceable.is_empty(), "{r:?}");
         let degrees: Vec<usize> = fixed.segments[1..4]
@@ -634,8 +635,8 @@ fn arcs_held_at_both_ends_become_rational_cubics_at_their_kinks() {
                 s => panic!("{s:?}"),
             })
             .collect();
-        let last = if level == Continuity::C1 { 3 } else { 2 };
-        assert_eq!(degrees, [3, 2, last]);
+        assert_eq!(degrees, [3, 2, 2]);
+        assert_eq!(r.knots_set, level == Continuity::C1);
         assert_eq!(fixed.segments[0], sub.segments[0]);
         assert_eq!(fixed.segments[4], sub.segments[2]);
         for j in analyze(&fixed, &tol) {
@@ -645,8 +646,54 @@ fn arcs_held_at_both_ends_become_rational_cubics_at_their_kinks() {
         let mid = fixed.segments[2].eval(0.5);
         let (x, y) = (mid.x / 3.0, mid.y / 2.0);
         assert!((x * x + y * y - 1.0).abs() < 1e-12);
-        if level == Continuity::G1 {
-            assert!(r.max_displacement <= 3f64.to_radians() * polygon_length(&sub.segments[1]));
+        assert!(r.max_displacement <= 3f64.to_radians() * polygon_length(&sub.segments[1]));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The documented rule for keeping arcs: a circular arc of at most 120 degrees after a
+    /// line, kinked by up to 5 degrees and less than a quarter of its sweep (a larger kink
+    /// the wrong way would flip the arc's sense, which the rule refuses), with its far end
+    /// open, is refitted as an arc with
+    /// the same end points, G1 at the joint, within the movement bound. (Elliptic arcs are
+    /// refitted when the bound allows it, and otherwise made rational: both are accepted,
+    /// and the result is G1 either way.)
+    #[test]
+    fn kinked_arcs_with_a_free_end_stay_arcs(
+        radius in 0.1..100.0f64,
+        sweep in prop_oneof![-120.0..-5.0f64, 5.0..120.0f64],
+        start in -3.0..3.0f64,
+        kink in prop_oneof![-1.0..-0.002f64, 0.002..1.0f64],
+        shear in prop::option::of((0.2..3.0f64, -1.0..1.0f64)),
+    ) {
+        let kink = kink * (sweep.abs() / 4.0).min(5.0);
+        let (a, b) = match shear {
+            None => (v(radius, 0.0), v(0.0, radius)),
+            Some((aspect, s)) => (v(radius, 0.0), v(radius * s, radius * aspect)),
+        };
+        let arc = Arc { center: v(1.0, -2.0), u: a, v: b, start, sweep: sweep.to_radians() };
+        let sub = line_then_arc(arc, kink, false);
+        let tol = Tolerances::for_size(radius * 4.0);
+        let opts = EnforceOptions { tolerances: tol, ..EnforceOptions::default() };
+        let mut fixed = sub.clone();
+        let r = enforce(&mut fixed, Continuity::G1, &opts).unwrap();
+        prop_assert!(r.unenforceable.is_empty(), "{:?}", r);
+        for j in analyze(&fixed, &tol) {
+            prop_assert!(j.continuity >= Continuity::G1, "{:?}", j);
+        }
+        prop_assert_eq!(&fixed.segments[0], &sub.segments[0]);
+        let last = fixed.segments.last().unwrap();
+        prop_assert!(last.end().distance(arc.eval(1.0)) <= 1e-12 * radius * 4.0);
+        match (&fixed.segments[1], shear) {
+            (Segment::Arc(_), _) => {
+                prop_assert_eq!(fixed.segments.len(), 2);
+                prop_assert!(r.max_displacement <= kink.abs().to_radians() * polygon_length(&sub.segments[1]) * (1.0 + 1e-12));
+            }
+            (other, None) => prop_assert!(false, "a circular arc was not kept: {:?}", other),
+            (Segment::Rational(_), Some(_)) => {}
+            (other, Some(_)) => prop_assert!(false, "{:?}", other),
         }
     }
 }

@@ -124,9 +124,7 @@ fn enforce_g1_then_require_g1_holds_on_real_drawings() {
                     };
                     match u.reason {
                         Reason::NoDirection => assert!(j.angle_deg.is_nan()),
-                        Reason::Rigid | Reason::Gap | Reason::Cusp => {
-                            panic!("{}: {u:?} in a drawing that bends lines", f.display())
-                        }
+                        _ => panic!("{}: {u:?} in a drawing that bends lines", f.display()),
                     }
                 }
             }
@@ -176,4 +174,68 @@ fn enforce_g1_then_require_g1_holds_on_real_drawings() {
         checked >= files.len() / 2 && needed >= 3,
         "{checked} {needed}"
     );
+}
+
+/// C1 on the same drawings, written as OBJ (which keeps the knots that C1 next to lines
+/// and arcs needs) and read back: every joint is C1, a corner, or listed with its reason.
+#[test]
+fn enforce_c1_then_require_c1_holds_through_obj() {
+    let mut files = Vec::new();
+    if let Some(dir) = std::env::var_os("BATTEN_CORPUS").map(PathBuf::from) {
+        if dir.is_dir() {
+            svg_files(&dir.join("svg"), &mut files);
+            svg_files(&dir.join("svg-structure"), &mut files);
+        }
+    }
+    svg_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("formats/svg"),
+        &mut files,
+    );
+    let corner = 10.0;
+    let pipeline = Pipeline {
+        enforce: Some(EnforceStep {
+            level: Continuity::C1,
+            options: EnforceOptions {
+                corner_angle_deg: corner,
+                bend_lines: true,
+                ..EnforceOptions::default()
+            },
+        }),
+        ..Pipeline::default()
+    };
+    let (mut checked, mut with_knots) = (0, 0);
+    for f in &files {
+        let Ok(mut doc) = io::read_file(f, Some(Format::Svg)) else {
+            continue;
+        };
+        doc.to_model();
+        let e = pipeline.run(&mut doc).unwrap().enforce.unwrap();
+        with_knots += e.knots_set;
+        let (bytes, _) = io::write_bytes(&doc, Format::Obj, &io::WriteOptions::default()).unwrap();
+        let back = io::read_bytes(&bytes, Format::Obj, None, true).unwrap();
+        let tol = Tolerances::for_size(back.size());
+        for (pi, p) in back.paths.iter().enumerate() {
+            for (si, s) in p.subpaths.iter().enumerate() {
+                for j in analyze(s, &tol) {
+                    if j.continuity >= Continuity::C1 || is_corner(&j, corner) {
+                        continue;
+                    }
+                    let listed = e
+                        .unenforceable
+                        .iter()
+                        .find(|u| u.path == pi && u.subpath == si && u.joint == j.index);
+                    match listed.map(|u| u.reason) {
+                        Some(Reason::NoDirection) => assert!(j.angle_deg.is_nan()),
+                        other => panic!(
+                            "{}: path {pi} subpath {si} joint {j:?} below C1 ({other:?})",
+                            f.display()
+                        ),
+                    }
+                }
+            }
+        }
+        checked += 1;
+    }
+    eprintln!("{checked} drawings through OBJ at C1; {with_knots} subpaths given knots");
+    assert!(checked > 5 && with_knots >= 4);
 }

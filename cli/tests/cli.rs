@@ -287,6 +287,29 @@ fn enforce_smooths_arcs_and_lines_and_says_what_it_did() {
             "{ext}"
         );
     }
+    // C1: the speeds next to lines and arcs come from knots, which OBJ keeps.
+    let out = d.join("c1.obj");
+    let o = ok(&["convert", icon, "-o", s(&out), "--enforce", "c1"]);
+    assert!(
+        stderr(&o).contains("knots set on 4 subpaths"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["inspect", s(&out), "--require", "c1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = ok(&[
+        "convert",
+        icon,
+        "-o",
+        s(&d.join("c1.svg")),
+        "--enforce",
+        "c1",
+    ]);
+    assert!(
+        stderr(&o).contains("SVG has no curve parameter"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// A joint next to a segment of no length cannot be made G1: `convert` names it on

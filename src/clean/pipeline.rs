@@ -67,6 +67,8 @@ pub struct EnforceSummary {
     /// Segments whose form changed exactly (quadratics raised, lines bent, arcs made
     /// rational: counted per resulting segment).
     pub converted: usize,
+    /// Subpaths that were given knots so that C1 holds without moving anything.
+    pub knots_set: usize,
     /// Joints below the level that are not corners, with the reason.
     pub unenforceable: Vec<JointRef>,
     /// The largest movement of any point of each path (see
@@ -239,6 +241,7 @@ fn enforce_document(
                 });
             }
             moved = moved.max(r.max_displacement);
+            sum.knots_set += usize::from(r.knots_set);
             touched |= !r.changed.is_empty();
         }
         sum.max_movement.push(moved);
@@ -289,6 +292,9 @@ impl PipelineReport {
                     "; {} arcs refitted as arcs, {} segments converted exactly",
                     e.arcs_refitted, e.converted
                 ));
+            }
+            if e.knots_set > 0 {
+                line.push_str(&format!("; knots set on {} subpaths for C1", e.knots_set));
             }
             if worst > 0.0 {
                 line.push_str(&format!("; largest movement {worst:.3e} (path {at})"));

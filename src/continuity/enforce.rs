@@ -37,6 +37,7 @@ impl Default for EnforceOptions {
 
 /// Why a joint stays below the level after [`enforce`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Reason {
     /// The ends are apart and neither can move (both sides arcs, rational segments or
     /// unclamped B-splines).
@@ -45,6 +46,10 @@ pub enum Reason {
     NoDirection,
     /// Neither side can turn: two lines without `bend_lines`, or unclamped B-splines.
     Rigid,
+    /// C1: the tangents agree but the speeds do not, neither side has a handle, and the
+    /// knots cannot change (they are the subpath's own, or this is the joint that closes
+    /// a loop).
+    Speed,
     /// The handles cannot carry the level: a handle lies on its end point with nothing to
     /// give it a direction, or the common derivative C1 asks for is zero (the tangents are
     /// opposite, a cusp).
@@ -58,6 +63,7 @@ impl Reason {
             Reason::Gap => "the ends are apart and neither side can move",
             Reason::NoDirection => "a side is a single point and has no tangent",
             Reason::Rigid => "neither side can turn (lines or unclamped B-splines)",
+            Reason::Speed => "the speeds differ and neither side nor the knots can change",
             Reason::Cusp => "the handles cannot meet (a cusp or a zero-length handle)",
         }
     }
@@ -74,6 +80,7 @@ pub struct Unenforced {
 
 /// How [`enforce`] changed a segment's form before moving its handles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Change {
     /// A quadratic (polynomial or rational) raised to a cubic: exact.
     Elevated,
@@ -114,6 +121,9 @@ pub struct EnforceReport {
     /// combination of the control points; for a refitted arc, the largest distance at 65
     /// equally spaced parameters.
     pub max_displacement: f64,
+    /// C1 only: whether knots were given to a subpath that had none, to make the speeds
+    /// agree where a side has no handle of its own (no point moves).
+    pub knots_set: bool,
 }
 
 /// Brings every joint of `sub` to `level` (C0, G1 or C1), keeping corners that bend more
@@ -123,12 +133,22 @@ pub struct EnforceReport {
 ///   movable side moves onto a fixed one (arcs and rational segments do not move).
 /// - G1: both handles turn onto the bisector of the two tangents, keeping their lengths;
 ///   against a side that cannot turn, the other aligns with it.
-/// - C1: the common derivative `D` that moves the two handles least in total, with the
-///   knot intervals respected (`D = (u (P - b_in) + w (b_out - P)) / (u^2 + w^2)`, with
-///   `u = h_in / n_in`, `w = h_out / n_out`, `n` the factor with `P' = n (P - b)`: the
-///   degree, times `w_1 / w_0` for a rational segment). C1 is with respect to the
-///   subpath's knots (one unit per segment when it has none); knots are not changed, so
-///   C1 also sets handle lengths, a movement that is not bounded by the kink.
+/// - C1 (with respect to the subpath's knots; one unit per segment when it has none):
+///   where both sides have handles of their own, the common derivative `D` that moves the
+///   two handles least in total, with the knot intervals respected (`D = (u (P - b_in) +
+///   w (b_out - P)) / (u^2 + w^2)`, with `u = h_in / n_in`, `w = h_out / n_out`, `n` the
+///   factor with `P' = n (P - b)`: the degree, times `w_1 / w_0` for a rational segment).
+///   Where a side has none (a line, an arc, a rational quadratic, or one of those made
+///   movable for G1), G1 is made first and the speeds are then matched by the knots: a
+///   subpath without knots gets them, each outgoing interval scaled so that `|P'| / h`
+///   agrees, and no point moves ([`EnforceReport::knots_set`]); an arc there first
+///   becomes its exact rational pieces, the parameterization writers give it. Two lines
+///   with `bend_lines` become cubics instead, whose handles slide along them (the lines
+///   stay straight, and C1 holds without knots). Formats without a
+///   parameter (SVG, DXF lines and arcs) keep the G1 result and drop the knots. When the
+///   knots are the file's own, or at the joint that closes a loop, the handle (if any)
+///   takes the other side's derivative, which changes its length; with no handle the
+///   joint is reported ([`Reason::Speed`]).
 ///
 /// Which side moves, in this order of preference:
 /// 1. a side that has a handle: a Bezier curve of degree 2 or more (quadratics are raised
@@ -178,92 +198,153 @@ pub fn enforce(
         });
     }
     let mut report = EnforceReport::default();
-    let mut refitted = vec![false; sub.segments.len()];
-    let mut arc_moves = vec![0.0f64; sub.segments.len()];
-    if level == Continuity::G1 {
-        // (For C1 an arc is made rational at once: a refitted arc would still need its
-        // speed changed.)
+    let tol = &opts.tolerances;
+    // C0 first, at every joint, so that the directions the other levels classify are the
+    // ones after snapping (a snapped line turns).
+    let input_joints: Vec<(usize, usize)> = sub.joints().collect();
+    let mut snapped = vec![false; input_joints.len()];
+    let mut stuck = vec![false; input_joints.len()];
+    let mut snap_moves = 0.0f64;
+    for (index, &(i, j)) in input_joints.iter().enumerate() {
+        let (pa, pb) = (sub.segments[i].end(), sub.segments[j].start());
+        if !(pa.distance(pb) > tol.linear) {
+            continue;
+        }
+        let target = match (
+            sub.segments[i].end_is_movable(),
+            sub.segments[j].end_is_movable(),
+        ) {
+            (true, true) => Some((pa + pb) * 0.5),
+            (false, true) => Some(pa),
+            (true, false) => Some(pb),
+            (false, false) => None,
+        };
+        match target {
+            Some(m) => {
+                for (k, at_end, p) in [(i, true, pa), (j, false, pb)] {
+                    if sub.segments[k].move_end(at_end, m) {
+                        snap_moves = snap_moves.max(p.distance(m));
+                    }
+                }
+                snapped[index] = true;
+            }
+            None => stuck[index] = true,
+        }
+    }
+    let n = sub.segments.len();
+    let mut refitted = vec![false; n];
+    let mut arc_moves = vec![0.0f64; n];
+    if level >= Continuity::G1 {
         refit_arcs(sub, level, opts, &mut refitted, &mut arc_moves);
     }
+    let knots_free = level >= Continuity::C1 && sub.knots().is_none();
     let prepared = prepare(sub, level, opts, &refitted, &mut report);
-    let reference = prepared.reference;
-    let tol = &opts.tolerances;
+    let n = sub.segments.len();
+    // The input joints' indices in the result, where arcs became several pieces.
+    let mut snapped_at = vec![false; n];
+    let mut stuck_at = vec![false; n];
+    for (index, &(i, _)) in input_joints.iter().enumerate() {
+        // The joint after input segment i is the one after its last piece (the closing
+        // joint too: the last piece of the last segment is the result's last).
+        let at = prepared.last_piece[i];
+        snapped_at[at] |= snapped[index];
+        stuck_at[at] |= stuck[index];
+    }
+    let mut h: Vec<f64> = (0..n).map(|k| sub.knot_interval(k)).collect();
+    let mut knots_set = false;
     let joints: Vec<(usize, usize)> = sub.joints().collect();
+    let unenforced = |report: &mut EnforceReport, joint, reason| {
+        report.unenforceable.push(Unenforced { joint, reason });
+    };
     for (index, &(i, j)) in joints.iter().enumerate() {
-        let before = classify_at(sub, i, j, tol);
-        let mut changed = prepared.touched[i] || prepared.touched[j];
-        if before.continuity >= level {
+        let at = |sub: &Subpath, h: &[f64]| {
+            classify(&sub.segments[i], h[i], &sub.segments[j], h[j], tol)
+        };
+        let before = at(sub, &h);
+        let mut changed = prepared.touched[i] || prepared.touched[j] || snapped_at[index];
+        if stuck_at[index] {
+            unenforced(&mut report, index, Reason::Gap);
+        }
+        if before.continuity >= level || stuck_at[index] {
             if changed {
                 report.changed.push(index);
             }
             continue;
         }
-        // C0.
-        if before.gap > tol.linear {
-            let (pa, pb) = (sub.segments[i].end(), sub.segments[j].start());
-            let target = match (
-                sub.segments[i].end_is_movable(),
-                sub.segments[j].end_is_movable(),
-            ) {
-                (true, true) => Some((pa + pb) * 0.5),
-                (false, true) => Some(pa),
-                (true, false) => Some(pb),
-                (false, false) => None,
-            };
-            let Some(m) = target else {
-                report.unenforceable.push(Unenforced {
-                    joint: index,
-                    reason: Reason::Gap,
-                });
-                if changed {
-                    report.changed.push(index);
-                }
-                continue;
-            };
-            sub.segments[i].move_end(true, m);
-            sub.segments[j].move_end(false, m);
-            changed = true;
-        }
         if level >= Continuity::G1 {
+            let handles = (
+                handle_of(&sub.segments[i], true).is_some(),
+                handle_of(&sub.segments[j], false).is_some(),
+            );
+            let own = prepared.own[i] && prepared.own[j];
             if before.angle_deg.is_nan() {
-                report.unenforceable.push(Unenforced {
-                    joint: index,
-                    reason: Reason::NoDirection,
-                });
+                unenforced(&mut report, index, Reason::NoDirection);
             } else if is_corner(&before, opts.corner_angle_deg) {
                 report.corners.push(index);
-            } else if smooth_handles(sub, i, j, level).is_some() {
-                changed = true;
-                if classify_at(sub, i, j, tol).continuity < level {
-                    report.unenforceable.push(Unenforced {
-                        joint: index,
-                        reason: Reason::Cusp,
-                    });
+            } else if level >= Continuity::C1 && handles == (true, true) && own {
+                // Both sides have handles of their own: the common derivative that moves
+                // them least gives G1 and C1 at once.
+                if smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1).is_some() {
+                    changed = true;
                 }
             } else {
-                let a = &sub.segments[i];
-                let b = &sub.segments[j];
-                let reason = if handle_of(a, true).is_none() && handle_of(b, false).is_none() {
-                    Reason::Rigid
-                } else {
+                // G1 first (directions), then C1 by the knots where a side had no handle
+                // of its own and the knots are free, by the handles otherwise.
+                if at(sub, &h).continuity < Continuity::G1
+                    && smooth_handles(sub, (h[i], h[j]), i, j, Continuity::G1).is_some()
+                {
+                    changed = true;
+                }
+                let now = at(sub, &h);
+                if level >= Continuity::C1 && now.continuity == Continuity::G1 {
+                    let (si, sj) = (
+                        sub.segments[i].eval_derivative(1.0).length(),
+                        sub.segments[j].eval_derivative(0.0).length(),
+                    );
+                    if knots_free && j != 0 && j > i && si > 0.0 && sj > 0.0 {
+                        h[j] = h[i] * sj / si;
+                        knots_set = true;
+                        changed = true;
+                    } else if smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1).is_some() {
+                        changed = true;
+                    }
+                }
+            }
+            let after = at(sub, &h);
+            if after.continuity < level
+                && !is_corner(&before, opts.corner_angle_deg)
+                && !before.angle_deg.is_nan()
+            {
+                let reason = if handles != (false, false) {
                     Reason::Cusp
+                } else if after.continuity >= Continuity::G1 {
+                    Reason::Speed
+                } else {
+                    Reason::Rigid
                 };
-                report.unenforceable.push(Unenforced {
-                    joint: index,
-                    reason,
-                });
+                unenforced(&mut report, index, reason);
             }
         }
         if changed {
             report.changed.push(index);
         }
     }
-    report.max_displacement = reference
+    if knots_set {
+        let mut k = vec![0.0];
+        for x in &h {
+            k.push(k[k.len() - 1] + x);
+        }
+        if sub.set_knots(Some(k)).is_ok() {
+            report.knots_set = true;
+        }
+    }
+    report.max_displacement = prepared
+        .reference
         .iter()
         .zip(&sub.segments)
         .map(|(a, b)| control_displacement(a, b))
         .chain(arc_moves)
-        .fold(0.0, f64::max);
+        .fold(snap_moves, f64::max);
     Ok(report)
 }
 
@@ -511,6 +592,11 @@ fn tangent_arc_at_start(a: &Arc, d: DVec3) -> Option<Arc> {
 struct Prepared {
     /// The exact forms of the result's segments before any handle moved.
     reference: Vec<Segment>,
+    /// The result's segments that had handles of their own in the input (not arcs made
+    /// rational or lines bent).
+    own: Vec<bool>,
+    /// Per input segment, the index of its last piece in the result.
+    last_piece: Vec<usize>,
     /// The result's segments that were converted or had a handle moved off its end point.
     touched: Vec<bool>,
 }
@@ -529,6 +615,7 @@ fn prepare(
     // Per segment: whether the joint at its start / end needs a handle on this side.
     let (mut at_start, mut at_end) = (vec![false; n], vec![false; n]);
     let mut bend = vec![false; n];
+    let mut split = vec![false; n];
     if level >= Continuity::G1 {
         for (i, j) in sub.joints().collect::<Vec<_>>() {
             let r = classify_at(sub, i, j, &opts.tolerances);
@@ -540,6 +627,12 @@ fn prepare(
                 // Rule 1: the sides with handles move (quadratics are raised below).
                 at_end[i] |= can_turn(a);
                 at_start[j] |= can_turn(b);
+            } else if r.continuity >= Continuity::G1
+                && (curved_rigid(a) || curved_rigid(b) || !opts.bend_lines)
+            {
+                // C1 only, neither side has a handle: the knots make the speeds agree
+                // (see `enforce`). Two lines that may bend become cubics below instead,
+                // whose handles slide along them (C1 in any format, the lines straight).
             } else if curved_rigid(a) || curved_rigid(b) {
                 at_end[i] |= curved_rigid(a);
                 at_start[j] |= curved_rigid(b);
@@ -550,13 +643,23 @@ fn prepare(
                     }
                 }
             }
+            if level >= Continuity::C1 {
+                // An arc at a C1 joint becomes its rational pieces, the form every writer
+                // with a parameter gives it, so that the speeds matched are the ones
+                // written (an arc's angle is not a rational parameter).
+                for k in [i, j] {
+                    split[k] |= matches!(sub.segments[k], Segment::Arc(_));
+                }
+            }
         }
     }
     let mut out: Vec<Segment> = Vec::with_capacity(n);
     let mut intervals: Vec<f64> = Vec::with_capacity(n);
     let mut touched: Vec<bool> = Vec::with_capacity(n);
-    // Per result segment: whether its start and its end need a handle of their own.
-    let mut flags: Vec<(bool, bool)> = Vec::with_capacity(n);
+    let mut own: Vec<bool> = Vec::with_capacity(n);
+    // Per result segment: whether its start and its end need a handle of their own, and
+    // whether it is the last piece of its input segment.
+    let mut flags: Vec<(bool, bool, bool)> = Vec::with_capacity(n);
     for (k, seg) in sub.segments.iter().enumerate() {
         let h = sub.knot_interval(k);
         let work = at_start[k] || at_end[k];
@@ -564,6 +667,7 @@ fn prepare(
             flags.push((
                 first && (at_start[k] || bend[k]),
                 last && (at_end[k] || bend[k]),
+                last,
             ));
             if let Some(change) = change {
                 report.converted.push(Converted {
@@ -572,11 +676,12 @@ fn prepare(
                 });
             }
             touched.push(change.is_some());
+            own.push(can_turn(seg) || change == Some(Change::LineBent));
             out.push(s);
             intervals.push(h);
         };
         match seg {
-            Segment::Arc(a) if work => {
+            Segment::Arc(a) if work || split[k] => {
                 let pieces = a.to_rational();
                 let m = pieces.len();
                 for (q, p) in pieces.into_iter().enumerate() {
@@ -627,6 +732,12 @@ fn prepare(
         }
     }
     let reference = out.clone();
+    let mut last_piece = Vec::with_capacity(n);
+    for (k, f) in flags.iter().enumerate() {
+        if f.2 {
+            last_piece.push(k);
+        }
+    }
     // Handles on their end points: moved a third of the way towards the control point
     // that gives their direction, so that each joint has a handle of its own. Both ends of
     // a segment that moves: with a handle on its end point, the tangent there comes from
@@ -661,7 +772,12 @@ fn prepare(
         // Pieces too short for the knots' resolution: one unit per segment instead.
         let _ = sub.set_knots(None);
     }
-    Prepared { reference, touched }
+    Prepared {
+        reference,
+        own,
+        touched,
+        last_piece,
+    }
 }
 
 /// The largest distance between corresponding control points of two forms of a segment
@@ -763,8 +879,13 @@ fn set_handle(s: &mut Segment, at_end: bool, to: DVec3) {
 
 /// Aligns (G1) or equalizes (C1) the handles at joint (i, j). `None` when neither side
 /// can move or no direction is defined.
-fn smooth_handles(sub: &mut Subpath, i: usize, j: usize, level: Continuity) -> Option<()> {
-    let (ha, hb) = (sub.knot_interval(i), sub.knot_interval(j));
+fn smooth_handles(
+    sub: &mut Subpath,
+    (ha, hb): (f64, f64),
+    i: usize,
+    j: usize,
+    level: Continuity,
+) -> Option<()> {
     let a = &sub.segments[i];
     let b = &sub.segments[j];
     let p = a.end();

@@ -154,6 +154,13 @@ fn convert_one(
         .run(&mut doc)
         .map_err(|e| CliError::input(&name, e.to_string()))?;
     notes.extend(report.notes());
+    if to == Format::Svg && report.enforce.as_ref().is_some_and(|e| e.knots_set > 0) {
+        notes.push(
+            "enforce: SVG has no curve parameter: the knots that make joints next to lines \
+             and arcs C1 are not written (OBJ keeps them)"
+                .into(),
+        );
+    }
     let unenforced = report.enforce.map(|e| e.unenforceable).unwrap_or_default();
     let mut opts = io::WriteOptions::default();
     opts.svg.precision = a.precision;
