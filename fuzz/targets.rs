@@ -337,7 +337,7 @@ pub fn fit_enforce(data: &[u8]) {
         let sub = Subpath::new(segs, closed);
         for level in [Continuity::G1, Continuity::C1] {
             let mut s = sub.clone();
-            if enforce(&mut s, level, &opts).is_ok() {
+            if let Ok(first) = enforce(&mut s, level, &opts) {
                 for seg in &s.segments {
                     for c in seg.control_points().unwrap_or_default() {
                         assert!(c.is_finite(), "enforce gave {c}");
@@ -349,7 +349,7 @@ pub fn fit_enforce(data: &[u8]) {
                     let second = enforce(&mut again, level, &opts).unwrap();
                     assert!(
                         second.changed.is_empty(),
-                        "not idempotent: {second:?}\nINPUT {sub:?}\nFIRST {s:?}"
+                        "not idempotent at {level:?}: {second:?}\nINPUT {sub:?}\nFIRST {first:?} {s:?}"
                     );
                 }
             }

@@ -3,6 +3,8 @@
 //! finite differences of exact values, elevation, splitting, reversal, and the geomdl
 //! oracle of the corpus (oracles.md section F).
 
+mod common;
+
 use batten::bspline::BSpline;
 use batten::{DVec2, DVec3};
 use num_rational::BigRational;
@@ -276,6 +278,8 @@ fn geomdl_oracle_through_the_bspline_type() {
                 assert!(text.contains(&line), "oracles.md no longer states {line}");
             }
         }
+    } else {
+        common::corpus_missing("oracles.md (the values are still checked)");
     }
     // Knot insertion at 0.3 and 0.6 must not move the curve.
     let refined = c.refine(&[0.3, 0.6]).unwrap();

@@ -46,6 +46,7 @@ fn corpus_files() -> Option<Vec<PathBuf>> {
 }
 
 #[test]
+#[ignore = "slow: ezdxf reads 173 corpus files (55 s in a debug build); CI runs it"]
 fn every_corpus_file_reads_and_matches_ezdxf() {
     let Some(files) = corpus_files() else {
         common::corpus_missing("DXF corpus");
@@ -393,6 +394,7 @@ fn malformed_inputs_are_errors_or_warnings_with_their_line() {
 }
 
 #[test]
+#[ignore = "slow: expands 2^20 block references (6 s in a debug build); CI runs it"]
 fn arrays_and_nesting_are_bounded() {
     // A MINSERT of 10^5 x 10^4 copies: refused before any is made.
     let t = format!(

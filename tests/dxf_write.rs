@@ -313,6 +313,7 @@ fn corpus_dxf() -> Vec<(String, Document)> {
 }
 
 #[test]
+#[ignore = "slow: ezdxf audits 388 files (80 s in a debug build); CI runs it"]
 fn what_batten_writes_passes_ezdxf_audit_and_agrees_with_it() {
     let mut docs = samples();
     docs.push(("every-kind".into(), every_kind()));

@@ -96,6 +96,7 @@ fn check(points: &[DVec3], closed: bool, tol: f64) -> batten::fit::Fit {
 }
 
 #[test]
+#[ignore = "slow: kurbo's optimising fitter on 20,000 points (23 s in a debug build); CI runs it"]
 fn twenty_thousand_noisy_points_within_tolerance_and_beside_kurbo() {
     let tol = 0.5;
     let pts = noisy_wave(20_000, 0.1, 0x1234567);

@@ -104,6 +104,7 @@ fn doubling(levels: usize, base: &str) -> String {
 }
 
 #[test]
+#[ignore = "slow: 2^22 element visits (5 s in a debug build); CI runs it"]
 fn svg_use_blow_up_of_empty_groups_is_bounded_by_visits() {
     // Each level doubles the visits (a <use> and its group per copy): 2^21 levels' worth of
     // copies stays under MAX_VISITS = 2^22 ...
@@ -117,6 +118,7 @@ fn svg_use_blow_up_of_empty_groups_is_bounded_by_visits() {
 }
 
 #[test]
+#[ignore = "slow: a <use> blow-up to 16 million points (9 s in a debug build); CI runs it"]
 fn svg_use_blow_up_is_bounded_by_control_points() {
     // A 1000-line path (2000 control points) copied 2^13 times is 16 384 000 points, under
     // MAX_CONTROL_POINTS = 16 777 216; 2^14 copies are over.
@@ -205,6 +207,7 @@ fn gltf_with(accessor: serde_json::Value, bin_len: usize) -> Vec<u8> {
 }
 
 #[test]
+#[ignore = "slow: 2^24 zero-filled components (7 s in a debug build); CI runs it"]
 fn gltf_accessor_against_its_buffer_and_zero_filled_size() {
     let strict = gltf::ReadOptions {
         strict: true,
@@ -268,6 +271,7 @@ fn zigzag(n_edges: usize, f: impl Fn(usize) -> DVec3) -> Subpath {
 }
 
 #[test]
+#[ignore = "slow: 65,536 fill crossings (3 s in a debug build); CI runs it"]
 fn fill_crossings_and_edges() {
     // Comb A: 256 near-vertical edges over x in [0, 128], y between 0 and 10, closed along
     // y = 0. Comb B: `m` near-horizontal edges over x in [-1, 129], y rising from 2 to 8,

@@ -911,14 +911,21 @@ fn outputs_are_atomic_and_inputs_protected() {
     ok(&["convert", "formats/obj/wave.obj", "-o", s(&out)]);
     let before = std::fs::read(&out).unwrap();
     // A failure half-way through writing the new file leaves the old one byte for byte.
+    // (The hook exists in debug builds only, which `cargo test` makes.)
     let o = bin()
         .args(["convert", "formats/obj/bezier.obj", "-o", s(&out)])
         .env("BATTEN_FAIL_WRITE_AFTER", "40")
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("injected failure"), "{}", stderr(&o));
-    assert_eq!(std::fs::read(&out).unwrap(), before);
+    if cfg!(debug_assertions) {
+        assert_eq!(o.status.code(), Some(1));
+        assert!(stderr(&o).contains("injected failure"), "{}", stderr(&o));
+        assert_eq!(std::fs::read(&out).unwrap(), before);
+    } else {
+        // A release binary ignores the variable and writes.
+        assert!(o.status.success(), "{}", stderr(&o));
+        ok(&["convert", "formats/obj/wave.obj", "-o", s(&out)]);
+    }
     no_temp_files(&d);
     // The input is never written over, unless --force.
     let copy = d.join("copy.obj");
@@ -1042,6 +1049,10 @@ fn help_shows_examples_for_every_subcommand() {
 
 #[test]
 fn an_interrupted_write_leaves_the_old_output_and_no_temp_file() {
+    if !cfg!(debug_assertions) {
+        eprintln!("skipped: the pause before the rename exists in debug builds only");
+        return;
+    }
     let d = scratch("interrupt");
     let out = d.join("wave.svg");
     ok(&["convert", "formats/obj/wave.obj", "-o", s(&out)]);
@@ -1190,6 +1201,7 @@ fn convert_writes_dxf_r2000_and_r12() {
 /// --enforce and R12 DXF, ending with exit 0 or 1 (and a message for 1). A run that takes
 /// over 10 s is killed and fails the test; the slowest run is printed.
 #[test]
+#[ignore = "slow: 240 runs of the command (11 s in a debug build); CI runs it"]
 fn hostile_magnitudes_convert_with_bounded_work() {
     let d = scratch("hostile");
     let mut inputs = Vec::new();
@@ -1295,5 +1307,39 @@ fn inputs_over_the_limit_are_refused_by_name() {
         stderr(&o).contains("big.svg: 1073741825 bytes"),
         "{}",
         stderr(&o)
+    );
+}
+
+/// Outputs go through a temporary file with a random name created with `O_EXCL`: links
+/// planted beside the output, at the old guessable names and at the output itself, are not
+/// written through.
+#[cfg(unix)]
+#[test]
+fn planted_symlinks_are_not_followed() {
+    let d = scratch("symlinks");
+    let victim = d.join("victim.txt");
+    std::fs::write(&victim, b"keep me").unwrap();
+    let out = d.join("out.svg");
+    // The names the command used before it used tempfile, for the next few process ids.
+    let me = std::process::id();
+    for pid in me..me + 200 {
+        for k in 0..2 {
+            let name = d.join(format!(".out.svg.{pid}-{k}.batten-tmp"));
+            std::os::unix::fs::symlink(&victim, name).unwrap();
+        }
+    }
+    ok(&["convert", "formats/obj/wave.obj", "-o", s(&out)]);
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep me");
+    assert!(std::fs::read_to_string(&out).unwrap().contains("<path"));
+    // The output itself a link: replaced by the new file, the link's target untouched.
+    std::fs::remove_file(&out).unwrap();
+    std::os::unix::fs::symlink(&victim, &out).unwrap();
+    ok(&["convert", "formats/obj/wave.obj", "-o", s(&out)]);
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep me");
+    assert!(
+        !std::fs::symlink_metadata(&out)
+            .unwrap()
+            .file_type()
+            .is_symlink()
     );
 }

@@ -88,6 +88,7 @@ fn distance_to(polys: &[Vec<DVec3>], q: DVec3) -> f64 {
 }
 
 #[test]
+#[ignore = "slow: every corpus OBJ through the command (14 s in a debug build); CI runs it"]
 fn every_obj_converts_to_svg_and_back_within_the_tolerance() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("obj-to-svg");
     std::fs::create_dir_all(&dir).unwrap();

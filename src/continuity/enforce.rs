@@ -912,6 +912,11 @@ fn smooth_handles(
             let da = a.eval_derivative(1.0) / ha;
             let dir = a.tangent_direction(true, 0.0)?;
             if level >= Continuity::C1 {
+                // A fixed side with no speed (a handle on its end point) cannot be matched
+                // without collapsing the other handle.
+                if da.length() == 0.0 {
+                    return None;
+                }
                 (None, Some(p + da * w))
             } else {
                 (None, Some(p + dir * (qb - p).length()))
@@ -921,6 +926,9 @@ fn smooth_handles(
             let db = b.eval_derivative(0.0) / hb;
             let dir = b.tangent_direction(false, 0.0)?;
             if level >= Continuity::C1 {
+                if db.length() == 0.0 {
+                    return None;
+                }
                 (Some(p - db * u), None)
             } else {
                 (Some(p - dir * (p - qa).length()), None)

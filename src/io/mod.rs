@@ -387,7 +387,9 @@ pub fn write_bytes(
 }
 
 /// Writes a document to a file in the format its extension names (glTF with its buffer
-/// embedded). The file is written in place; the `batten` command writes atomically.
+/// embedded), atomically (see [`write_atomic`]): an existing file is replaced only by a
+/// complete new one.
+#[cfg(any(feature = "svg", feature = "obj", feature = "gltf", feature = "dxf"))]
 pub fn write_file(
     path: &std::path::Path,
     doc: &Document,
@@ -401,6 +403,38 @@ pub fn write_file(
         ),
     })?;
     let (bytes, warnings) = write_bytes(doc, format, opts)?;
-    std::fs::write(path, bytes)?;
+    write_atomic(path, |f, _| std::io::Write::write_all(f, &bytes))?;
     Ok(warnings)
+}
+
+/// Writes a file atomically: `write` fills a new temporary file beside `path` (created by
+/// `tempfile` with a random name and `O_EXCL`, so nothing planted at a guessable name,
+/// a symlink included, is followed), which is flushed to disk and renamed over `path`,
+/// and the directory is synced after the rename. An existing `path` is replaced only by a
+/// complete new file; if `write` or any step fails, the temporary file is removed and
+/// `path` is left as it was. `write` is given the open file and its path (for a caller
+/// that must clean up on a signal).
+#[cfg(any(feature = "svg", feature = "obj", feature = "gltf", feature = "dxf"))]
+pub fn write_atomic(
+    path: &std::path::Path,
+    write: impl FnOnce(&mut std::fs::File, &std::path::Path) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{}.", name.as_deref().unwrap_or("out")))
+        .suffix(".batten-tmp")
+        .tempfile_in(dir)?;
+    let tmp_path = tmp.path().to_path_buf();
+    write(tmp.as_file_mut(), &tmp_path)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    // The rename is durable once the directory is (on Unix; elsewhere opening a directory
+    // fails and the rename stands as the file system keeps it).
+    #[cfg(unix)]
+    std::fs::File::open(dir)?.sync_all()?;
+    Ok(())
 }

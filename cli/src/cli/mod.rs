@@ -11,7 +11,6 @@ use std::fmt;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// A failure, as the command reports it: `file:line:col: message` where the format has
 /// lines, `file: message` otherwise.
@@ -160,8 +159,6 @@ fn same_file(out: &Path, inputs: &[PathBuf]) -> bool {
         .any(|i| canon(i).is_some_and(|c| c == o))
 }
 
-static TEMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
-
 /// Temporary files being written, removed by the interrupt handler.
 static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 
@@ -213,22 +210,14 @@ pub fn write_output(
             "is an input; refusing to write over it (use --force)",
         ));
     }
-    let dir = out
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = out
-        .file_name()
-        .ok_or_else(|| CliError::usage(format!("{name}: not a file name")))?;
-    let tmp = dir.join(format!(
-        ".{}.{}-{}.batten-tmp",
-        file_name.to_string_lossy(),
-        std::process::id(),
-        TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    pending(Some(&tmp), None);
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
+    if out.file_name().is_none() {
+        return Err(CliError::usage(format!("{name}: not a file name")));
+    }
+    let mut registered = None;
+    let result = batten::io::write_atomic(out, |f, tmp| {
+        // The interrupt handler removes it if Ctrl-C comes before the rename.
+        pending(Some(tmp), None);
+        registered = Some(tmp.to_path_buf());
         match fail_after() {
             Some(n) => {
                 f.write_all(&bytes[..n.min(bytes.len())])?;
@@ -238,22 +227,21 @@ pub fn write_output(
             }
             None => f.write_all(bytes)?,
         }
-        f.sync_all()?;
-        drop(f);
         pause_point();
-        std::fs::rename(&tmp, out)
-    })();
-    let result = result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        CliError::input(&name, format!("cannot write: {e}"))
+        Ok(())
     });
-    pending(None, Some(&tmp));
-    result
+    // The temporary file is renamed or removed by now.
+    pending(None, registered.as_deref());
+    result.map_err(|e| CliError::input(&name, format!("cannot write: {e}")))
 }
 
 /// A failure injected part-way through writing the temporary file, for the tests of the
-/// loss guarantees: `BATTEN_FAIL_WRITE_AFTER=N` writes N bytes, then fails.
+/// loss guarantees: `BATTEN_FAIL_WRITE_AFTER=N` writes N bytes, then fails. Read only by
+/// debug builds (those `cargo test` runs); a release binary has no such hook.
 fn fail_after() -> Option<usize> {
+    if !cfg!(debug_assertions) {
+        return None;
+    }
     std::env::var("BATTEN_FAIL_WRITE_AFTER").ok()?.parse().ok()
 }
 
@@ -269,8 +257,11 @@ pub fn print_stdout(text: &str) -> Result<(), CliError> {
 }
 
 /// A pause between writing the temporary file and renaming it, for the interrupt test:
-/// `BATTEN_PAUSE_BEFORE_RENAME_MS=N`.
+/// `BATTEN_PAUSE_BEFORE_RENAME_MS=N`. Debug builds only, as [`fail_after`].
 fn pause_point() {
+    if !cfg!(debug_assertions) {
+        return;
+    }
     if let Some(ms) = std::env::var("BATTEN_PAUSE_BEFORE_RENAME_MS")
         .ok()
         .and_then(|v| v.parse::<u64>().ok())
