@@ -272,6 +272,9 @@ pub fn enforce(
             continue;
         }
         if level >= Continuity::G1 {
+            // Kept to put back if the joint cannot reach the level: a joint left below it
+            // is left as it was, so that enforcing again finds the same.
+            let saved = (sub.segments[i].clone(), sub.segments[j].clone(), h[j]);
             let handles = (
                 handle_of(&sub.segments[i], true).is_some(),
                 handle_of(&sub.segments[j], false).is_some(),
@@ -301,7 +304,8 @@ pub fn enforce(
                         sub.segments[i].eval_derivative(1.0).length(),
                         sub.segments[j].eval_derivative(0.0).length(),
                     );
-                    if knots_free && j != 0 && j > i && si > 0.0 && sj > 0.0 {
+                    let moving = |k: usize, sp: f64| sp > NOISE * extent(&sub.segments[k]);
+                    if knots_free && j != 0 && j > i && moving(i, si) && moving(j, sj) {
                         h[j] = h[i] * sj / si;
                         knots_set = true;
                         changed = true;
@@ -310,7 +314,24 @@ pub fn enforce(
                     }
                 }
             }
-            let after = at(sub, &h);
+            let mut after = at(sub, &h);
+            if after.continuity < level
+                && level >= Continuity::C1
+                && handles == (true, true)
+                && !own
+                && !is_corner(&before, opts.corner_angle_deg)
+                && !before.angle_deg.is_nan()
+            {
+                // G1 and then the knots did not reach C1 (a side's speed is rounding noise):
+                // the common derivative of both handles, as for handles of their own.
+                sub.segments[i] = saved.0.clone();
+                sub.segments[j] = saved.1.clone();
+                h[j] = saved.2;
+                if smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1).is_some() {
+                    changed = true;
+                }
+                after = at(sub, &h);
+            }
             if after.continuity < level
                 && !is_corner(&before, opts.corner_angle_deg)
                 && !before.angle_deg.is_nan()
@@ -323,6 +344,13 @@ pub fn enforce(
                     Reason::Rigid
                 };
                 unenforced(&mut report, index, reason);
+                let moved = sub.segments[i] != saved.0 || sub.segments[j] != saved.1;
+                if moved || h[j] != saved.2 {
+                    sub.segments[i] = saved.0;
+                    sub.segments[j] = saved.1;
+                    h[j] = saved.2;
+                    changed = prepared.touched[i] || prepared.touched[j] || snapped_at[index];
+                }
             }
         }
         if changed {
@@ -346,6 +374,20 @@ pub fn enforce(
         .chain(arc_moves)
         .fold(snap_moves, f64::max);
     Ok(report)
+}
+
+/// A speed (in a segment's own parameter) below this fraction of the segment's extent is
+/// rounding noise: the derivative of a handle that lies on its end point, computed from
+/// coordinates that differ in their last bits.
+const NOISE: f64 = 1e-9;
+
+/// The length of a segment's control polygon (its chord for an arc), the scale of
+/// [`NOISE`].
+fn extent(s: &Segment) -> f64 {
+    match s.control_points() {
+        Some(p) => p.windows(2).map(|w| w[0].distance(w[1])).sum(),
+        None => s.start().distance(s.end()),
+    }
 }
 
 fn classify_at(sub: &Subpath, i: usize, j: usize, tol: &Tolerances) -> JointReport {
@@ -914,7 +956,7 @@ fn smooth_handles(
             if level >= Continuity::C1 {
                 // A fixed side with no speed (a handle on its end point) cannot be matched
                 // without collapsing the other handle.
-                if da.length() == 0.0 {
+                if da.length() * ha <= NOISE * extent(a) {
                     return None;
                 }
                 (None, Some(p + da * w))
@@ -926,7 +968,7 @@ fn smooth_handles(
             let db = b.eval_derivative(0.0) / hb;
             let dir = b.tangent_direction(false, 0.0)?;
             if level >= Continuity::C1 {
-                if db.length() == 0.0 {
+                if db.length() * hb <= NOISE * extent(b) {
                     return None;
                 }
                 (Some(p - db * u), None)
