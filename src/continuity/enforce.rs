@@ -154,7 +154,7 @@ pub struct EnforceReport {
 /// 1. a side that has a handle: a Bezier curve of degree 2 or more (quadratics are raised
 ///    to cubics, exactly), a rational curve of degree 3 or more, a clamped B-spline;
 /// 2. where neither has one, an arc whose other end is free (an open end of the subpath,
-///    a corner that stays a corner, or a neighbour with a handle) is replaced by the arc
+///    or a corner that stays a corner) is replaced by the arc
 ///    through the same end points that has the other side's tangent at the joint (both
 ///    arcs take the bisector when both qualify): the affine image, under the arc's own
 ///    `u`, `v`, of the circular arc through two points with a given tangent. It is taken
@@ -531,7 +531,7 @@ fn refit_arcs(
 }
 
 /// Whether the end of arc `k` away from the joint at its `at_end` side is free: an open
-/// end, a corner, or a neighbour that can turn.
+/// end, or a corner.
 fn far_end_free(sub: &Subpath, k: usize, at_end: bool, opts: &EnforceOptions) -> bool {
     let Some((_, i, j)) = joint_at(sub, k, !at_end) else {
         return true;
@@ -539,10 +539,9 @@ fn far_end_free(sub: &Subpath, k: usize, at_end: bool, opts: &EnforceOptions) ->
     if i == j {
         return false;
     }
-    let other = if at_end { i } else { j };
-    if can_turn(&sub.segments[other]) {
-        return true;
-    }
+    // (A neighbour with a handle there would take the refit's turn at the far end on top
+    // of its own kink: the arc is made rational instead, which keeps each joint's
+    // movement to its own kink.)
     let r = classify_at(sub, i, j, &opts.tolerances);
     is_corner(&r, opts.corner_angle_deg)
 }
