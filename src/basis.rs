@@ -45,12 +45,14 @@ impl Matrix4 {
     ]);
 
     /// The transpose.
+    #[must_use]
     pub fn transpose(&self) -> Matrix4 {
         let m = &self.0;
         Matrix4(core::array::from_fn(|i| core::array::from_fn(|j| m[j][i])))
     }
 
     /// Every entry multiplied by `s`.
+    #[must_use]
     pub fn scaled(&self, s: f64) -> Matrix4 {
         Matrix4(self.0.map(|row| row.map(|x| x * s)))
     }

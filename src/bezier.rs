@@ -232,6 +232,7 @@ impl<V: Vector> Bezier<V> {
     ///
     /// Computed by blossoming, so `Q(0) = P(t0)` and `Q(1) = P(t1)` are de Casteljau's own
     /// values. `t0 > t1` gives the reversed piece; values outside [0, 1] extrapolate.
+    #[must_use]
     pub fn subsegment(&self, t0: f64, t1: f64) -> Self {
         let n = self.degree();
         let mut us = vec![t0; n];
@@ -285,6 +286,7 @@ impl<V: Vector> Bezier<V> {
 
     /// The hodograph: the derivative curve `P'(t)`, of degree `n - 1`, with control vectors
     /// `n (b_(i+1) - b_i)`. A degree-0 curve has the zero curve (degree 0) as derivative.
+    #[must_use]
     pub fn derivative(&self) -> Self {
         let n = self.degree();
         if n == 0 {
@@ -307,6 +309,7 @@ impl<V: Vector> Bezier<V> {
 
     /// The same curve at degree `n + 1` (exact up to rounding: every new point is a convex
     /// combination `i/(n+1) b_(i-1) + (1 - i/(n+1)) b_i`).
+    #[must_use]
     pub fn elevate(&self) -> Self {
         let n1 = self.points.len(); // n + 1
         let mut points = Vec::with_capacity(n1 + 1);
@@ -320,6 +323,7 @@ impl<V: Vector> Bezier<V> {
     }
 
     /// The same curve elevated to `degree` (returned unchanged if already at or above it).
+    #[must_use]
     pub fn elevate_to(&self, degree: usize) -> Self {
         let mut c = self.clone();
         while c.degree() < degree {
@@ -433,6 +437,7 @@ impl<V: Vector> Bezier<V> {
     }
 
     /// The same curve traversed backwards: `Q(t) = P(1 - t)`.
+    #[must_use]
     pub fn reversed(&self) -> Self {
         let mut points = self.points.clone();
         points.reverse();
@@ -465,6 +470,7 @@ impl<V: Vector> Bezier<V> {
     /// The curve with every control point mapped by `f` (an affine map keeps the curve's
     /// image exact, Bezier curves being affine invariant). Non-finite results are the
     /// caller's to check.
+    #[must_use]
     pub fn map_points(&self, f: impl FnMut(&V) -> V) -> Self {
         Bezier {
             points: self.points.iter().map(f).collect(),
@@ -630,6 +636,7 @@ impl<V: Vector> CubicBez<V> {
 
     /// The piece over [t0, t1], reparameterized to [0, 1], by blossoming.
     #[inline]
+    #[must_use]
     pub fn subsegment(&self, t0: f64, t1: f64) -> Self {
         CubicBez::new(
             self.blossom(t0, t0, t0),
@@ -656,6 +663,7 @@ impl<V: Vector> CubicBez<V> {
     }
 
     /// The same curve traversed backwards.
+    #[must_use]
     pub fn reversed(&self) -> Self {
         let [p0, p1, p2, p3] = self.points;
         CubicBez::new(p3, p2, p1, p0)
@@ -807,6 +815,7 @@ impl<V: Homogeneous> RationalBezier<V> {
     }
 
     /// The same curve at one degree higher.
+    #[must_use]
     pub fn elevate(&self) -> Self {
         RationalBezier {
             homogeneous: self.homogeneous.elevate(),
@@ -815,6 +824,7 @@ impl<V: Homogeneous> RationalBezier<V> {
 
     /// The curve with every control point mapped by `f` and the weights kept: exact for
     /// affine maps (rational Bezier curves are affine invariant).
+    #[must_use]
     pub fn map_points(&self, mut f: impl FnMut(&V) -> V) -> Self {
         let h = self.homogeneous.points.iter().map(|h| {
             let w = V::weight_of(*h);
@@ -828,6 +838,7 @@ impl<V: Homogeneous> RationalBezier<V> {
     }
 
     /// The same curve traversed backwards.
+    #[must_use]
     pub fn reversed(&self) -> Self {
         RationalBezier {
             homogeneous: self.homogeneous.reversed(),

@@ -779,6 +779,7 @@ impl<V: Homogeneous> BSpline<V> {
 
     /// The same curve on a clamped knot vector over the same domain (knots outside the
     /// domain dropped, its ends repeated `degree + 1` times).
+    #[must_use]
     pub fn clamped(&self) -> Self {
         let left = self.clamp_left();
         left.reversed().clamp_left().reversed()
@@ -808,6 +809,7 @@ impl<V: Homogeneous> BSpline<V> {
     /// The curve traversed backwards over the same domain `[a, b]`: knots mirrored (`u ->
     /// a + b - u`), control points and weights reversed, so `reversed().eval(u) ==
     /// eval(a + b - u)`.
+    #[must_use]
     pub fn reversed(&self) -> Self {
         let (a, b) = self.domain();
         BSpline {
@@ -823,6 +825,7 @@ impl<V: Homogeneous> BSpline<V> {
 
     /// The curve with every control point mapped by `f` (weights and knots kept): exact
     /// for affine maps, under which B-splines and NURBS are invariant.
+    #[must_use]
     pub fn map_points(&self, f: impl FnMut(&V) -> V) -> Self {
         BSpline {
             points: self.points.iter().map(f).collect(),

@@ -454,6 +454,7 @@ impl Segment {
     }
 
     /// The segment traversed backwards.
+    #[must_use]
     pub fn reversed(&self) -> Segment {
         match self {
             Segment::Line([a, b]) => Segment::Line([*b, *a]),
@@ -470,6 +471,7 @@ impl Segment {
 
     /// The segment under an affine transform (exact for every kind: Bezier and rational
     /// curves are affine invariant, arcs keep conjugate semi-diameters).
+    #[must_use]
     pub fn transformed(&self, m: &DAffine3) -> Segment {
         let p = |v: &DVec3| m.transform_point3(*v);
         match self {
@@ -574,6 +576,7 @@ impl Subpath {
 
     /// The subpath traversed backwards (segments reversed and in reverse order; knots
     /// mirrored so that intervals keep their lengths).
+    #[must_use]
     pub fn reversed(&self) -> Subpath {
         let segments = self.segments.iter().rev().map(Segment::reversed).collect();
         let knots = self.knots.as_ref().map(|k| {
@@ -588,6 +591,7 @@ impl Subpath {
     }
 
     /// The subpath under an affine transform.
+    #[must_use]
     pub fn transformed(&self, m: &DAffine3) -> Subpath {
         Subpath {
             segments: self.segments.iter().map(|s| s.transformed(m)).collect(),
@@ -664,6 +668,7 @@ impl Path {
     }
 
     /// The path under an affine transform.
+    #[must_use]
     pub fn transformed(&self, m: &DAffine3) -> Path {
         Path {
             subpaths: self.subpaths.iter().map(|s| s.transformed(m)).collect(),
@@ -672,6 +677,7 @@ impl Path {
     }
 
     /// The path traversed backwards: subpaths in reverse order, each reversed.
+    #[must_use]
     pub fn reversed(&self) -> Path {
         Path {
             subpaths: self.subpaths.iter().rev().map(Subpath::reversed).collect(),

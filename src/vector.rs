@@ -39,8 +39,10 @@ pub trait Vector:
     /// The dot product.
     fn dot(self, other: Self) -> f64;
     /// The component-wise minimum.
+    #[must_use]
     fn min_by_coord(self, other: Self) -> Self;
     /// The component-wise maximum.
+    #[must_use]
     fn max_by_coord(self, other: Self) -> Self;
 
     /// True when every coordinate is finite (neither NaN nor infinite).
@@ -69,6 +71,7 @@ pub trait Vector:
     /// keeps the end points of subdivided curves bit-exact. It also extrapolates for `t`
     /// outside [0, 1].
     #[inline(always)]
+    #[must_use]
     fn lerp_to(self, other: Self, t: f64) -> Self {
         self * (1.0 - t) + other * t
     }

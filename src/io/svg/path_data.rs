@@ -138,6 +138,8 @@ impl fmt::Display for PathError {
     }
 }
 
+impl std::error::Error for PathError {}
+
 /// The scanner over the bytes of a path string.
 pub(crate) struct Scanner<'a> {
     s: &'a [u8],
