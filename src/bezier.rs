@@ -109,6 +109,7 @@ pub fn bernstein(n: usize, i: usize, t: f64) -> f64 {
 
 /// A Bezier curve of any degree: `n + 1` control points for degree `n`, at least one.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Bezier<V> {
     points: Vec<V>,
 }
@@ -554,6 +555,7 @@ fn derivative_roots<V: Vector>(d: &[V], axis: usize) -> [Option<f64>; 2] {
 /// A cubic Bezier segment with its four control points inline: the type of the hot paths
 /// (no allocation anywhere).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CubicBez<V> {
     /// The control points `b0, b1, b2, b3`.
     pub points: [V; 4],
@@ -696,6 +698,8 @@ impl<V: Vector> TryFrom<&Bezier<V>> for CubicBez<V> {
 /// A rational Bezier curve: control points with positive weights, evaluated in homogeneous
 /// coordinates `(w p, w)` and projected. Exact for conics (circles, ellipses) at degree 2.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(bound(serialize = "V::H: serde::Serialize")))]
 pub struct RationalBezier<V: Homogeneous> {
     homogeneous: Bezier<V::H>,
 }

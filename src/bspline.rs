@@ -51,6 +51,7 @@ pub const MAX_DEGREE: usize = 64;
 /// The fields are private so that the rules between them (knot count = points + degree +
 /// 1, non-decreasing knots, positive weights) always hold; [`BSpline::new`] checks them.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct BSpline<V> {
     degree: usize,
     knots: Vec<f64>,
@@ -60,6 +61,7 @@ pub struct BSpline<V> {
 
 /// The knot of an interior breakpoint and what its multiplicity makes of the curve there.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct KnotContinuity {
     /// The knot value.
     pub knot: f64,

@@ -18,6 +18,7 @@ use glam::DAffine3;
 /// This form is exact under every affine transform, which maps `u` and `v` to conjugate
 /// semi-diameters of the image ellipse.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Arc {
     /// The centre of the ellipse.
     pub center: DVec3,
@@ -258,6 +259,7 @@ impl Arc {
 
 /// One piece of a subpath, parameterized over [0, 1].
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum Segment {
     /// A straight line from the first point to the second.
     Line([DVec3; 2]),
@@ -497,6 +499,7 @@ fn spline_parameter(b: &BSpline<DVec3>, t: f64) -> f64 {
 
 /// A chain of segments, open or closed, with optional knots at the joints.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Subpath {
     /// The segments, each starting where the previous one ends (within the drawing's
     /// tolerance: [`crate::continuity`] measures the gaps).
@@ -604,6 +607,7 @@ impl Subpath {
 /// How a curve was represented where it came from, so that a writer can give it back in
 /// the same form. The geometry itself is always in the subpaths.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum CurveKind {
     /// Straight lines between points.
     Polyline,
@@ -631,6 +635,7 @@ pub enum CurveKind {
 /// The original representation of a path's curve: its kind, degree and whether it was
 /// rational.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CurveSource {
     /// The kind.
     pub kind: CurveKind,
@@ -642,6 +647,7 @@ pub struct CurveSource {
 
 /// A named curve with its subpaths and free-form metadata, as read from a file.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Path {
     /// The name: an SVG id, an OBJ object or group name, a glTF node name.
     pub name: Option<String>,

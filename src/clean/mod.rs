@@ -85,6 +85,7 @@ pub fn simplify_subpath(sub: &Subpath, tolerance: f64) -> Subpath {
 
 /// What [`snap`] did.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SnapReport {
     /// End points moved onto a shared position.
     pub moved: usize,

@@ -40,6 +40,7 @@ pub struct EnforceStep {
 
 /// A joint the enforcement step left below its level.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct JointRef {
     /// The path's index in the document.
     pub path: usize,
@@ -55,6 +56,7 @@ pub struct JointRef {
 
 /// What the enforcement step did, over the whole document.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct EnforceSummary {
     /// The level enforced.
     pub level: Option<Continuity>,
@@ -78,6 +80,7 @@ pub struct EnforceSummary {
 
 /// What [`Pipeline::run`] did; `None` for a step that did not run.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PipelineReport {
     /// The snapping step.
     pub snap: Option<SnapReport>,

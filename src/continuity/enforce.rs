@@ -37,6 +37,7 @@ impl Default for EnforceOptions {
 
 /// Why a joint stays below the level after [`enforce`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub enum Reason {
     /// The ends are apart and neither can move (both sides arcs, rational segments or
@@ -71,6 +72,7 @@ impl Reason {
 
 /// A joint left below the level, and why.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Unenforced {
     /// The joint's index in the result's [`Subpath::joints`] order.
     pub joint: usize,
@@ -80,6 +82,7 @@ pub struct Unenforced {
 
 /// How [`enforce`] changed a segment's form before moving its handles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub enum Change {
     /// A quadratic (polynomial or rational) raised to a cubic: exact.
@@ -96,6 +99,7 @@ pub enum Change {
 
 /// A segment whose form [`enforce`] changed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Converted {
     /// The segment's index in the result.
     pub segment: usize,
@@ -106,6 +110,7 @@ pub struct Converted {
 /// What [`enforce`] did. Joint and segment indices refer to the result, which has more
 /// segments than the input where an arc became rational pieces.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct EnforceReport {
     /// Joints that were changed.
     pub changed: Vec<usize>,

@@ -15,6 +15,7 @@ pub use enforce::{Change, Converted, EnforceOptions, EnforceReport, Reason, Unen
 
 /// Continuity at a joint, ordered by strength.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum Continuity {
     /// The ends do not meet.
     None,
@@ -48,6 +49,7 @@ impl Continuity {
 /// an angular one (radians) for directions. The angular tolerance also serves as the
 /// relative tolerance for comparing derivative magnitudes.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Tolerances {
     /// Largest gap between ends that still counts as meeting, in units of length.
     pub linear: f64,
@@ -78,6 +80,7 @@ impl Tolerances {
 
 /// What [`analyze`] finds at one joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct JointReport {
     /// The joint's index in [`Subpath::joints`] order (the closing joint of a closed
     /// subpath last).

@@ -15,6 +15,7 @@ use glam::{DAffine2, DAffine3, DMat3, DVec2};
 /// (international yard and pound agreement, 1959), 1 au = 149,597,870,700 m (IAU 2012
 /// resolution B2), 1 ly = 9,460,730,472,580,800 m (IAU: a Julian year at c).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub enum Unit {
     /// No unit: numbers only (OBJ, DXF with `$INSUNITS` 0). Converting to or from it
@@ -197,6 +198,7 @@ fn gcd(mut a: u128, mut b: u128) -> u128 {
 /// The SVG root element's sizing attributes as the file gave them, so that an SVG read
 /// and written again keeps its viewport exactly.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SvgRoot {
     /// `width`, `height`, `viewBox` and `preserveAspectRatio`, those present, in that order,
     /// with their values as read (entities expanded).
@@ -205,6 +207,7 @@ pub struct SvgRoot {
 
 /// Where a document's coordinates sit: see the [module documentation](self).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Frame {
     /// The document's unit: the unit of the model frame.
     pub unit: Unit,

@@ -18,6 +18,7 @@ use core::fmt;
 
 /// What a reader returns: the paths, and what it passed over or could not keep.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Document {
     /// The curves, in file order.
     pub paths: Vec<Path>,
@@ -61,6 +62,7 @@ impl Document {
 
 /// Something a reader or writer passed over.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Warning {
     /// The 1-based line, where the warning is about one place in the file.
     pub line: Option<usize>,
@@ -172,6 +174,7 @@ pub(crate) fn control_point_count(s: &crate::path::Segment) -> usize {
 
 /// The file formats batten reads and writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum Format {
     /// SVG 1.1 / 2 (`.svg`).
     Svg,
