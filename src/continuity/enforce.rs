@@ -174,10 +174,10 @@ pub struct EnforceReport {
 /// of its control points (positive weights), so no point of a segment moves more than the
 /// kink in radians times that segment's longest handle, which is at most the length `L` of
 /// its control polygon (an arc's: of its exact rational pieces). A refitted arc is held to
-/// the same `kink x L`. A handle lying on its end point is
-/// first moved a third of the way towards the control point that gives its direction
-/// (the tangent direction is kept), which moves the curve by up to a third of the control
-/// polygon.
+/// the same `kink x L`. A handle lying on its end point (of a Bezier or rational segment
+/// that moves) is first moved a third of the way towards the control point that gives its
+/// direction (the tangent direction is kept), which moves the curve by up to a third of
+/// the control polygon: without it, turning the other handle would turn that end too.
 ///
 /// Points the curve passes through do not move, except by C0 snapping (a refitted arc's
 /// end points agree to the rounding of its centre form). Joints that meet the level and
@@ -789,21 +789,38 @@ fn prepare(
     // a segment that moves: with a handle on its end point, the tangent there comes from
     // the other handle, which the work at the other end turns.
     for (k, s) in out.iter_mut().enumerate() {
-        if let Segment::Bezier(b) = s {
-            if b.degree() < 3 {
-                continue;
-            }
-            if !(flags[k].0 || flags[k].1) {
-                continue;
-            }
-            for e in [false, true] {
-                if let Some(h) = effective_handle(b, e) {
-                    let pts = b.points_mut();
-                    let i = if e { pts.len() - 2 } else { 1 };
-                    touched[k] |= pts[i] != h;
-                    pts[i] = h;
+        if !(flags[k].0 || flags[k].1) {
+            continue;
+        }
+        match s {
+            Segment::Bezier(b) if b.degree() >= 3 => {
+                for e in [false, true] {
+                    if let Some(h) = effective_handle(b.points(), e) {
+                        let pts = b.points_mut();
+                        let i = if e { pts.len() - 2 } else { 1 };
+                        touched[k] |= pts[i] != h;
+                        pts[i] = h;
+                    }
                 }
             }
+            Segment::Rational(r) if r.degree() >= 3 => {
+                let (mut p, w) = (r.points(), r.weights());
+                let mut moved = false;
+                for e in [false, true] {
+                    if let Some(h) = effective_handle(&p, e) {
+                        let i = if e { p.len() - 2 } else { 1 };
+                        moved |= p[i] != h;
+                        p[i] = h;
+                    }
+                }
+                if moved {
+                    if let Ok(new) = RationalBezier::new(&p, &w) {
+                        *r = new;
+                        touched[k] = true;
+                    }
+                }
+            }
+            _ => {}
         }
     }
     let knots = sub.knots().map(|k0| {
@@ -850,7 +867,7 @@ fn handle_of(s: &Segment, at_end: bool) -> Option<(DVec3, f64)> {
     }
     match s {
         Segment::Bezier(bz) if bz.degree() >= 3 => {
-            Some((effective_handle(bz, at_end)?, bz.degree() as f64))
+            Some((effective_handle(bz.points(), at_end)?, bz.degree() as f64))
         }
         Segment::Rational(r) => {
             let (p, w) = (r.points(), r.weights());
@@ -886,8 +903,7 @@ fn derivative_factor(s: &Segment, at_end: bool) -> f64 {
 /// The handle next to an end and the "effective" handle used for directions: for a
 /// degenerate handle (on its end point), the point a third of the way towards the first
 /// control point that differs from the end.
-fn effective_handle(b: &Bezier<DVec3>, at_end: bool) -> Option<DVec3> {
-    let p = b.points();
+fn effective_handle(p: &[DVec3], at_end: bool) -> Option<DVec3> {
     let (end, handle) = if at_end {
         (p[p.len() - 1], p[p.len() - 2])
     } else {
