@@ -256,7 +256,7 @@ pub fn enforce(
         stuck_at[at] |= stuck[index];
     }
     let mut h: Vec<f64> = (0..n).map(|k| sub.knot_interval(k)).collect();
-    let mut knots_set = false;
+    let h0 = h.clone();
     let joints: Vec<(usize, usize)> = sub.joints().collect();
     let unenforced = |report: &mut EnforceReport, joint, reason| {
         report.unenforceable.push(Unenforced { joint, reason });
@@ -292,16 +292,12 @@ pub fn enforce(
             } else if level >= Continuity::C1 && handles == (true, true) && own {
                 // Both sides have handles of their own: the common derivative that moves
                 // them least gives G1 and C1 at once.
-                if smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1).is_some() {
-                    changed = true;
-                }
+                let _ = smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1);
             } else {
                 // G1 first (directions), then C1 by the knots where a side had no handle
                 // of its own and the knots are free, by the handles otherwise.
-                if at(sub, &h).continuity < Continuity::G1
-                    && smooth_handles(sub, (h[i], h[j]), i, j, Continuity::G1).is_some()
-                {
-                    changed = true;
+                if at(sub, &h).continuity < Continuity::G1 {
+                    let _ = smooth_handles(sub, (h[i], h[j]), i, j, Continuity::G1);
                 }
                 let now = at(sub, &h);
                 if level >= Continuity::C1 && now.continuity == Continuity::G1 {
@@ -312,10 +308,8 @@ pub fn enforce(
                     let moving = |k: usize, sp: f64| sp > NOISE * extent(&sub.segments[k]);
                     if knots_free && j != 0 && j > i && moving(i, si) && moving(j, sj) {
                         h[j] = h[i] * sj / si;
-                        knots_set = true;
-                        changed = true;
-                    } else if smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1).is_some() {
-                        changed = true;
+                    } else {
+                        let _ = smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1);
                     }
                 }
             }
@@ -332,9 +326,7 @@ pub fn enforce(
                 sub.segments[i] = saved.0.clone();
                 sub.segments[j] = saved.1.clone();
                 h[j] = saved.2;
-                if smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1).is_some() {
-                    changed = true;
-                }
+                let _ = smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1);
                 after = at(sub, &h);
             }
             if after.continuity < level
@@ -349,20 +341,24 @@ pub fn enforce(
                     Reason::Rigid
                 };
                 unenforced(&mut report, index, reason);
-                let moved = sub.segments[i] != saved.0 || sub.segments[j] != saved.1;
-                if moved || h[j] != saved.2 {
-                    sub.segments[i] = saved.0;
-                    sub.segments[j] = saved.1;
-                    h[j] = saved.2;
-                    changed = prepared.touched[i] || prepared.touched[j] || snapped_at[index];
-                }
+                sub.segments[i] = saved.0.clone();
+                sub.segments[j] = saved.1.clone();
+                h[j] = saved.2;
             }
+            // Changed when something differs from before this joint's work (setting a
+            // handle to where it was is no change).
+            changed = prepared.touched[i]
+                || prepared.touched[j]
+                || snapped_at[index]
+                || sub.segments[i] != saved.0
+                || sub.segments[j] != saved.1
+                || h[j] != saved.2;
         }
         if changed {
             report.changed.push(index);
         }
     }
-    if knots_set {
+    if h != h0 {
         let mut k = vec![0.0];
         for x in &h {
             k.push(k[k.len() - 1] + x);
@@ -909,13 +905,15 @@ fn effective_handle(p: &[DVec3], at_end: bool) -> Option<DVec3> {
     } else {
         (p[0], p[1])
     };
-    if handle != end {
+    // On its end point to rounding (a rational's projected points differ in the last bits).
+    let eps = NOISE * p.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>();
+    if handle.distance(end) > eps {
         return Some(handle);
     }
     let far = if at_end {
-        p.iter().rev().find(|q| **q != end)
+        p.iter().rev().find(|q| q.distance(end) > eps)
     } else {
-        p.iter().find(|q| **q != end)
+        p.iter().find(|q| q.distance(end) > eps)
     }?;
     Some(end + (*far - end) / 3.0)
 }
