@@ -306,8 +306,12 @@ pub fn enforce(
                         sub.segments[j].eval_derivative(0.0).length(),
                     );
                     let moving = |k: usize, sp: f64| sp > NOISE * extent(&sub.segments[k]);
-                    if knots_free && j != 0 && j > i && moving(i, si) && moving(j, sj) {
-                        h[j] = h[i] * sj / si;
+                    // Knot intervals within 1e-12..1e12 of one unit, so that the knots
+                    // stay finite and strictly increasing.
+                    let interval = h[i] * sj / si;
+                    let usable = interval.is_finite() && (1e-12..=1e12).contains(&interval);
+                    if knots_free && j != 0 && j > i && moving(i, si) && moving(j, sj) && usable {
+                        h[j] = interval;
                     } else {
                         let _ = smooth_handles(sub, (h[i], h[j]), i, j, Continuity::C1);
                     }
@@ -363,9 +367,9 @@ pub fn enforce(
         for x in &h {
             k.push(k[k.len() - 1] + x);
         }
-        if sub.set_knots(Some(k)).is_ok() {
-            report.knots_set = true;
-        }
+        // Finite and increasing by construction (every interval in 1e-12..1e12).
+        report.knots_set = sub.set_knots(Some(k)).is_ok();
+        debug_assert!(report.knots_set, "knots from usable intervals");
     }
     report.max_displacement = prepared
         .reference
