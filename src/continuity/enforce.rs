@@ -202,6 +202,35 @@ pub fn enforce(
             expected: "an angle in degrees >= 0",
         });
     }
+    let first = enforce_once(sub, level, opts);
+    if !first.knots_set || first.unenforceable.is_empty() {
+        return Ok(first);
+    }
+    // The knots set for C1 can leave a joint below it that a second pass, with those knots
+    // as the subpath's own, brings up by its handles (a closed loop whose speeds do not
+    // close, say). Run it now, so that enforcing again changes nothing.
+    let count = sub.segments.len();
+    let second = enforce_once(sub, level, opts);
+    let mut merged = second.clone();
+    if sub.segments.len() == count {
+        merged.changed = first.changed.clone();
+        for j in &second.changed {
+            if !merged.changed.contains(j) {
+                merged.changed.push(*j);
+            }
+        }
+        merged.changed.sort_unstable();
+        merged.converted = first.converted.clone();
+        merged.converted.extend(second.converted.iter().copied());
+    }
+    merged.knots_set = true;
+    // Movements add up (each pass's is bounded by its own).
+    merged.max_displacement = first.max_displacement + second.max_displacement;
+    Ok(merged)
+}
+
+/// One pass of [`enforce`], with its options checked.
+fn enforce_once(sub: &mut Subpath, level: Continuity, opts: &EnforceOptions) -> EnforceReport {
     let mut report = EnforceReport::default();
     let tol = &opts.tolerances;
     // C0 first, at every joint, so that the directions the other levels classify are the
@@ -378,7 +407,7 @@ pub fn enforce(
         .map(|(a, b)| control_displacement(a, b))
         .chain(arc_moves)
         .fold(snap_moves, f64::max);
-    Ok(report)
+    report
 }
 
 /// A speed (in a segment's own parameter) below this fraction of the segment's extent is
