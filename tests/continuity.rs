@@ -1,5 +1,7 @@
 //! Joint analysis and enforcement on paths.
 
+mod common;
+
 use batten::continuity::{
     Continuity, EnforceOptions, Reason, Tolerances, Unenforced, analyze, enforce,
 };
@@ -436,15 +438,6 @@ fn build(pieces: &[Piece]) -> Subpath {
     Subpath::new(segs, false)
 }
 
-/// The length of a segment's control polygon (an arc's: of its exact rational pieces).
-fn polygon_length(s: &Segment) -> f64 {
-    let poly = |p: &[DVec3]| p.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>();
-    match s {
-        Segment::Arc(a) => a.to_rational().iter().map(|r| poly(&r.points())).sum(),
-        s => poly(&s.control_points().unwrap()),
-    }
-}
-
 /// Whether `sub` passes through `points` in order (each within `eps`), starting at the
 /// first: the on-curve points of the input are among the joints of the result.
 fn passes_through(sub: &Subpath, points: &[DVec3], eps: f64) -> bool {
@@ -493,7 +486,7 @@ proptest! {
             prop_assert!(matches!(fixed.segments[j.outgoing], Segment::Line(_)));
         }
         // The points the curve passes through stay (arcs to the rounding of their centre form).
-        let size = sub.segments.iter().map(polygon_length).sum::<f64>();
+        let size = sub.segments.iter().map(common::polygon_length).sum::<f64>();
         let mut on_curve = vec![sub.segments[0].start()];
         on_curve.extend(sub.segments.iter().map(Segment::end));
         prop_assert!(passes_through(&fixed, &on_curve, 1e-12 * size));
@@ -506,7 +499,7 @@ proptest! {
                 .filter(|j| j.continuity < level && j.angle_deg <= opts.corner_angle_deg)
                 .map(|j| j.angle_deg.to_radians())
                 .fold(0.0, f64::max);
-            let longest = sub.segments.iter().map(polygon_length).fold(0.0, f64::max);
+            let longest = sub.segments.iter().map(common::polygon_length).fold(0.0, f64::max);
             let zero_handles = pieces.iter().any(|p| p.5 == 1 && matches!(p.0, Kind::Cubic));
             let bound = worst * longest + if zero_handles { longest / 3.0 } else { 0.0 };
             prop_assert!(report.max_displacement <= bound * (1.0 + 1e-9) + 1e-12 * size,
@@ -596,7 +589,10 @@ fn arcs_with_a_free_end_are_refitted_as_arcs() {
             })
             .fold(0.0, f64::max);
         assert!(moved > 0.0 && moved <= r.max_displacement * (1.0 + 1e-12));
-        assert!(r.max_displacement <= kink.abs().to_radians() * polygon_length(&sub.segments[1]));
+        assert!(
+            r.max_displacement
+                <= kink.abs().to_radians() * common::polygon_length(&sub.segments[1])
+        );
         // Idempotent.
         let mut again = fixed.clone();
         assert!(
@@ -646,7 +642,7 @@ fn arcs_held_at_both_ends_become_rational_cubics_at_their_kinks() {
         let mid = fixed.segments[2].eval(0.5);
         let (x, y) = (mid.x / 3.0, mid.y / 2.0);
         assert!((x * x + y * y - 1.0).abs() < 1e-12);
-        assert!(r.max_displacement <= 3f64.to_radians() * polygon_length(&sub.segments[1]));
+        assert!(r.max_displacement <= 3f64.to_radians() * common::polygon_length(&sub.segments[1]));
     }
 }
 
@@ -689,7 +685,7 @@ proptest! {
         match (&fixed.segments[1], shear) {
             (Segment::Arc(_), _) => {
                 prop_assert_eq!(fixed.segments.len(), 2);
-                prop_assert!(r.max_displacement <= kink.abs().to_radians() * polygon_length(&sub.segments[1]) * (1.0 + 1e-12));
+                prop_assert!(r.max_displacement <= kink.abs().to_radians() * common::polygon_length(&sub.segments[1]) * (1.0 + 1e-12));
             }
             (other, None) => prop_assert!(false, "a circular arc was not kept: {:?}", other),
             (Segment::Rational(_), Some(_)) => {}

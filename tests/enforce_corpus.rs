@@ -7,9 +7,9 @@
 
 mod common;
 
-use batten::clean::{EnforceStep, Pipeline};
+use batten::clean::{EnforceStep, EnforceSummary, Pipeline};
 use batten::continuity::{Continuity, EnforceOptions, Reason, Tolerances, analyze, is_corner};
-use batten::io::{self, Format};
+use batten::io::{self, Document, Format};
 use batten::{Segment, Subpath};
 use std::path::{Path, PathBuf};
 
@@ -24,12 +24,70 @@ fn svg_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The length of a segment's control polygon (an arc's: of its exact rational pieces).
-fn polygon(s: &Segment) -> f64 {
-    let poly = |p: &[batten::DVec3]| p.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>();
-    match s {
-        Segment::Arc(a) => a.to_rational().iter().map(|r| poly(&r.points())).sum(),
-        s => s.control_points().map_or(0.0, |p| poly(&p)),
+/// Every corpus SVG (loudly missing without the corpus) and every sample in `formats/svg`.
+fn drawings() -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    match std::env::var_os("BATTEN_CORPUS").map(PathBuf::from) {
+        Some(dir) if dir.is_dir() => {
+            svg_files(&dir.join("svg"), &mut files);
+            svg_files(&dir.join("svg-structure"), &mut files);
+        }
+        _ => common::corpus_missing("corpus SVG files (the samples still run)"),
+    }
+    let samples = files.len();
+    svg_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("formats/svg"),
+        &mut files,
+    );
+    assert!(files.len() > samples + 5);
+    files
+}
+
+/// The pipeline `batten convert --enforce LEVEL` runs (the command bends lines).
+fn pipeline(level: Continuity, corner: f64) -> Pipeline {
+    Pipeline {
+        enforce: Some(EnforceStep {
+            level,
+            options: EnforceOptions {
+                corner_angle_deg: corner,
+                bend_lines: true,
+                ..EnforceOptions::default()
+            },
+        }),
+        ..Pipeline::default()
+    }
+}
+
+/// Every joint of `back` below `level` that is not a corner is listed by the enforcement
+/// summary, with a reason that holds (in these drawings only `NoDirection` can: lines bend).
+fn below_level_are_listed(
+    back: &Document,
+    e: &EnforceSummary,
+    level: Continuity,
+    corner: f64,
+    f: &Path,
+) {
+    let tol = Tolerances::for_size(back.size());
+    for (pi, p) in back.paths.iter().enumerate() {
+        for (si, s) in p.subpaths.iter().enumerate() {
+            for j in analyze(s, &tol) {
+                if j.continuity >= level || is_corner(&j, corner) {
+                    continue;
+                }
+                let listed = e
+                    .unenforceable
+                    .iter()
+                    .find(|u| u.path == pi && u.subpath == si && u.joint == j.index);
+                match listed.map(|u| u.reason) {
+                    Some(Reason::NoDirection) => assert!(j.angle_deg.is_nan()),
+                    other => panic!(
+                        "{}: path {pi} subpath {si} joint {j:?} below {} ({other:?})",
+                        f.display(),
+                        level.name()
+                    ),
+                }
+            }
+        }
     }
 }
 
@@ -44,7 +102,7 @@ fn bound(sub: &Subpath, tol: &Tolerances, corner: f64) -> f64 {
         }
         for k in [j.incoming, j.outgoing] {
             let s = &sub.segments[k];
-            let l = polygon(s);
+            let l = common::polygon_length(s);
             let zero_handle = match s {
                 Segment::Bezier(bz) => {
                     let p = bz.points();
@@ -60,33 +118,9 @@ fn bound(sub: &Subpath, tol: &Tolerances, corner: f64) -> f64 {
 
 #[test]
 fn enforce_g1_then_require_g1_holds_on_real_drawings() {
-    let mut files = Vec::new();
-    match std::env::var_os("BATTEN_CORPUS").map(PathBuf::from) {
-        Some(dir) if dir.is_dir() => {
-            svg_files(&dir.join("svg"), &mut files);
-            svg_files(&dir.join("svg-structure"), &mut files);
-        }
-        _ => common::corpus_missing("corpus SVG files (the samples still run)"),
-    }
-    let samples = files.len();
-    svg_files(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("formats/svg"),
-        &mut files,
-    );
-    assert!(files.len() > samples + 5);
+    let files = drawings();
     let corner = 10.0;
-    let step = EnforceStep {
-        level: Continuity::G1,
-        options: EnforceOptions {
-            corner_angle_deg: corner,
-            bend_lines: true,
-            ..EnforceOptions::default()
-        },
-    };
-    let pipeline = Pipeline {
-        enforce: Some(step),
-        ..Pipeline::default()
-    };
+    let pipeline = pipeline(Continuity::G1, corner);
     let (mut checked, mut needed, mut kept_arcs) = (0, 0, 0);
     let mut worst: Vec<(f64, f64, String)> = Vec::new();
     for f in &files {
@@ -104,31 +138,7 @@ fn enforce_g1_then_require_g1_holds_on_real_drawings() {
         wo.svg.approximate = Some(1e-3);
         let (bytes, _) = io::write_bytes(&doc, Format::Svg, &wo).unwrap();
         let back = io::read_bytes(&bytes, Format::Svg, None, true).unwrap();
-        let back_tol = Tolerances::for_size(back.size());
-        for (pi, p) in back.paths.iter().enumerate() {
-            for (si, s) in p.subpaths.iter().enumerate() {
-                for j in analyze(s, &back_tol) {
-                    if j.continuity >= Continuity::G1 || is_corner(&j, corner) {
-                        continue;
-                    }
-                    // Not G1 and not a corner: it must be listed, with a true reason.
-                    let listed = e
-                        .unenforceable
-                        .iter()
-                        .find(|u| u.path == pi && u.subpath == si && u.joint == j.index);
-                    let Some(u) = listed else {
-                        panic!(
-                            "{}: path {pi} subpath {si} joint {j:?} below G1, not listed",
-                            f.display()
-                        );
-                    };
-                    match u.reason {
-                        Reason::NoDirection => assert!(j.angle_deg.is_nan()),
-                        _ => panic!("{}: {u:?} in a drawing that bends lines", f.display()),
-                    }
-                }
-            }
-        }
+        below_level_are_listed(&back, &e, Continuity::G1, corner, f);
         // The points the curves pass through stay: every input joint position is within
         // the linear tolerance of an output segment end.
         for (p0, p1) in before.paths.iter().zip(&doc.paths) {
@@ -180,29 +190,9 @@ fn enforce_g1_then_require_g1_holds_on_real_drawings() {
 /// and arcs needs) and read back: every joint is C1, a corner, or listed with its reason.
 #[test]
 fn enforce_c1_then_require_c1_holds_through_obj() {
-    let mut files = Vec::new();
-    if let Some(dir) = std::env::var_os("BATTEN_CORPUS").map(PathBuf::from) {
-        if dir.is_dir() {
-            svg_files(&dir.join("svg"), &mut files);
-            svg_files(&dir.join("svg-structure"), &mut files);
-        }
-    }
-    svg_files(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("formats/svg"),
-        &mut files,
-    );
+    let files = drawings();
     let corner = 10.0;
-    let pipeline = Pipeline {
-        enforce: Some(EnforceStep {
-            level: Continuity::C1,
-            options: EnforceOptions {
-                corner_angle_deg: corner,
-                bend_lines: true,
-                ..EnforceOptions::default()
-            },
-        }),
-        ..Pipeline::default()
-    };
+    let pipeline = pipeline(Continuity::C1, corner);
     let (mut checked, mut with_knots) = (0, 0);
     for f in &files {
         let Ok(mut doc) = io::read_file(f, Some(Format::Svg)) else {
@@ -213,27 +203,7 @@ fn enforce_c1_then_require_c1_holds_through_obj() {
         with_knots += e.knots_set;
         let (bytes, _) = io::write_bytes(&doc, Format::Obj, &io::WriteOptions::default()).unwrap();
         let back = io::read_bytes(&bytes, Format::Obj, None, true).unwrap();
-        let tol = Tolerances::for_size(back.size());
-        for (pi, p) in back.paths.iter().enumerate() {
-            for (si, s) in p.subpaths.iter().enumerate() {
-                for j in analyze(s, &tol) {
-                    if j.continuity >= Continuity::C1 || is_corner(&j, corner) {
-                        continue;
-                    }
-                    let listed = e
-                        .unenforceable
-                        .iter()
-                        .find(|u| u.path == pi && u.subpath == si && u.joint == j.index);
-                    match listed.map(|u| u.reason) {
-                        Some(Reason::NoDirection) => assert!(j.angle_deg.is_nan()),
-                        other => panic!(
-                            "{}: path {pi} subpath {si} joint {j:?} below C1 ({other:?})",
-                            f.display()
-                        ),
-                    }
-                }
-            }
-        }
+        below_level_are_listed(&back, &e, Continuity::C1, corner, f);
         checked += 1;
     }
     eprintln!("{checked} drawings through OBJ at C1; {with_knots} subpaths given knots");

@@ -459,19 +459,15 @@ fn curved_rigid(s: &Segment) -> bool {
     matches!(s, Segment::Arc(_)) || matches!(s, Segment::Rational(r) if r.degree() == 2)
 }
 
-/// The joint at the start (`at_end = false`) or end of segment `k`, as (index in joints
-/// order, incoming segment, outgoing segment), or `None` at an open end.
-fn joint_at(sub: &Subpath, k: usize, at_end: bool) -> Option<(usize, usize, usize)> {
+/// The joint at the start (`at_end = false`) or end of segment `k`, as (incoming segment,
+/// outgoing segment), or `None` at an open end.
+fn joint_at(sub: &Subpath, k: usize, at_end: bool) -> Option<(usize, usize)> {
     let n = sub.segments.len();
-    let closing = sub.closed.then_some((n - 1, n - 1, 0));
+    let closing = sub.closed.then_some((n - 1, 0));
     if at_end {
-        if k + 1 < n {
-            Some((k, k, k + 1))
-        } else {
-            closing
-        }
+        if k + 1 < n { Some((k, k + 1)) } else { closing }
     } else if k > 0 {
-        Some((k - 1, k - 1, k))
+        Some((k - 1, k))
     } else {
         closing
     }
@@ -570,7 +566,7 @@ fn refit_arcs(
 /// Whether the end of arc `k` away from the joint at its `at_end` side is free: an open
 /// end, or a corner.
 fn far_end_free(sub: &Subpath, k: usize, at_end: bool, opts: &EnforceOptions) -> bool {
-    let Some((_, i, j)) = joint_at(sub, k, !at_end) else {
+    let Some((i, j)) = joint_at(sub, k, !at_end) else {
         return true;
     };
     if i == j {
@@ -781,22 +777,12 @@ fn prepare(
                 }
             }
             Segment::Rational(r) if work && r.degree() == 2 => {
-                push(
-                    Segment::Rational(r.elevate()),
-                    h,
-                    Some(Change::Elevated),
-                    true,
-                    true,
-                );
+                let s = Segment::Rational(r.elevate());
+                push(s, h, Some(Change::Elevated), true, true);
             }
             Segment::Bezier(b) if work && b.degree() == 2 => {
-                push(
-                    Segment::Bezier(b.elevate()),
-                    h,
-                    Some(Change::Elevated),
-                    true,
-                    true,
-                );
+                let s = Segment::Bezier(b.elevate());
+                push(s, h, Some(Change::Elevated), true, true);
             }
             Segment::Line([p, q]) if bend[k] && p != q => {
                 let d = (*q - *p) / 3.0;

@@ -40,6 +40,16 @@ impl Rng {
     }
 }
 
+/// The length of a segment's control polygon (an arc's: of its exact rational pieces), the
+/// `L` of the movement bound of `continuity::enforce`.
+pub fn polygon_length(s: &batten::Segment) -> f64 {
+    let poly = |p: &[batten::DVec3]| p.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>();
+    match s {
+        batten::Segment::Arc(a) => a.to_rational().iter().map(|r| poly(&r.points())).sum(),
+        s => s.control_points().map_or(0.0, |p| poly(&p)),
+    }
+}
+
 /// Says loudly that a corpus test found no corpus: in CI (`CI` set, as `.ci/run` runs)
 /// that is a failure, since CI always has `../shared/corpus`; elsewhere the test is
 /// skipped with this line on standard error.
