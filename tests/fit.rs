@@ -4,34 +4,9 @@
 mod common;
 
 use batten::fit::{FitError, FitOptions, fit};
-use batten::measure::nearest;
 use batten::{DVec3, Segment};
-use common::Rng;
+use common::{Rng, deviations};
 use proptest::prelude::*;
-
-/// The distance from every point to the curve: candidate segments from a grid over their
-/// bounding boxes, then the nearest point on each candidate.
-fn deviations(points: &[DVec3], segs: &[Segment]) -> Vec<f64> {
-    let boxes: Vec<(DVec3, DVec3)> = segs.iter().map(batten::measure::bounds).collect();
-    points
-        .iter()
-        .map(|p| {
-            // A segment is no nearer than its bounding box: visit boxes nearest first and
-            // stop when the next box is farther than the best distance found.
-            let box_d = |b: &(DVec3, DVec3)| (p.clamp(b.0, b.1) - *p).length();
-            let mut order: Vec<(f64, usize)> = boxes.iter().map(box_d).zip(0..).collect();
-            order.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut best = f64::INFINITY;
-            for (d, i) in order {
-                if d > best {
-                    break;
-                }
-                best = best.min(nearest(&segs[i], *p).1);
-            }
-            best
-        })
-        .collect()
-}
 
 fn noisy_wave(n: usize, noise: f64, seed: u64) -> Vec<DVec3> {
     let mut rng = Rng(seed);

@@ -184,6 +184,10 @@ pub struct ConvertArgs {
     /// For --fit: a polyline turning by more than this (degrees) has a corner there.
     #[arg(long, default_value_t = 45.0, value_name = "DEG")]
     pub fit_corner_angle: f64,
+    /// For --fit: fit the end points and corners too, instead of keeping them at input
+    /// points (for noisy scans; a drawing's paths may then no longer meet exactly).
+    #[arg(long)]
+    pub fit_free_ends: bool,
     /// Simplify polylines (Ramer-Douglas-Peucker) within TOL.
     #[arg(long, value_name = "TOL")]
     pub simplify: Option<f64>,

@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod scan;
+
 use batten::basis;
 use batten::{Basis, CustomBasis, Tension};
 
@@ -61,3 +63,28 @@ pub fn corpus_missing(what: &str) {
     eprintln!("{msg} skipped");
 }
 pub mod ezdxf;
+
+/// The distance from every point to the nearest of the segments, by exact nearest points
+/// (independent of the fitter's own error): candidate segments nearest first by bounding
+/// box, stopping when the next box is farther than the best distance found.
+pub fn deviations(points: &[batten::DVec3], segs: &[batten::Segment]) -> Vec<f64> {
+    use batten::measure::{bounds, nearest};
+    let boxes: Vec<(batten::DVec3, batten::DVec3)> = segs.iter().map(bounds).collect();
+    let mut order: Vec<(f64, usize)> = Vec::with_capacity(segs.len());
+    points
+        .iter()
+        .map(|p| {
+            order.clear();
+            order.extend(boxes.iter().map(|b| (p.clamp(b.0, b.1) - *p).length()).zip(0..));
+            order.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut best = f64::INFINITY;
+            for &(d, i) in &order {
+                if d > best {
+                    break;
+                }
+                best = best.min(nearest(&segs[i], *p).1);
+            }
+            best
+        })
+        .collect()
+}

@@ -225,6 +225,7 @@ fn pipeline(a: &ConvertArgs) -> Pipeline {
         fit: a.fit.map(|tolerance| FitOptions {
             tolerance,
             corner_angle: a.fit_corner_angle.to_radians(),
+            free_ends: a.fit_free_ends,
         }),
         enforce: a.enforce.map(|level| EnforceStep {
             level: level_of(level),

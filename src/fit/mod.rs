@@ -1,0 +1,455 @@
+//! Fitting noisy polylines with smooth cubic Bezier splines within a tolerance, with as
+//! few segments as the tolerance allows and corners only where the input turns.
+//!
+//! The steps, each in its own place:
+//! - **Arc length that ignores noise** ([`shape`]): the parameter of every point is its
+//!   position along the polyline simplified at the tolerance, not along the polyline
+//!   itself, whose length on a dense scan is mostly noise.
+//! - **Corners at the scale of the tolerance** ([`shape`]): directions are compared over
+//!   windows of three tolerances either side of a point, each the difference of two
+//!   centroids, so no single noisy point decides; a corner must turn by more than
+//!   [`FitOptions::corner_angle`] and the turn must be concentrated at the point (the turn
+//!   over one window at least 3/4 of the turn over two), which a bend of any radius is not.
+//! - **One cubic per piece** ([`fit_cubic`]): least squares for the free control points,
+//!   Newton reparameterization of every point, and acceptance by each point's distance to
+//!   its nearest point on the curve, not to the curve at its first parameter.
+//! - **Few pieces** (`fit_run`): between corners, each piece is the longest that fits from
+//!   where the last one ended, found by galloping and bisection over its end point; with
+//!   the chord of feasible pieces monotone (a piece that fits, shortened, still fits) this
+//!   greedy covering uses the fewest pieces. Each piece starts with the last one's end
+//!   tangent, so the chain is G1 at every joint that is not a corner; a closed curve
+//!   without corners closes with the first piece's tangent (no corner at its first point).
+//! - **Ends and corners**: kept at the input's points by default (drawings stay
+//!   connected); with [`FitOptions::free_ends`] they are fitted too: an open end where its
+//!   points lie, a corner where the lines fitted to its two sides meet. On noisy scans a
+//!   curve forced through one noisy point needs a piece more than the tolerance asks.
+//!
+//! Every input point lies within the tolerance of the output: each piece is accepted only
+//! when every one of its points is. Handles never leave a bounded neighbourhood of the
+//! input: a piece's control points stay within its points' bounding box grown by its
+//! diagonal (kurbo issue
+//! #604 reported a control point 19 000 units away). Time is linear in the points times
+//! the logarithm of the piece lengths: trial fits use a sample of at most 128 points, and
+//! only the chosen piece is checked at every point.
+
+mod cubic;
+mod shape;
+
+pub use cubic::{CubicFit, End, fit_cubic};
+
+use crate::path::{Segment, Subpath};
+use glam::DVec3;
+
+/// How to fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions {
+    /// The largest distance allowed between an input point and the output curve.
+    pub tolerance: f64,
+    /// A point where the polyline turns by more than this (radians), measured over
+    /// windows of three tolerances either side (see the module docs), is a corner: the
+    /// curve turns there without tangent continuity. Default 45 degrees.
+    pub corner_angle: f64,
+    /// Fit the end points of an open input and the positions of its corners instead of
+    /// keeping them at input points. Default `false`: the output starts, ends and turns at
+    /// input points, so a drawing stays connected. Set it for scans, where each point
+    /// carries noise: a curve pinned at one noisy point deviates by that noise beside it.
+    pub free_ends: bool,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            tolerance: 1e-3,
+            corner_angle: 45f64.to_radians(),
+            free_ends: false,
+        }
+    }
+}
+
+/// The result of [`fit`].
+#[derive(Clone, Debug)]
+pub struct Fit {
+    /// Cubic Bezier segments (lines for runs of two points), G1 except at corners.
+    pub subpath: Subpath,
+    /// The largest distance from an input point to its piece of the curve (to the nearest
+    /// point found, see [`CubicFit::max_error`]). At most the tolerance.
+    pub max_error: f64,
+    /// Indices (into the input) of the points kept as corners.
+    pub corners: Vec<usize>,
+}
+
+/// Why a polyline cannot be fitted.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum FitError {
+    /// Fewer than two distinct points.
+    TooFewPoints,
+    /// A coordinate is NaN or infinite.
+    NonFinite {
+        /// Index of the point.
+        index: usize,
+    },
+    /// The tolerance is not positive and finite.
+    BadTolerance(f64),
+}
+
+impl core::fmt::Display for FitError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            FitError::TooFewPoints => write!(f, "fitting needs at least two distinct points"),
+            FitError::NonFinite { index } => write!(f, "point {index} is not finite"),
+            FitError::BadTolerance(t) => write!(f, "tolerance {t} is not positive and finite"),
+        }
+    }
+}
+
+impl std::error::Error for FitError {}
+
+/// Fits the points with a chain of cubic Bezier segments within `opts.tolerance`. With
+/// `closed`, the chain returns to the first point, smoothly unless it is a corner.
+pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, FitError> {
+    let tol = opts.tolerance;
+    if !(tol > 0.0 && tol.is_finite()) {
+        return Err(FitError::BadTolerance(tol));
+    }
+    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
+        return Err(FitError::NonFinite { index });
+    }
+    // Drop exactly repeated points, remembering where each kept point came from.
+    let mut pts: Vec<DVec3> = Vec::with_capacity(points.len() + 1);
+    let mut origin: Vec<usize> = Vec::with_capacity(points.len() + 1);
+    for (i, p) in points.iter().enumerate() {
+        if pts.last() != Some(p) {
+            pts.push(*p);
+            origin.push(i);
+        }
+    }
+    let mut closed = closed;
+    // A polyline that ends where it starts is closed (three points that do are a fold,
+    // not a loop).
+    if pts.len() > 3 && pts[0] == pts[pts.len() - 1] {
+        pts.pop();
+        origin.pop();
+        closed = true;
+    }
+    if pts.len() < 2 {
+        return Err(FitError::TooFewPoints);
+    }
+    if closed && pts.len() < 3 {
+        closed = false;
+    }
+    let m = pts.len();
+    // The arc length over the polyline as drawn (back to the start when closed).
+    let mut ring = pts.clone();
+    if closed {
+        ring.push(pts[0]);
+    }
+    let s = shape::robust_arclength(&ring, tol);
+    let total = s[s.len() - 1];
+    // Corners need windows above the noise: none on a loop too short to hold four of them.
+    let window = CORNER_WINDOW * tol;
+    let corners = if closed && 4.0 * window > total {
+        Vec::new()
+    } else {
+        shape::corners(&pts, &s, closed, window, opts.corner_angle)
+    };
+
+    // The polyline to fit, with its arc length: a closed one starts at its first corner
+    // (or at its first point) and repeats that point at the end.
+    let rotate = if closed {
+        corners.first().map_or(0, |c| c.index)
+    } else {
+        0
+    };
+    let (work, ws): (Vec<DVec3>, Vec<f64>) = if closed {
+        let w: Vec<DVec3> = (0..=m).map(|k| pts[(k + rotate) % m]).collect();
+        let a: Vec<f64> = (0..=m)
+            .map(|k| {
+                if k == m {
+                    total
+                } else {
+                    let j = (k + rotate) % m;
+                    s[j] - s[rotate] + if j < rotate { total } else { 0.0 }
+                }
+            })
+            .collect();
+        (w, a)
+    } else {
+        (pts.clone(), s)
+    };
+    let n = work.len();
+    // Cuts at the corners, in work indices, with where each corner's joint goes.
+    let held = |c: &shape::Corner| {
+        if opts.free_ends {
+            c.joint
+        } else {
+            pts[c.index]
+        }
+    };
+    let mut cuts: Vec<(usize, DVec3)> = corners
+        .iter()
+        .map(|c| ((c.index + m - rotate) % m, held(c)))
+        .collect();
+    if closed {
+        if let Some(&(_, j)) = cuts.first() {
+            cuts.push((n - 1, j));
+        }
+    }
+    let free_or = |p: DVec3| {
+        if opts.free_ends {
+            End::Free
+        } else {
+            End::Point(p)
+        }
+    };
+    let mut bounds: Vec<(usize, End)> = Vec::with_capacity(cuts.len() + 2);
+    if cuts.first().is_none_or(|c| c.0 != 0) {
+        bounds.push((0, free_or(work[0])));
+    }
+    bounds.extend(cuts.iter().map(|&(k, j)| (k, End::Point(j))));
+    if bounds.last().is_none_or(|b| b.0 != n - 1) {
+        bounds.push((n - 1, free_or(work[n - 1])));
+    }
+    let mut pieces: Vec<[DVec3; 4]> = Vec::new();
+    let mut max_error = 0.0f64;
+    if closed && corners.is_empty() {
+        // A closed curve without corners: three laps, the middle one fitted, so that the
+        // joint windows at its seam see both sides.
+        let ext: Vec<DVec3> = (0..=3 * m).map(|k| work[k % m]).collect();
+        let es: Vec<f64> = (0..=3 * m)
+            .map(|k| ws[k % m] + (k / m) as f64 * total)
+            .collect();
+        let mut f = cubic::Fitter::new(&ext, &es, tol);
+        let pin = (!opts.free_ends).then_some(work[0]);
+        let run = Run {
+            a: m,
+            b: 2 * m,
+            wa: 0,
+            wb: 3 * m,
+        };
+        max_error = fit_run(&mut f, run, Start::Seam(pin), End::Free, &mut pieces);
+    } else {
+        let mut f = cubic::Fitter::new(&work, &ws, tol);
+        for w in bounds.windows(2) {
+            let ((a, start), (b, end)) = (w[0], w[1]);
+            let run = Run { a, b, wa: a, wb: b };
+            let e = fit_run(&mut f, run, Start::Held(start), end, &mut pieces);
+            max_error = max_error.max(e);
+        }
+    }
+    let segs = pieces
+        .into_iter()
+        .filter(|c| !(c[0] == c[1] && c[1] == c[2] && c[2] == c[3]))
+        .map(|c| {
+            crate::Bezier::new(c.to_vec())
+                .map(Segment::Bezier)
+                .unwrap_or(Segment::Line([c[0], c[3]]))
+        })
+        .collect();
+    let corners = corners.iter().map(|c| origin[c.index]).collect::<Vec<_>>();
+    Ok(Fit {
+        subpath: Subpath::new(segs, closed),
+        max_error,
+        corners,
+    })
+}
+
+/// The corner window, in tolerances: directions are measured over this length either side
+/// of a point (and twice it, to tell a corner from a bend).
+const CORNER_WINDOW: f64 = 3.0;
+
+/// The points of a run between corners, `a..=b`, and the points its joint windows may
+/// use, `wa..=wb` (beyond the run only around the seam of a closed curve).
+#[derive(Clone, Copy)]
+struct Run {
+    a: usize,
+    b: usize,
+    wa: usize,
+    wb: usize,
+}
+
+/// How a run starts.
+#[derive(Clone, Copy)]
+enum Start {
+    /// As the end says.
+    Held(End),
+    /// At the seam of a closed curve without corners: a joint like every other (at this
+    /// point when given), where the run also ends.
+    Seam(Option<DVec3>),
+}
+
+/// Fits the run's points with as few cubics as the greedy search finds, G1 where they
+/// meet. Each piece is the longest that fits from the last joint; its end is a joint held
+/// at a position and tangent read off the points around it ([`joint`]), so the next piece
+/// starts from a tangent of the data, not from the end of a fit stretched to its limit.
+/// Returns the largest error.
+fn fit_run(
+    f: &mut cubic::Fitter,
+    run: Run,
+    start: Start,
+    end: End,
+    out: &mut Vec<[DVec3; 4]>,
+) -> f64 {
+    let Run { a, b, wa, wb } = run;
+    let (mut st, end) = match start {
+        Start::Held(e) => (e, end),
+        Start::Seam(pin) => {
+            // The seam's window: as long as a first piece from it with a free start.
+            let len = longest(f, a, b - 1, b - a, |f, j, verify| {
+                f.fit(a, j, a, End::Free, End::Free, verify).map(|c| (c, End::Free))
+            })
+            .map_or(f.arc(b) - f.arc(a), |(j, _, _)| f.arc(j) - f.arc(a));
+            match joint(f, a, len / 2.0, wa, wb) {
+                Some((p, t)) => {
+                    let p = pin.unwrap_or(p);
+                    (End::Tangent(p, t), End::Tangent(p, -t))
+                }
+                None => {
+                    let p = pin.unwrap_or(f.point(a));
+                    (End::Point(p), End::Point(p))
+                }
+            }
+        }
+    };
+    let mut i = a;
+    let mut guess = b - a;
+    let mut worst = 0.0f64;
+    loop {
+        // The points of this piece: a..=j for the first, i+1..=j after (point i belongs to
+        // the piece before, whose end it lies near).
+        let lo = if i == a { a } else { i + 1 };
+        if let Some(c) = f.fit(lo, b, i, st, end, true) {
+            out.push(c.controls);
+            return worst.max(c.max_error);
+        }
+        let from = st;
+        let found = if b > i + 1 {
+            longest(f, i, b - 1, guess, |f, j, verify| {
+                let (p, t) = joint(f, j, (f.arc(j) - f.arc(i)) / 2.0, wa, wb)?;
+                let c = f.fit(lo, j, i, from, End::Tangent(p, -t), verify)?;
+                Some((c, End::Tangent(p, t)))
+            })
+        } else {
+            None
+        };
+        let (next, c, next_st) = match found {
+            Some(x) => x,
+            None => {
+                // Not even the next point fits from here with this start (a tangent it
+                // cannot follow): a straight piece to it, and a corner there.
+                let p = match st {
+                    End::Free => f.point(i),
+                    End::Point(p) | End::Tangent(p, _) => p,
+                };
+                let j = (i + 1).min(b);
+                let q = if j == b {
+                    match end {
+                        End::Point(q) | End::Tangent(q, _) => q,
+                        End::Free => f.point(b),
+                    }
+                } else {
+                    f.point(j)
+                };
+                let controls = [p, p.lerp(q, 1.0 / 3.0), p.lerp(q, 2.0 / 3.0), q];
+                if j == b {
+                    out.push(controls);
+                    return worst;
+                }
+                let c = cubic::CubicFit {
+                    controls,
+                    max_error: 0.0,
+                };
+                (j, c, End::Point(q))
+            }
+        };
+        worst = worst.max(c.max_error);
+        out.push(c.controls);
+        guess = next - i;
+        i = next;
+        st = next_st;
+    }
+}
+
+/// The largest `j` in `i + 1..=top` for which `trial` accepts the piece ending there,
+/// with what it returned: galloping up from `i + guess`, halving down, then bisecting (to
+/// within 1/64 of the piece), the trials on the sample of the points, the winner checked
+/// at every point (and the search continued below it if that fails).
+fn longest<T>(
+    f: &mut cubic::Fitter,
+    i: usize,
+    top: usize,
+    guess: usize,
+    mut trial: impl FnMut(&mut cubic::Fitter, usize, bool) -> Option<(cubic::CubicFit, T)>,
+) -> Option<(usize, cubic::CubicFit, T)> {
+    if top <= i {
+        return None;
+    }
+    let (mut ok_at, mut bad_at) = (i, top + 1);
+    let mut j = (i + guess).clamp(i + 1, top);
+    while trial(f, j, false).is_some() {
+        ok_at = j;
+        if j == top {
+            break;
+        }
+        j = (i + 2 * (j - i)).min(top);
+    }
+    if ok_at < j {
+        bad_at = j;
+    }
+    loop {
+        while ok_at == i {
+            let j = i + (bad_at - i) / 2;
+            if j == i {
+                break;
+            }
+            if trial(f, j, false).is_some() {
+                ok_at = j;
+            } else {
+                bad_at = j;
+            }
+        }
+        while ok_at > i && bad_at - ok_at > 1 && bad_at - ok_at > (ok_at - i) / 64 {
+            let mid = ok_at + (bad_at - ok_at) / 2;
+            if trial(f, mid, false).is_some() {
+                ok_at = mid;
+            } else {
+                bad_at = mid;
+            }
+        }
+        if ok_at == i {
+            return None;
+        }
+        if let Some((c, t)) = trial(f, ok_at, true) {
+            return Some((ok_at, c, t));
+        }
+        bad_at = ok_at;
+        ok_at = i;
+    }
+}
+
+/// The joint at point `j`: where a cubic fitted freely to the points within arc length
+/// `half` of it (two points each side at least, within `wa..=wb`) passes nearest the
+/// point, and its unit tangent there. The point is inside that fit, where a least-squares
+/// curve is best determined, so position and tangent average the noise of the whole
+/// window.
+fn joint(f: &mut cubic::Fitter, j: usize, half: f64, wa: usize, wb: usize) -> Option<(DVec3, DVec3)> {
+    let sj = f.arc(j);
+    let mut lo = f.first_at_or_after(sj - half).clamp(wa, j);
+    let mut hi = f.first_at_or_after(sj + half + f64::MIN_POSITIVE).saturating_sub(1);
+    hi = hi.clamp(j, wb);
+    lo = lo.min(j.saturating_sub(2).max(wa));
+    hi = hi.max((j + 2).min(wb));
+    if hi <= lo + 1 {
+        return None;
+    }
+    let (c, _) = f.least_squares(lo, hi, lo, End::Free, End::Free)?;
+    let (s0, s1) = (f.arc(lo), f.arc(hi));
+    let u0 = if s1 > s0 {
+        (sj - s0) / (s1 - s0)
+    } else {
+        (j - lo) as f64 / (hi - lo) as f64
+    };
+    let (u, _) = cubic::newton(&c, f.point(j), u0, 8);
+    let t = cubic::bez_d1(&c, u).normalize_or_zero();
+    (t != DVec3::ZERO).then(|| (cubic::bez(&c, u), t))
+}

@@ -1,0 +1,215 @@
+//! What the fitter reads off a noisy polyline before fitting: an arc length that noise
+//! along the curve does not inflate, and the corners, found at the scale of the tolerance.
+
+use glam::DVec3;
+
+/// The arc length of each point along the polyline of the centroids of consecutive groups
+/// of points, each group reaching about `tol` from its first point: each point is projected
+/// on the centroid polyline next to its group, and the result is made nondecreasing. On a
+/// dense scan the polyline's own length grows with the noise (every step zigzags); this
+/// one follows the curve, the noise of each centroid averaged over its group. A sparse
+/// polyline (points farther apart than `tol`) is its own centroid polyline.
+pub(super) fn robust_arclength(pts: &[DVec3], tol: f64) -> Vec<f64> {
+    let n = pts.len();
+    let mut s = vec![0.0; n];
+    if n < 2 {
+        return s;
+    }
+    // Groups [start, end) and their centroids.
+    let mut groups: Vec<(usize, usize, DVec3)> = Vec::new();
+    let mut start = 0;
+    let mut sum = DVec3::ZERO;
+    for i in 0..n {
+        if i > start && pts[i].distance(pts[start]) >= tol {
+            groups.push((start, i, sum / (i - start) as f64));
+            start = i;
+            sum = DVec3::ZERO;
+        }
+        sum += pts[i];
+    }
+    groups.push((start, n, sum / (n - start) as f64));
+    let c: Vec<DVec3> = if groups.len() == 1 {
+        vec![pts[0], pts[n - 1]]
+    } else {
+        groups.iter().map(|g| g.2).collect()
+    };
+    let mut cum = vec![0.0; c.len()];
+    for k in 1..c.len() {
+        cum[k] = cum[k - 1] + c[k].distance(c[k - 1]);
+    }
+    let last = c.len() - 2;
+    // The arc length of q projected on centroid edge k (extrapolated past the polyline's
+    // ends), and its distance.
+    let project = |k: usize, q: DVec3| {
+        let d = c[k + 1] - c[k];
+        let l = d.length();
+        if !(l > 0.0) {
+            return (cum[k], q.distance(c[k]));
+        }
+        let lo = if k == 0 { f64::NEG_INFINITY } else { 0.0 };
+        let hi = if k == last { f64::INFINITY } else { l };
+        let t = ((q - c[k]).dot(d) / l).clamp(lo, hi);
+        (cum[k] + t, (c[k] + d * (t / l)).distance(q))
+    };
+    for (g, &(a, b, _)) in groups.iter().enumerate() {
+        for i in a..b {
+            let q = pts[i];
+            let mut best = project(g.min(last), q);
+            if g > 0 {
+                let other = project((g - 1).min(last), q);
+                if other.1 < best.1 {
+                    best = other;
+                }
+            }
+            s[i] = best.0;
+        }
+    }
+    for i in 1..n {
+        s[i] = s[i].max(s[i - 1]);
+    }
+    let s0 = s[0];
+    s.iter_mut().for_each(|v| *v -= s0);
+    s
+}
+
+/// A corner found by [`corners`].
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Corner {
+    /// Index of the input point at the corner.
+    pub index: usize,
+    /// Where the two sides' lines, fitted over the window either side, meet: the corner's
+    /// position with the noise of its one point averaged out.
+    pub joint: DVec3,
+}
+
+/// The corners of the polyline at window length `w`.
+///
+/// The direction ahead of a point over a length `w` is the difference of the centroids of
+/// the points in the two halves of that length (so the noise of single points, the point
+/// itself included, is averaged); the direction back likewise. The turn at a point is the
+/// angle between them. A point is a corner when
+/// - its turn over `w` exceeds `angle`, and
+/// - the turn is concentrated there: the turn over `w` is at least 3/4 of the turn over
+///   `2w`. On a smooth curve of radius `r` the turn over `w` is about `w / r` and over `2w`
+///   twice that (ratio 1/2); at a corner between straight sides both are the corner's angle
+///   (ratio 1), and between sides of curvature `k` the ratio passes 3/4 when the angle
+///   exceeds `2 w k`.
+///
+/// Of a run of neighbouring corner points (closer than `w / 2` in arc length) the one that
+/// turns most is kept. Points whose windows reach past an open end are not corners. `s` is
+/// the arc length ([`robust_arclength`]) of `pts`, with one more entry, the whole length,
+/// for a closed polyline (whose last point is not repeated in `pts`). Linear time.
+pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64) -> Vec<Corner> {
+    let m = pts.len();
+    if m < 3 || !(w > 0.0) {
+        return Vec::new();
+    }
+    let total = if closed { s[m] } else { s[m - 1] };
+    if !(total > 0.0) {
+        return Vec::new();
+    }
+    // A closed polyline is read over three laps, the middle one scored.
+    let laps = if closed { 3 } else { 1 };
+    let len = laps * m;
+    let mut pre = vec![DVec3::ZERO; m + 1];
+    for i in 0..m {
+        pre[i + 1] = pre[i] + pts[i];
+    }
+    let lap_of = |k: usize| (k / m) as f64;
+    let arc = |k: usize| s[k % m] + lap_of(k) * total;
+    let sum = |k: usize| pre[k % m] + pre[m] * lap_of(k);
+    let centroid = |a: usize, b: usize| (sum(b) - sum(a)) / (b - a) as f64;
+    let pos = |k: usize| pts[k % m];
+
+    // Windows by count of points: the local density is read off the arc length over a
+    // span of many points, so that the noise along the curve of single points (which makes
+    // the arc length jump and stall) does not shape the windows.
+    let mean = len as f64 / (arc(len - 1) - arc(0)).max(f64::MIN_POSITIVE);
+    let span = ((4.0 * w * mean).ceil() as usize).clamp(2, len / 2 + 1);
+    let range = if closed { m..2 * m } else { 0..m };
+    let mut cands: Vec<(usize, f64, DVec3)> = Vec::new();
+    for i in range {
+        let (lo, hi) = (i.saturating_sub(span), (i + span).min(len - 1));
+        let density = (hi - lo) as f64 / (arc(hi) - arc(lo)).max(f64::MIN_POSITIVE);
+        let mut turn = [0.0f64; 2];
+        let mut joint = pos(i);
+        let mut ok = true;
+        for (scale, t) in turn.iter_mut().enumerate() {
+            // Points in half a window (one at least).
+            let k = ((w * (1 + scale) as f64 / 2.0 * density).round() as usize).max(1);
+            if i + 2 * k > len || i + 1 < 2 * k {
+                ok = false;
+                break;
+            }
+            // Halves [i, i + k) and [i + k, i + 2k) ahead, mirrored back: on a sparse
+            // polyline (k = 1) the directions are its two edges at the point.
+            let a = centroid(i + k, i + 2 * k) - centroid(i, i + k);
+            let b = centroid(i + 1 - k, i + 1) - centroid(i + 1 - 2 * k, i + 1 - k);
+            if !(a.length() > 0.0 && b.length() > 0.0) {
+                ok = false;
+                break;
+            }
+            *t = b.angle_between(a);
+            if scale == 0 {
+                // The two sides' lines through their windows' centroids, and where they
+                // pass nearest each other.
+                joint = meet(centroid(i + 1 - 2 * k, i + 1), b, centroid(i, i + 2 * k), a)
+                    .unwrap_or(pos(i));
+                if joint.distance(pos(i)) > w {
+                    joint = pos(i);
+                }
+            }
+        }
+        if ok && turn[0] > angle && turn[0] >= 0.75 * turn[1] {
+            cands.push((i, turn[0], joint));
+        }
+    }
+    // Runs of neighbouring candidates: the one that turns most.
+    let mut groups: Vec<(usize, f64, DVec3, f64, f64)> = Vec::new(); // (i, turn, joint, first arc, last arc)
+    for (i, t, j) in cands {
+        let a = arc(i);
+        match groups.last_mut() {
+            Some(g) if a - g.4 < w / 2.0 => {
+                if t > g.1 {
+                    (g.0, g.1, g.2) = (i, t, j);
+                }
+                g.4 = a;
+            }
+            _ => groups.push((i, t, j, a, a)),
+        }
+    }
+    if closed && groups.len() > 1 {
+        let (first, last) = (groups[0], groups[groups.len() - 1]);
+        if first.3 + total - last.4 < w / 2.0 {
+            groups.pop();
+            if last.1 > first.1 {
+                (groups[0].0, groups[0].1, groups[0].2) = (last.0, last.1, last.2);
+            }
+        }
+    }
+    let mut out: Vec<Corner> = groups
+        .into_iter()
+        .map(|g| Corner {
+            index: g.0 % m,
+            joint: g.2,
+        })
+        .collect();
+    out.sort_by_key(|c| c.index);
+    out.dedup_by_key(|c| c.index);
+    out
+}
+
+/// The midpoint of the shortest segment between the lines `p + s a` and `q + t b`, or
+/// `None` when they are nearly parallel.
+fn meet(p: DVec3, a: DVec3, q: DVec3, b: DVec3) -> Option<DVec3> {
+    let (a, b) = (a.normalize(), b.normalize());
+    let c = a.dot(b);
+    let den = 1.0 - c * c;
+    if !(den > 1e-6) {
+        return None;
+    }
+    let r = q - p;
+    let s = (r.dot(a) - c * r.dot(b)) / den;
+    let t = (c * r.dot(a) - r.dot(b)) / den;
+    Some((p + a * s).lerp(q + b * t, 0.5))
+}

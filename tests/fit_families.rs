@@ -1,0 +1,265 @@
+//! Fitting at the noise floor: generated scans of every family (tests/common/scan.rs), at
+//! every noise level, density and tolerance of the grid, fitted with free ends as a scan
+//! user would. For each: the segment count against the known minimum, the corners against
+//! the shape's, and every point's distance to the output by exact nearest points. A second
+//! test compares the count with a dynamic program over breakpoints on inputs of up to 500
+//! points. Both print their tables (`--nocapture`); BENCHMARKS.md carries the first.
+//!
+//! The full grid runs in a release build (`.ci/run` does); a debug build runs the sparser
+//! half of it.
+
+mod common;
+
+use batten::DVec3;
+use batten::fit::{End, FitOptions, fit, fit_cubic};
+use common::deviations;
+use common::scan::{Scan, Shape, scan};
+
+/// Noise standard deviations, as fractions of the shape's size.
+const SIGMAS: [f64; 3] = [0.0005, 0.002, 0.01];
+/// Points per sigma of arc length.
+const DENSITIES: [f64; 3] = [1.0, 5.0, 20.0];
+/// Tolerances, as multiples of the largest noise.
+const FACTORS: [f64; 3] = [1.3, 2.0, 3.0];
+
+struct Row {
+    shape: Shape,
+    sigma: f64,
+    density: f64,
+    factor: f64,
+    points: usize,
+    count: usize,
+    corners_found: usize,
+    corners_true: usize,
+    corners_ok: bool,
+    worst: f64,
+}
+
+fn options(sc: &Scan) -> FitOptions {
+    FitOptions {
+        tolerance: sc.tolerance,
+        free_ends: true,
+        ..FitOptions::default()
+    }
+}
+
+fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {
+    let sc = scan(shape, sigma, density, factor, seed);
+    let f = fit(&sc.points, shape.closed(), &options(&sc)).unwrap();
+    let segs = &f.subpath.segments;
+    let d = deviations(&sc.points, segs);
+    let worst = d.iter().copied().fold(0.0, f64::max) / sc.tolerance;
+    // Each true corner has one found corner within the corner window (three tolerances)
+    // and there are no others.
+    let truth = shape.corners();
+    let found: Vec<DVec3> = f.corners.iter().map(|&i| sc.points[i]).collect();
+    let near = 3.0 * sc.tolerance + 3.0 * sc.sigma;
+    let corners_ok = found.len() == truth.len()
+        && truth
+            .iter()
+            .all(|c| found.iter().filter(|p| p.distance(*c) <= near).count() == 1);
+    Row {
+        shape,
+        sigma,
+        density,
+        factor,
+        points: sc.points.len(),
+        count: segs.len(),
+        corners_found: found.len(),
+        corners_true: truth.len(),
+        corners_ok,
+        worst,
+    }
+}
+
+/// Runs the cases on two threads, in order.
+fn run_all(cases: &[(Shape, f64, f64, f64)]) -> Vec<Row> {
+    let half = cases.len().div_ceil(2);
+    std::thread::scope(|s| {
+        let parts: Vec<_> = cases
+            .chunks(half.max(1))
+            .enumerate()
+            .map(|(k, part)| {
+                s.spawn(move || {
+                    part.iter()
+                        .enumerate()
+                        .map(|(i, &(sh, sg, de, fa))| run(sh, sg, de, fa, (k * half + i) as u64 + 1))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        parts.into_iter().flat_map(|p| p.join().unwrap()).collect()
+    })
+}
+
+#[test]
+#[ignore = "slow: the grid of generated scans (about a minute in release); CI runs it in release"]
+fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
+    let full = !cfg!(debug_assertions);
+    let mut cases = Vec::new();
+    for shape in Shape::ALL {
+        for sigma in SIGMAS {
+            for density in DENSITIES {
+                // A debug build leaves out the densest scans (hundreds of thousands of
+                // points).
+                if !full && (density > 5.0 || sigma < 0.002) {
+                    continue;
+                }
+                for factor in FACTORS {
+                    cases.push((shape, sigma, density, factor));
+                }
+            }
+        }
+    }
+    let rows = run_all(&cases);
+    println!("| shape | sigma % | pts/sigma | tol/noise | points | segments | min | corners | worst/tol |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let mut failures = Vec::new();
+    for r in &rows {
+        let min = r.shape.known_min();
+        println!(
+            "| {} | {} | {} | {} | {} | {} | {} | {}/{} | {:.3} |",
+            r.shape.name(),
+            r.sigma * 100.0,
+            r.density,
+            r.factor,
+            r.points,
+            r.count,
+            min,
+            r.corners_found,
+            r.corners_true,
+            r.worst
+        );
+        let what = format!(
+            "{} sigma {} density {} factor {}",
+            r.shape.name(),
+            r.sigma,
+            r.density,
+            r.factor
+        );
+        if r.count as f64 > 1.25 * min as f64 {
+            failures.push(format!("{what}: {} segments, minimum {min}", r.count));
+        }
+        if !r.corners_ok {
+            failures.push(format!(
+                "{what}: {} corners found, {} true",
+                r.corners_found, r.corners_true
+            ));
+        }
+        // nearest() is accurate to about 1e-12 of the drawing.
+        if r.worst > 1.0 + 1e-9 {
+            failures.push(format!("{what}: a point at {} tolerances", r.worst));
+        }
+    }
+    // The summary: per family, over the grid.
+    println!();
+    println!("| shape | known min | segments (worst) | segments (mean) | corners right | worst distance / tol |");
+    println!("|---|---|---|---|---|---|");
+    for shape in Shape::ALL {
+        let mine: Vec<&Row> = rows.iter().filter(|r| r.shape == shape).collect();
+        let worst = mine.iter().map(|r| r.count).max().unwrap_or(0);
+        let mean = mine.iter().map(|r| r.count as f64).sum::<f64>() / mine.len() as f64;
+        let right = mine.iter().filter(|r| r.corners_ok).count();
+        let dev = mine.iter().map(|r| r.worst).fold(0.0, f64::max);
+        println!(
+            "| {} | {} | {} | {:.2} | {}/{} | {:.3} |",
+            shape.name(),
+            shape.known_min(),
+            worst,
+            mean,
+            right,
+            mine.len(),
+            dev
+        );
+    }
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// The fewest pieces covering the points in order when every piece is a cubic fitted
+/// freely (ends and tangents its own, no continuity with its neighbours) by
+/// [`fit_cubic`], the routine `fit` uses: a dynamic program over every pair of breakpoints.
+/// A chain that is G1 at its joints cannot use fewer, so this bounds what `fit` can reach.
+fn fewest_free_pieces(points: &[DVec3], tol: f64) -> usize {
+    let n = points.len();
+    // best[k]: fewest pieces covering points[..k].
+    let mut best = vec![usize::MAX; n + 1];
+    best[0] = 0;
+    for k in 1..=n {
+        for i in 0..k {
+            if best[i] == usize::MAX || best[i] + 1 >= best[k] {
+                continue;
+            }
+            if fit_cubic(&points[i..k], End::Free, End::Free, tol).is_some() {
+                best[k] = best[i] + 1;
+            }
+        }
+    }
+    best[n]
+}
+
+#[test]
+#[ignore = "slow: a quadratic number of fits per input; CI runs it in release"]
+fn counts_within_a_tenth_of_the_dynamic_programming_oracle() {
+    let full = !cfg!(debug_assertions);
+    println!("| shape | sigma % | tol/noise | points | segments | oracle |");
+    println!("|---|---|---|---|---|---|");
+    let mut failures = Vec::new();
+    let mut seed = 1000;
+    for shape in Shape::ALL {
+        for (sigma, density) in [(0.01, 1.0), (0.005, 1.0), (0.01, 2.0)] {
+            for factor in FACTORS {
+                seed += 1;
+                let sc = scan(shape, sigma, density, factor, seed);
+                if sc.points.len() > 500 || (!full && sc.points.len() > 150) {
+                    continue;
+                }
+                let f = fit(&sc.points, shape.closed(), &options(&sc)).unwrap();
+                // The oracle between the corners fit found (a closed input without
+                // corners is cut at its first point, as fit cuts it).
+                let mut cuts = f.corners.clone();
+                let pts = &sc.points;
+                let oracle = if cuts.is_empty() {
+                    let mut ring = pts.clone();
+                    if shape.closed() {
+                        ring.push(pts[0]);
+                    }
+                    fewest_free_pieces(&ring, sc.tolerance)
+                } else {
+                    let m = pts.len();
+                    let mut total = 0;
+                    let runs: Vec<(usize, usize)> = if shape.closed() {
+                        cuts.push(cuts[0] + m);
+                        cuts.windows(2).map(|w| (w[0], w[1])).collect()
+                    } else {
+                        let mut c = vec![0];
+                        c.extend(&cuts);
+                        c.push(m - 1);
+                        c.windows(2).map(|w| (w[0], w[1])).collect()
+                    };
+                    for (a, b) in runs {
+                        let run: Vec<DVec3> = (a..=b).map(|k| pts[k % m]).collect();
+                        total += fewest_free_pieces(&run, sc.tolerance);
+                    }
+                    total
+                };
+                let count = f.subpath.segments.len();
+                println!(
+                    "| {} | {} | {} | {} | {} | {} |",
+                    shape.name(),
+                    sigma * 100.0,
+                    factor,
+                    pts.len(),
+                    count,
+                    oracle
+                );
+                if count as f64 > 1.1 * oracle as f64 {
+                    failures.push(format!(
+                        "{} sigma {sigma} factor {factor}: {count} segments, oracle {oracle}",
+                        shape.name()
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
