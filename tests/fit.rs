@@ -4,7 +4,7 @@
 mod common;
 
 use batten::fit::{FitError, FitOptions, fit};
-use batten::{DVec3, Segment};
+use batten::DVec3;
 use common::{Rng, deviations};
 use proptest::prelude::*;
 

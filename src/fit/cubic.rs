@@ -98,6 +98,11 @@ impl<'a> Fitter<'a> {
         self.pts[i]
     }
 
+    /// The tolerance.
+    pub(super) fn tolerance(&self) -> f64 {
+        self.tol
+    }
+
     /// The arc length at point `i`.
     pub(super) fn arc(&self, i: usize) -> f64 {
         self.s[i]

@@ -299,7 +299,9 @@ fn fit_run(
                 f.fit(a, j, a, End::Free, End::Free, verify).map(|c| (c, End::Free))
             })
             .map_or(f.arc(b) - f.arc(a), |(j, _, _)| f.arc(j) - f.arc(a));
-            match joint(f, a, len / 2.0, wa, wb) {
+            let total = f.arc(b) - f.arc(a);
+            let half = (len / 2.0).min(total / 8.0).max(CORNER_WINDOW * f.tolerance());
+            match joint(f, a, half, wa, wb) {
                 Some((p, t)) => {
                     let p = pin.unwrap_or(p);
                     (End::Tangent(p, t), End::Tangent(p, -t))
@@ -325,9 +327,23 @@ fn fit_run(
         let from = st;
         let found = if b > i + 1 {
             longest(f, i, b - 1, guess, |f, j, verify| {
-                let (p, t) = joint(f, j, (f.arc(j) - f.arc(i)) / 2.0, wa, wb)?;
-                let c = f.fit(lo, j, i, from, End::Tangent(p, -t), verify)?;
-                Some((c, End::Tangent(p, t)))
+                // The joint read off a window as long as the piece, or, where the curve
+                // changes within that (an inflection, a bend of another radius), off one
+                // an eighth as long.
+                let len = f.arc(j) - f.arc(i);
+                let least = CORNER_WINDOW * f.tolerance();
+                let wide = (len / 2.0).max(least);
+                let narrow = (len / 8.0).max(least);
+                let halves = [wide, narrow];
+                for &half in &halves[..if narrow < wide { 2 } else { 1 }] {
+                    let Some((p, t)) = joint(f, j, half, wa, wb) else {
+                        continue;
+                    };
+                    if let Some(c) = f.fit(lo, j, i, from, End::Tangent(p, -t), verify) {
+                        return Some((c, End::Tangent(p, t)));
+                    }
+                }
+                None
             })
         } else {
             None

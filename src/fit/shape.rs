@@ -160,7 +160,8 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
                 }
             }
         }
-        if ok && turn[0] > angle && turn[0] >= 0.75 * turn[1] {
+        if std::env::var_os("FITDBG").is_some() && ok && turn[0] > angle { eprintln!("cand {} turn {:?} density {density} w {w} span {span}", i % m, turn); }
+        if ok && turn[0] > angle && turn[1] > angle && turn[0] >= 0.75 * turn[1] {
             cands.push((i, turn[0], joint));
         }
     }
