@@ -1,6 +1,10 @@
 //! Fitting a 20 000-point noisy polyline within 0.5 units, beside kurbo's fitters on the
 //! same points at the same accuracy (`fit_to_bezpath_opt`, the optimizing one the fit issue
-//! names, and the faster `fit_to_bezpath`).
+//! names, and the faster `fit_to_bezpath`); and fitting 10^6 points: the same wave, and a
+//! generated spiral scan (tests/common/scan.rs) with free ends at 2x its noise.
+
+#[path = "../tests/common/scan.rs"]
+mod scan;
 
 use batten::DVec3;
 use batten::fit::{FitOptions, fit};
@@ -10,6 +14,7 @@ use std::time::Duration;
 
 /// The curve of tests/fit.rs: two sine waves over 1000 units, uniform noise of +-0.1.
 fn noisy_wave(n: usize) -> Vec<DVec3> {
+    // (The same noise sequence at any n.)
     let mut s = 0x1234567u64;
     let mut r = move || {
         s ^= s << 13;
@@ -58,6 +63,26 @@ fn bench(c: &mut Criterion) {
                 kurbo::simplify::SimplifyBezPath::new(black_box(&bp).elements().iter().copied());
             kurbo::fit_to_bezpath_opt(&s, tol)
         })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("fit 1000000 points");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    let wave = noisy_wave(1_000_000);
+    g.bench_function("batten noisy wave", |b| {
+        b.iter(|| fit(black_box(&wave), false, &opts).unwrap())
+    });
+    // The spiral is about 100 long: a density that gives 10^6 points at noise 0.2 %.
+    let sigma = 0.002 * scan::SIZE;
+    let length = scan::Shape::Spiral.sample(0.01).len() as f64 * 0.01;
+    let spiral = scan::scan(scan::Shape::Spiral, 0.002, 1e6 * sigma / length, 2.0, 7);
+    let sopts = FitOptions {
+        tolerance: spiral.tolerance,
+        free_ends: true,
+        ..FitOptions::default()
+    };
+    g.bench_function(format!("batten spiral scan {} points", spiral.points.len()), |b| {
+        b.iter(|| fit(black_box(&spiral.points), false, &sopts).unwrap())
     });
     g.finish();
 }

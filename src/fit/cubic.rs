@@ -61,7 +61,7 @@ pub fn fit_cubic(points: &[DVec3], start: End, end: End, tolerance: f64) -> Opti
 /// Points fitted in a sample of at most this many (evenly spread by index) before every
 /// point is checked: enough to place four control points, and it bounds the cost of each
 /// trial fit on a dense scan.
-const SAMPLE: usize = 128;
+const SAMPLE: usize = 256;
 /// Least-squares and reparameterization rounds per trial.
 const ROUNDS: usize = 10;
 
@@ -303,7 +303,13 @@ impl<'a> Fitter<'a> {
                 if ((i - first) % 8 == 0) != (phase == 0) {
                     continue;
                 }
-                let (_, mut d) = newton(&c, pts[i], guess(i), 3);
+                // Within the tolerance at the guessed parameter already: that distance
+                // bounds the true one. Otherwise Newton, then the exact nearest point.
+                let u = guess(i);
+                let mut d = bez(&c, u).distance(pts[i]);
+                if d > tol {
+                    d = newton(&c, pts[i], u, 3).1;
+                }
                 if d > tol {
                     d = d.min(exact(pts[i]));
                     if d > tol {

@@ -111,14 +111,16 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
     // A closed polyline is read over three laps, the middle one scored.
     let laps = if closed { 3 } else { 1 };
     let len = laps * m;
-    let mut pre = vec![DVec3::ZERO; m + 1];
-    for i in 0..m {
-        pre[i + 1] = pre[i] + pts[i];
+    // Arc length and prefix sums of positions over the laps.
+    let mut arcs = Vec::with_capacity(len);
+    let mut pre = Vec::with_capacity(len + 1);
+    pre.push(DVec3::ZERO);
+    for k in 0..len {
+        arcs.push(s[k % m] + (k / m) as f64 * total);
+        pre.push(pre[k] + pts[k % m]);
     }
-    let lap_of = |k: usize| (k / m) as f64;
-    let arc = |k: usize| s[k % m] + lap_of(k) * total;
-    let sum = |k: usize| pre[k % m] + pre[m] * lap_of(k);
-    let centroid = |a: usize, b: usize| (sum(b) - sum(a)) / (b - a) as f64;
+    let arc = |k: usize| arcs[k];
+    let centroid = |a: usize, b: usize| (pre[b] - pre[a]) / (b - a) as f64;
     let pos = |k: usize| pts[k % m];
 
     // Windows by count of points: the local density is read off the arc length over a
@@ -127,6 +129,7 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
     let mean = len as f64 / (arc(len - 1) - arc(0)).max(f64::MIN_POSITIVE);
     let span = ((4.0 * w * mean).ceil() as usize).clamp(2, len / 2 + 1);
     let range = if closed { m..2 * m } else { 0..m };
+    let cos_angle = angle.cos();
     let mut cands: Vec<(usize, f64, DVec3)> = Vec::new();
     for i in range {
         let (lo, hi) = (i.saturating_sub(span), (i + span).min(len - 1));
@@ -145,11 +148,18 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
             // polyline (k = 1) the directions are its two edges at the point.
             let a = centroid(i + k, i + 2 * k) - centroid(i, i + k);
             let b = centroid(i + 1 - k, i + 1) - centroid(i + 1 - 2 * k, i + 1 - k);
-            if !(a.length() > 0.0 && b.length() > 0.0) {
+            let (la, lb) = (a.length(), b.length());
+            if !(la > 0.0 && lb > 0.0) {
                 ok = false;
                 break;
             }
-            *t = b.angle_between(a);
+            // The angle itself only where it can pass (acos is the dearest step here).
+            let cos = (a.dot(b) / (la * lb)).clamp(-1.0, 1.0);
+            if scale == 0 && cos >= cos_angle {
+                ok = false;
+                break;
+            }
+            *t = cos.acos();
             if scale == 0 {
                 // The two sides' lines through their windows' centroids, and where they
                 // pass nearest each other.
@@ -160,7 +170,6 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
                 }
             }
         }
-        if std::env::var_os("FITDBG").is_some() && ok && turn[0] > angle { eprintln!("cand {} turn {:?} density {density} w {w} span {span}", i % m, turn); }
         if ok && turn[0] > angle && turn[1] > angle && turn[0] >= 0.75 * turn[1] {
             cands.push((i, turn[0], joint));
         }

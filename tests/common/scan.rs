@@ -92,6 +92,32 @@ impl Shape {
         }
     }
 
+    /// The smallest radius of curvature of a smooth shape (infinite for a line; polygons
+    /// have their corners instead).
+    pub fn min_radius(self) -> f64 {
+        match self {
+            Shape::Line | Shape::Rectangle | Shape::Triangle | Shape::Hexagon => f64::INFINITY,
+            Shape::Arc(_) | Shape::Circle | Shape::SCurve => 10.0,
+            // b^2 / a at the ends of the major axis.
+            Shape::Ellipse => 2.5 * 2.5 / 10.0,
+            // At the inner end, r = 2 with dr/dtheta = 8 / (3 pi): (r^2 + r'^2)^1.5 /
+            // (r^2 + 2 r'^2).
+            Shape::Spiral => {
+                let (r, d) = (2.0f64, 8.0 / (3.0 * PI));
+                (r * r + d * d).powf(1.5) / (r * r + 2.0 * d * d)
+            }
+        }
+    }
+
+    /// The shortest side of a polygon (infinite for smooth shapes).
+    pub fn min_side(self) -> f64 {
+        match self {
+            Shape::Rectangle | Shape::Hexagon => 10.0,
+            Shape::Triangle => 20.0,
+            _ => f64::INFINITY,
+        }
+    }
+
     /// The corners of the shape (none for smooth ones).
     pub fn corners(self) -> Vec<DVec3> {
         let v = |x: f64, y: f64| DVec3::new(x, y, 0.0);
