@@ -81,9 +81,10 @@ fn bench(c: &mut Criterion) {
         free_ends: true,
         ..FitOptions::default()
     };
-    g.bench_function(format!("batten spiral scan {} points", spiral.points.len()), |b| {
-        b.iter(|| fit(black_box(&spiral.points), false, &sopts).unwrap())
-    });
+    g.bench_function(
+        format!("batten spiral scan {} points", spiral.points.len()),
+        |b| b.iter(|| fit(black_box(&spiral.points), false, &sopts).unwrap()),
+    );
     g.finish();
 }
 

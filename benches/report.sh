@@ -9,10 +9,14 @@ if [ -z "${REPORT_ONLY:-}" ]; then  # REPORT_ONLY=1 rewrites the report from the
   cargo bench --bench conversion --bench curves --bench parse --bench fit -- "$@" 2>&1 | tee target/bench-run.log >/dev/null
 fi
 counts=$(cargo run -q --release --example flatten_counts)
-python3 - "$counts" <<'PY'
+# The fitting families' summary, as tests/fit_families.rs prints it.
+families=$(cargo test -q --release --test fit_families -- --include-ignored --nocapture families 2>/dev/null \
+    | sed -n '/listed shortfalls/,/^$/p' | grep -E '^(\||[0-9])')
+python3 - "$counts" "$families" <<'PY'
 import json, os, sys, glob, subprocess, datetime, platform
 
 counts = sys.argv[1]
+families = sys.argv[2]
 rows = {}
 for bench in glob.glob("target/criterion/**/new/benchmark.json", recursive=True):
     d = os.path.dirname(bench)
@@ -86,6 +90,15 @@ out.append("## Flattening: segment counts and deviation\n")
 out.append("`cargo run --release --example flatten_counts` on the flatten benches' 1000 cubics:\n")
 for line in counts.strip().splitlines():
     out.append(f"- {line}")
+out.append("")
+out.append("## Fitting at the noise floor: generated scans\n")
+out.append("`cargo test --release --test fit_families -- --include-ignored --nocapture`: every family of")
+out.append("tests/common/scan.rs at noise 0.05 %, 0.2 % and 1 % of its size, 1, 5 and 20 points per")
+out.append("sigma, tolerance 1.3, 2 and 3 times the largest noise, fitted with free ends; segments")
+out.append("against the known minimum, corners against the shape's, and the largest distance of a")
+out.append("point to the output by exact nearest points. The test prints every case.\n")
+for line in families.strip().splitlines():
+    out.append(line if line.startswith("|") else f"{line}\n")
 out.append("")
 open("BENCHMARKS.md", "w").write("\n".join(out))
 print("wrote BENCHMARKS.md")

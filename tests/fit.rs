@@ -3,8 +3,8 @@
 
 mod common;
 
-use batten::fit::{FitError, FitOptions, fit};
 use batten::DVec3;
+use batten::fit::{FitError, FitOptions, fit};
 use common::{Rng, deviations};
 use proptest::prelude::*;
 

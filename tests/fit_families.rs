@@ -109,7 +109,9 @@ fn run_all(cases: &[(Shape, f64, f64, f64)]) -> Vec<Row> {
                 s.spawn(move || {
                     part.iter()
                         .enumerate()
-                        .map(|(i, &(sh, sg, de, fa))| run(sh, sg, de, fa, (k * half + i) as u64 + 1))
+                        .map(|(i, &(sh, sg, de, fa))| {
+                            run(sh, sg, de, fa, (k * half + i) as u64 + 1)
+                        })
                         .collect::<Vec<_>>()
                 })
             })
@@ -138,7 +140,9 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
         }
     }
     let rows = run_all(&cases);
-    println!("| shape | sigma % | pts/sigma | tol/noise | points | segments | min | corners | worst/tol |");
+    println!(
+        "| shape | sigma % | pts/sigma | tol/noise | points | segments | min | corners | worst/tol |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     let mut failures = Vec::new();
     let mut shortfalls = 0;
@@ -171,7 +175,11 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
         }
         if over {
             shortfalls += 1;
-            println!("  shortfall: {} segments (the floor is {})", r.count, (1.25 * min as f64).floor());
+            println!(
+                "  shortfall: {} segments (the floor is {})",
+                r.count,
+                (1.25 * min as f64).floor()
+            );
         }
         if !r.corners_ok && allowed.corners {
             shortfalls += 1;
@@ -190,7 +198,9 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
     // The summary: per family, over the grid.
     println!();
     println!("{} cases, {shortfalls} listed shortfalls", rows.len());
-    println!("| shape | known min | segments (worst) | segments (mean) | corners right | worst distance / tol |");
+    println!(
+        "| shape | known min | segments (worst) | segments (mean) | corners right | worst distance / tol |"
+    );
     println!("|---|---|---|---|---|---|");
     for shape in Shape::ALL {
         let mine: Vec<&Row> = rows.iter().filter(|r| r.shape == shape).collect();
@@ -209,7 +219,12 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
             dev
         );
     }
-    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 /// The fewest pieces covering the points in order when every piece is a cubic fitted

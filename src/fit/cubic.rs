@@ -42,8 +42,8 @@ pub struct CubicFit {
 
 /// Fits one cubic to `points`, in order, with its ends held as `start` and `end` say.
 /// Returns the cubic when every point lies within `tolerance` of it, `None` when the
-/// fitting found none. Parameters start from the arc length of the polyline simplified at
-/// the tolerance (which noise along the curve does not inflate).
+/// fitting found none. Parameters start from an arc length that noise along the curve
+/// does not inflate (along the centroids of groups of points a tolerance long).
 ///
 /// Control points stay near the points: within their bounding box grown by its diagonal.
 pub fn fit_cubic(points: &[DVec3], start: End, end: End, tolerance: f64) -> Option<CubicFit> {
@@ -163,7 +163,10 @@ impl<'a> Fitter<'a> {
         for (e, (c_end, c_handle)) in [(start, (0, 1)), (end, (3, 2))] {
             match e {
                 End::Free => {
-                    for (ctrl, dir) in [c_end, c_handle].into_iter().flat_map(|c| axes.map(|d| (c, d))) {
+                    for (ctrl, dir) in [c_end, c_handle]
+                        .into_iter()
+                        .flat_map(|c| axes.map(|d| (c, d)))
+                    {
                         cols[n] = Col { ctrl, dir };
                         n += 1;
                     }
@@ -299,19 +302,19 @@ impl<'a> Fitter<'a> {
             us[k - 1] + (us[k] - us[k - 1]) * f
         };
         for phase in 0..2 {
-            for i in first..=last {
+            for (i, &p) in pts.iter().enumerate().take(last + 1).skip(first) {
                 if ((i - first) % 8 == 0) != (phase == 0) {
                     continue;
                 }
                 // Within the tolerance at the guessed parameter already: that distance
                 // bounds the true one. Otherwise Newton, then the exact nearest point.
                 let u = guess(i);
-                let mut d = bez(&c, u).distance(pts[i]);
+                let mut d = bez(&c, u).distance(p);
                 if d > tol {
-                    d = newton(&c, pts[i], u, 3).1;
+                    d = newton(&c, p, u, 3).1;
                 }
                 if d > tol {
-                    d = d.min(exact(pts[i]));
+                    d = d.min(exact(p));
                     if d > tol {
                         return None;
                     }
@@ -330,6 +333,8 @@ impl<'a> Fitter<'a> {
 /// their parameters, the unknowns being the coordinates `cols` add to `base`. A ridge of
 /// 1e-10 of the diagonal keeps the unknowns that the points do not determine (few points,
 /// or points all at one parameter) at the guess.
+// Index loops over the small matrices read as the formulas do.
+#[allow(clippy::needless_range_loop)]
 fn solve(
     pts: &[DVec3],
     idx: &[usize],
@@ -382,6 +387,7 @@ fn solve(
 
 /// Solves the `n` x `n` system in `a` (its right-hand side in column `n`) by Gaussian
 /// elimination with partial pivoting.
+#[allow(clippy::needless_range_loop)]
 fn gauss(a: &mut [[f64; 13]; 12], n: usize) -> Option<[f64; 12]> {
     for col in 0..n {
         let piv = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;

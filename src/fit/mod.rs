@@ -2,23 +2,29 @@
 //! few segments as the tolerance allows and corners only where the input turns.
 //!
 //! The steps, each in its own place:
-//! - **Arc length that ignores noise** ([`shape`]): the parameter of every point is its
-//!   position along the polyline simplified at the tolerance, not along the polyline
-//!   itself, whose length on a dense scan is mostly noise.
-//! - **Corners at the scale of the tolerance** ([`shape`]): directions are compared over
+//! - **Arc length that ignores noise** (`shape`): the parameter of every point is its
+//!   position along the polyline of the centroids of groups of points a tolerance long,
+//!   not along the polyline itself, whose length on a dense scan is mostly noise.
+//! - **Corners at the scale of the tolerance** (`shape`): directions are compared over
 //!   windows of three tolerances either side of a point, each the difference of two
 //!   centroids, so no single noisy point decides; a corner must turn by more than
-//!   [`FitOptions::corner_angle`] and the turn must be concentrated at the point (the turn
-//!   over one window at least 3/4 of the turn over two), which a bend of any radius is not.
+//!   [`FitOptions::corner_angle`] over one window and over two, and the turn must be
+//!   concentrated at the point (the turn over one window at least 3/4 of the turn over
+//!   two), which a bend of a radius above the windows is not. A bend whose radius is below
+//!   about 1.5 tolerances is, at that tolerance, as much a corner as a bend (the families
+//!   test lists where that shows).
 //! - **One cubic per piece** ([`fit_cubic`]): least squares for the free control points,
 //!   Newton reparameterization of every point, and acceptance by each point's distance to
 //!   its nearest point on the curve, not to the curve at its first parameter.
 //! - **Few pieces** (`fit_run`): between corners, each piece is the longest that fits from
-//!   where the last one ended, found by galloping and bisection over its end point; with
-//!   the chord of feasible pieces monotone (a piece that fits, shortened, still fits) this
-//!   greedy covering uses the fewest pieces. Each piece starts with the last one's end
-//!   tangent, so the chain is G1 at every joint that is not a corner; a closed curve
-//!   without corners closes with the first piece's tangent (no corner at its first point).
+//!   where the last one ended, found by galloping and bisection over its end point; where
+//!   pieces that fit stay fitting when shortened, this greedy covering uses the fewest.
+//!   Every joint is held at a position and tangent read off the points around it (a cubic
+//!   fitted over a window as long as the piece, or an eighth of it where the curve changes
+//!   within that), both pieces share it, so the chain is G1 at every joint that is not a
+//!   corner, and the next piece starts from a tangent of the data, not from the end of a
+//!   fit stretched to its limit. A closed curve without corners has such a joint at its
+//!   first point (no corner there).
 //! - **Ends and corners**: kept at the input's points by default (drawings stay
 //!   connected); with [`FitOptions::free_ends`] they are fitted too: an open end where its
 //!   points lie, a corner where the lines fitted to its two sides meet. On noisy scans a
@@ -29,8 +35,10 @@
 //! input: a piece's control points stay within its points' bounding box grown by its
 //! diagonal (kurbo issue
 //! #604 reported a control point 19 000 units away). Time is linear in the points times
-//! the logarithm of the piece lengths: trial fits use a sample of at most 128 points, and
-//! only the chosen piece is checked at every point.
+//! the logarithm of the piece lengths: trial fits use a sample of at most 256 points, and
+//! only the chosen piece is checked at every point (10^6 points in well under a second:
+//! `cargo bench --bench fit`). Memory is linear: a few arrays of the points' size (three
+//! laps of a closed curve without corners).
 
 mod cubic;
 mod shape;
@@ -241,9 +249,13 @@ pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, Fit
         .into_iter()
         .filter(|c| !(c[0] == c[1] && c[1] == c[2] && c[2] == c[3]))
         .map(|c| {
-            crate::Bezier::new(c.to_vec())
-                .map(Segment::Bezier)
-                .unwrap_or(Segment::Line([c[0], c[3]]))
+            if straight(&c) {
+                Segment::Line([c[0], c[3]])
+            } else {
+                crate::Bezier::new(c.to_vec())
+                    .map(Segment::Bezier)
+                    .unwrap_or(Segment::Line([c[0], c[3]]))
+            }
         })
         .collect();
     let corners = corners.iter().map(|c| origin[c.index]).collect::<Vec<_>>();
@@ -252,6 +264,25 @@ pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, Fit
         max_error,
         corners,
     })
+}
+
+/// Whether the cubic is a straight segment traced once: its handles on the chord, within
+/// it, in order (to 1e-12 of the chord). Such a piece is written as a line.
+fn straight(c: &[DVec3; 4]) -> bool {
+    let d = c[3] - c[0];
+    let l2 = d.length_squared();
+    if !(l2 > 0.0) {
+        return false;
+    }
+    let eps = 1e-12 * l2.sqrt();
+    let along = |p: DVec3| (p - c[0]).dot(d) / l2;
+    let off = |p: DVec3| (p - c[0] - d * along(p)).length();
+    let (a, b) = (along(c[1]), along(c[2]));
+    off(c[1]) <= eps
+        && off(c[2]) <= eps
+        && (0.0..=1.0).contains(&a)
+        && (0.0..=1.0).contains(&b)
+        && a <= b
 }
 
 /// The corner window, in tolerances: directions are measured over this length either side
@@ -296,11 +327,14 @@ fn fit_run(
         Start::Seam(pin) => {
             // The seam's window: as long as a first piece from it with a free start.
             let len = longest(f, a, b - 1, b - a, |f, j, verify| {
-                f.fit(a, j, a, End::Free, End::Free, verify).map(|c| (c, End::Free))
+                f.fit(a, j, a, End::Free, End::Free, verify)
+                    .map(|c| (c, End::Free))
             })
             .map_or(f.arc(b) - f.arc(a), |(j, _, _)| f.arc(j) - f.arc(a));
             let total = f.arc(b) - f.arc(a);
-            let half = (len / 2.0).min(total / 8.0).max(CORNER_WINDOW * f.tolerance());
+            let half = (len / 2.0)
+                .min(total / 8.0)
+                .max(CORNER_WINDOW * f.tolerance());
             match joint(f, a, half, wa, wb) {
                 Some((p, t)) => {
                     let p = pin.unwrap_or(p);
@@ -448,10 +482,18 @@ fn longest<T>(
 /// point, and its unit tangent there. The point is inside that fit, where a least-squares
 /// curve is best determined, so position and tangent average the noise of the whole
 /// window.
-fn joint(f: &mut cubic::Fitter, j: usize, half: f64, wa: usize, wb: usize) -> Option<(DVec3, DVec3)> {
+fn joint(
+    f: &mut cubic::Fitter,
+    j: usize,
+    half: f64,
+    wa: usize,
+    wb: usize,
+) -> Option<(DVec3, DVec3)> {
     let sj = f.arc(j);
     let mut lo = f.first_at_or_after(sj - half).clamp(wa, j);
-    let mut hi = f.first_at_or_after(sj + half + f64::MIN_POSITIVE).saturating_sub(1);
+    let mut hi = f
+        .first_at_or_after(sj + half + f64::MIN_POSITIVE)
+        .saturating_sub(1);
     hi = hi.clamp(j, wb);
     lo = lo.min(j.saturating_sub(2).max(wa));
     hi = hi.max((j + 2).min(wb));

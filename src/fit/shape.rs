@@ -84,11 +84,14 @@ pub(super) struct Corner {
 
 /// The corners of the polyline at window length `w`.
 ///
-/// The direction ahead of a point over a length `w` is the difference of the centroids of
-/// the points in the two halves of that length (so the noise of single points, the point
-/// itself included, is averaged); the direction back likewise. The turn at a point is the
-/// angle between them. A point is a corner when
-/// - its turn over `w` exceeds `angle`, and
+/// Windows are counted in points: a half window holds as many points as the local density
+/// (read off the arc length over a span of many points) puts in `w / 2`, and one at least.
+/// The direction ahead of a point is the difference of the centroids of the two half
+/// windows ahead of it (so the noise of single points is averaged; on a sparse polyline it
+/// is the edge ahead); the direction back likewise. The turn at a point is the angle
+/// between them. A point is a corner when
+/// - its turn over `w` and its turn over `2w` both exceed `angle` (noise that turns the
+///   short windows rarely turns the long ones), and
 /// - the turn is concentrated there: the turn over `w` is at least 3/4 of the turn over
 ///   `2w`. On a smooth curve of radius `r` the turn over `w` is about `w / r` and over `2w`
 ///   twice that (ratio 1/2); at a corner between straight sides both are the corner's angle

@@ -75,7 +75,12 @@ pub fn deviations(points: &[batten::DVec3], segs: &[batten::Segment]) -> Vec<f64
         .iter()
         .map(|p| {
             order.clear();
-            order.extend(boxes.iter().map(|b| (p.clamp(b.0, b.1) - *p).length()).zip(0..));
+            order.extend(
+                boxes
+                    .iter()
+                    .map(|b| (p.clamp(b.0, b.1) - *p).length())
+                    .zip(0..),
+            );
             order.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut best = f64::INFINITY;
             for &(d, i) in &order {

@@ -55,7 +55,7 @@ impl Shape {
     pub fn name(self) -> String {
         match self {
             Shape::Line => "line".into(),
-            Shape::Arc(d) if d == 180.0 => "semicircle".into(),
+            Shape::Arc(180.0) => "semicircle".into(),
             Shape::Arc(d) => format!("arc {d}deg"),
             Shape::Circle => "circle".into(),
             Shape::Ellipse => "ellipse 20x5".into(),
@@ -194,7 +194,8 @@ impl Shape {
             while k + 1 < N && len[k + 1] < target {
                 k += 1;
             }
-            let f = ((target - len[k]) / (len[k + 1] - len[k]).max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            let f =
+                ((target - len[k]) / (len[k + 1] - len[k]).max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
             out.push(self.at((k as f64 + f) / N as f64));
         }
         out
