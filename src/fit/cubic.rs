@@ -329,6 +329,74 @@ impl<'a> Fitter<'a> {
     }
 }
 
+impl Fitter<'_> {
+    /// The cubic fitted to `first..=last` cut back at its free ends to the points it fits:
+    /// to the nearest points of the first (last) points on it, so the curve does not run
+    /// on past them. Every point near a cut end is checked again; if one moved beyond the
+    /// tolerance, the cubic is returned uncut.
+    pub(super) fn trim(
+        &self,
+        c: [DVec3; 4],
+        first: usize,
+        last: usize,
+        origin: usize,
+        start_free: bool,
+        end_free: bool,
+    ) -> [DVec3; 4] {
+        const NEAR: usize = 256;
+        if !(start_free || end_free) {
+            return c;
+        }
+        let (pts, s) = (self.pts, self.s);
+        let s0 = s[origin];
+        let span = s[last] - s0;
+        let param = |i: usize| {
+            if span > 0.0 {
+                ((s[i] - s0) / span).clamp(0.0, 1.0)
+            } else {
+                0.5
+            }
+        };
+        let head = first..=last.min(first + NEAR);
+        let tail = last.saturating_sub(NEAR).max(first)..=last;
+        let foot = |i: usize| newton(&c, pts[i], param(i), 8).0;
+        let a = if start_free {
+            head.clone().map(foot).fold(1.0, f64::min)
+        } else {
+            0.0
+        };
+        let b = if end_free {
+            tail.clone().map(foot).fold(0.0, f64::max)
+        } else {
+            1.0
+        };
+        if !(a < b) || (a == 0.0 && b == 1.0) {
+            return c;
+        }
+        let cut = subsegment(&c, a, b);
+        let ok = head.chain(tail).all(|i| {
+            let u = ((foot(i) - a) / (b - a)).clamp(0.0, 1.0);
+            newton(&cut, pts[i], u, 8).1 <= self.tol
+        });
+        if ok { cut } else { c }
+    }
+}
+
+/// The part of the cubic between parameters `a < b`, by de Casteljau.
+fn subsegment(c: &[DVec3; 4], a: f64, b: f64) -> [DVec3; 4] {
+    let split = |c: &[DVec3; 4], t: f64| {
+        let ab = c[0].lerp(c[1], t);
+        let bc = c[1].lerp(c[2], t);
+        let cd = c[2].lerp(c[3], t);
+        let abc = ab.lerp(bc, t);
+        let bcd = bc.lerp(cd, t);
+        let m = abc.lerp(bcd, t);
+        ([c[0], ab, abc, m], [m, bcd, cd, c[3]])
+    };
+    let left = if b < 1.0 { split(c, b).0 } else { *c };
+    if a > 0.0 { split(&left, a / b).1 } else { left }
+}
+
 /// The control points minimizing the squared distances from the points to the curve at
 /// their parameters, the unknowns being the coordinates `cols` add to `base`. A ridge of
 /// 1e-10 of the diagonal keeps the unknowns that the points do not determine (few points,

@@ -355,7 +355,7 @@ fn fit_run(
         // the piece before, whose end it lies near).
         let lo = if i == a { a } else { i + 1 };
         if let Some(c) = f.fit(lo, b, i, st, end, true) {
-            out.push(c.controls);
+            out.push(f.trim(c.controls, lo, b, i, st == End::Free, end == End::Free));
             return worst.max(c.max_error);
         }
         let from = st;
@@ -413,7 +413,7 @@ fn fit_run(
             }
         };
         worst = worst.max(c.max_error);
-        out.push(c.controls);
+        out.push(f.trim(c.controls, lo, next, i, st == End::Free, false));
         guess = next - i;
         i = next;
         st = next_st;
