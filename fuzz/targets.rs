@@ -271,6 +271,7 @@ pub fn fit_enforce(data: &[u8]) {
         closed,
         &FitOptions {
             tolerance: tol,
+            free_ends: mode & 0x80 != 0,
             ..FitOptions::default()
         },
     ) {
