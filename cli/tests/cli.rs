@@ -571,6 +571,49 @@ fn fit_turns_a_noisy_polyline_into_a_smooth_spline() {
             .status
             .success()
     );
+    // --fit-free-ends: the ends are fitted too; every point still within 0.05, the curve
+    // G1, and its ends within 0.05 of the polyline's (cut back to the points it fits).
+    let free = d.join("free.svg");
+    ok(&[
+        "convert",
+        "formats/obj/noisy.obj",
+        "-o",
+        s(&free),
+        "--fit",
+        "0.05",
+        "--fit-free-ends",
+    ]);
+    let fsub = read(&free).paths[0].subpaths[0].clone();
+    let pts: Vec<_> = input.paths[0].subpaths[0]
+        .segments
+        .iter()
+        .map(Segment::start)
+        .collect();
+    let nearest = |q: batten::DVec3| {
+        fsub.segments
+            .iter()
+            .map(|s| batten::measure::nearest(s, q).1)
+            .fold(f64::INFINITY, f64::min)
+    };
+    for q in &pts {
+        assert!(nearest(*q) <= 0.05 + 1e-9, "{q}: {}", nearest(*q));
+    }
+    let (first, last) = (
+        fsub.segments[0].start(),
+        fsub.segments[fsub.segments.len() - 1].end(),
+    );
+    assert!(
+        first.distance(pts[0]) <= 0.05 + 1e-9,
+        "{first} vs {}",
+        pts[0]
+    );
+    let end = input.paths[0].subpaths[0].segments.last().unwrap().end();
+    assert!(last.distance(end) <= 0.05 + 1e-9, "{last} vs {end}");
+    assert!(
+        run(&["inspect", s(&free), "--require", "g1"])
+            .status
+            .success()
+    );
     // The fit corner angle: the square of polyline.obj keeps its 90-degree corners at the
     // default 45 (four straight pieces), and is rounded into one smooth loop at 100.
     let sq = d.join("sq.obj");
