@@ -276,7 +276,7 @@ pub fn fit_enforce(data: &[u8]) {
         },
     ) {
         assert!(f.max_error <= tol, "fit error {} over {tol}", f.max_error);
-        for s in &f.subpath.segments {
+        for s in &f.subpath().segments {
             for c in s.control_points().unwrap_or_default() {
                 assert!(c.is_finite(), "non-finite control point {c}");
             }

@@ -611,6 +611,14 @@ impl<V: Vector> CubicBez<V> {
         a.lerp_to(b, t)
     }
 
+    /// The second derivative `P''(t)`.
+    #[inline]
+    pub fn eval_second_derivative(&self, t: f64) -> V {
+        let [p0, p1, p2, p3] = self.points;
+        let (a, b) = (p2 - p1 * 2.0 + p0, p3 - p2 * 2.0 + p1);
+        a.lerp_to(b, t) * 6.0
+    }
+
     /// Splits at `t` into the pieces over [0, t] and [t, 1].
     #[inline]
     pub fn subdivide(&self, t: f64) -> (Self, Self) {
@@ -816,6 +824,18 @@ impl<V: Homogeneous> RationalBezier<V> {
             RationalBezier { homogeneous: a },
             RationalBezier { homogeneous: b },
         )
+    }
+
+    /// The piece over `[t0, t1]` reparameterized to [0, 1] (blossoming the homogeneous
+    /// curve), with `t0` and `t1` clamped to [0, 1] so that the weights stay positive;
+    /// `t0 > t1` gives the piece reversed.
+    #[must_use]
+    pub fn subsegment(&self, t0: f64, t1: f64) -> Self {
+        RationalBezier {
+            homogeneous: self
+                .homogeneous
+                .subsegment(t0.clamp(0.0, 1.0), t1.clamp(0.0, 1.0)),
+        }
     }
 
     /// The same curve at one degree higher.

@@ -835,6 +835,43 @@ impl<V: Homogeneous> BSpline<V> {
         }
     }
 
+    /// The curve over the knot parameters `[u0, u1]` (clamped to the domain), clamped at
+    /// both new ends, on the domain `[u0, u1]`; `u0 > u1` gives it reversed. Where the
+    /// interval is empty (or not a number) the result is the point at `u0` as a constant
+    /// curve of the same degree on the domain [0, 1].
+    #[must_use]
+    pub fn subsegment(&self, u0: f64, u1: f64) -> Self {
+        if u0 > u1 {
+            return self.subsegment(u1, u0).reversed();
+        }
+        let (lo, hi) = self.domain();
+        let (a, b) = (u0.clamp(lo, hi), u1.clamp(lo, hi));
+        if !(a < b) {
+            let p = self.degree;
+            let q = self.eval(if a.is_nan() { lo } else { a });
+            let mut knots = vec![0.0; p + 1];
+            knots.extend(std::iter::repeat_n(1.0, p + 1));
+            return BSpline {
+                degree: p,
+                knots,
+                points: vec![q; p + 1],
+                weights: None,
+            };
+        }
+        let mut c = self.clone();
+        if a > lo {
+            if let Ok((_, right)) = c.split_at(a) {
+                c = right;
+            }
+        }
+        if b < hi {
+            if let Ok((left, _)) = c.split_at(b) {
+                c = left;
+            }
+        }
+        c
+    }
+
     /// Splits at `u` strictly inside the domain into two clamped-at-`u` curves whose
     /// domains are `[lo, u]` and `[u, hi]`.
     pub fn split_at(&self, u: f64) -> Result<(Self, Self)> {

@@ -44,8 +44,13 @@
 //! - [`lagrange`]: [`Lagrange`] interpolation;
 //! - [`path`]: the interchange model, [`Path`], [`Subpath`], [`Segment`], [`Arc`];
 //! - [`spline`]: spline construction through points and conversion between spline forms;
+//! - [`curve`] and [`measure`]: the curve traits ([`curve::ParamCurve`] and its family)
+//!   over every curve type above, 2D and 3D, and the algorithms behind them (arc length,
+//!   nearest point, bounds, flattening);
 //! - [`continuity`]: joint analysis and enforcement;
-//! - [`measure`]: arc length, nearest point, bounds, flattening.
+//! - [`fit`] and [`clean`]: fitting noisy polylines, simplification, snapping, and the
+//!   clean-up pipeline;
+//! - [`io`]: the formats.
 
 #![warn(missing_docs)]
 // Dev-dependencies are linked into the unit tests too, so the lint is off there.
@@ -58,6 +63,7 @@ pub mod bezier;
 pub mod bspline;
 pub mod clean;
 pub mod continuity;
+pub mod curve;
 mod dd;
 pub mod error;
 #[cfg(feature = "fill")]

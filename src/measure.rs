@@ -2,9 +2,13 @@
 //! its inverse, nearest point, bounds, and flattening to polylines within a guaranteed
 //! tolerance.
 
-use crate::bezier::{Bezier, CubicBez};
+use crate::bezier::{Bezier, CubicBez, RationalBezier};
+use crate::curve::{
+    Nearest, ParamCurveArclen, ParamCurveBounds, ParamCurveDeriv, ParamCurveFlatten,
+    ParamCurveNearest,
+};
 use crate::path::{Arc, Segment, Subpath};
-use crate::vector::{DVec3, Vector};
+use crate::vector::{DVec3, Homogeneous, Vector};
 
 /// Gauss-Legendre nodes and weights on [-1, 1], 8 points (Abramowitz and Stegun, Handbook
 /// of Mathematical Functions, table 25.4).
@@ -26,7 +30,7 @@ fn gauss<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64) -> f64 {
 /// `\int_a^b f`, adaptively: an interval is accepted when the 8-point rule on it and on its
 /// two halves agree within a quarter of its share of `accuracy`, after at least four
 /// halvings. At most 2^24 leaves.
-fn integrate<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64, accuracy: f64) -> f64 {
+pub(crate) fn integrate<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64, accuracy: f64) -> f64 {
     fn go<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64, whole: f64, acc: f64, depth: u32) -> f64 {
         let m = (a + b) / 2.0;
         let (l, r) = (gauss(f, a, m), gauss(f, m, b));
@@ -43,38 +47,23 @@ fn integrate<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64, accuracy: f64) -> f64 {
     go(f, a, b, whole, accuracy.max(f64::MIN_POSITIVE), 0)
 }
 
-/// The arc length of segment `s` between parameters `t0` and `t1`, to within about
-/// `accuracy` (absolute, in units of length): the error estimate of the adaptive rule,
-/// which is reliable for smooth speed; at a cusp (zero speed) the rule subdivides until
-/// its depth limit.
-pub fn arc_length(s: &Segment, t0: f64, t1: f64, accuracy: f64) -> f64 {
-    if let Some(parts) = spline_parts(s) {
-        let (lo, hi) = (t0.min(t1), t0.max(t1));
-        let n = parts.len() as f64;
-        return parts
-            .iter()
-            .filter(|(a, b, _)| *b > lo && *a < hi)
-            .map(|(a, b, piece)| {
-                let (x, y) = (((lo - a) / (b - a)).max(0.0), ((hi - a) / (b - a)).min(1.0));
-                arc_length(piece, x, y, accuracy / n)
-            })
-            .sum();
-    }
-    match s {
-        Segment::Line([a, b]) => a.distance(*b) * (t1 - t0).abs(),
-        Segment::Bezier(b) => {
-            let d = b.derivative();
-            integrate(&|t| d.eval(t).length(), t0, t1, accuracy).abs()
-        }
-        _ => integrate(&|t| s.eval_derivative(t).length(), t0, t1, accuracy).abs(),
-    }
+/// The arc length of curve `c` between parameters `t0` and `t1`, to within about
+/// `accuracy` (absolute, in units of length): [`ParamCurveArclen::arclen_between`].
+pub fn arc_length<C: ParamCurveArclen>(c: &C, t0: f64, t1: f64, accuracy: f64) -> f64 {
+    c.arclen_between(t0, t1, accuracy)
 }
 
 /// The parameter `t` in [0, 1] at which the arc length from 0 reaches `length` (clamped to
-/// the segment's length), to within about `accuracy` in length. Newton steps on
-/// `L(t) - length` with bisection as a safeguard.
-pub fn parameter_at_length(s: &Segment, length: f64, accuracy: f64) -> f64 {
-    let total = arc_length(s, 0.0, 1.0, accuracy / 4.0);
+/// the curve's length), to within about `accuracy` in length:
+/// [`ParamCurveArclen::inv_arclen`].
+pub fn parameter_at_length<C: ParamCurveArclen>(c: &C, length: f64, accuracy: f64) -> f64 {
+    c.inv_arclen(length, accuracy)
+}
+
+/// Newton steps on `L(t) - length` with bisection as a safeguard: the default of
+/// [`ParamCurveArclen::inv_arclen`].
+pub(crate) fn inverse_arclen<C: ParamCurveArclen>(c: &C, length: f64, accuracy: f64) -> f64 {
+    let total = c.arclen_between(0.0, 1.0, accuracy / 4.0);
     if length.is_nan() || length <= 0.0 || total == 0.0 {
         return 0.0;
     }
@@ -84,7 +73,7 @@ pub fn parameter_at_length(s: &Segment, length: f64, accuracy: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, 1.0);
     let mut t = length / total;
     for _ in 0..100 {
-        let f = arc_length(s, 0.0, t, accuracy / 4.0) - length;
+        let f = c.arclen_between(0.0, t, accuracy / 4.0) - length;
         if f.abs() <= accuracy {
             return t;
         }
@@ -93,7 +82,7 @@ pub fn parameter_at_length(s: &Segment, length: f64, accuracy: f64) -> f64 {
         } else {
             lo = t;
         }
-        let speed = s.eval_derivative(t).length();
+        let speed = c.eval_derivative(t).length();
         let newton = t - f / speed;
         t = if speed > 0.0 && newton > lo && newton < hi {
             newton
@@ -104,41 +93,28 @@ pub fn parameter_at_length(s: &Segment, length: f64, accuracy: f64) -> f64 {
     t
 }
 
-/// The point of segment `s` nearest to `q`, as `(t, distance)`.
+/// The point of curve `c` nearest to `q`, as `(t, distance)`, refined to the last bit
+/// ([`ParamCurveNearest::nearest`] with accuracy 0).
 ///
 /// Exact for lines. For curves: the distance is minimized over `16 (degree + 1)` samples
-/// (64 for arcs), then refined by Newton's method on `(P(t) - q) . P'(t) = 0` around the
-/// best samples, and compared with both end points. A minimum narrower than the sample
-/// spacing can be missed; refine by splitting the segment where that matters.
-pub fn nearest(s: &Segment, q: DVec3) -> (f64, f64) {
-    if let Some(parts) = spline_parts(s) {
-        return parts
-            .iter()
-            .map(|(a, b, piece)| {
-                let (t, d) = nearest(piece, q);
-                (a + (b - a) * t, d)
-            })
-            .fold(
-                (0.0, f64::INFINITY),
-                |best, r| if r.1 < best.1 { r } else { best },
-            );
-    }
-    if let Segment::Line([a, b]) = s {
-        let d = *b - *a;
-        let l2 = d.length_squared();
-        let t = if l2 > 0.0 {
-            ((q - *a).dot(d) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        return (t, a.lerp_to(*b, t).distance(q));
-    }
-    let n = match s {
-        Segment::Bezier(b) => 16 * (b.degree() + 1),
-        Segment::Rational(r) => 16 * (r.degree() + 1),
-        _ => 64,
-    };
-    let dist = |t: f64| s.eval(t).distance(q);
+/// of a Bezier or rational piece (64 for arcs and cubics), then refined by Newton's method
+/// on `(P(t) - q) . P'(t) = 0` around the best samples, and compared with both end points.
+/// A minimum narrower than the sample spacing can be missed; refine by splitting the curve
+/// where that matters.
+pub fn nearest<C: ParamCurveNearest>(c: &C, q: C::Point) -> (f64, f64) {
+    let n = c.nearest(q, 0.0);
+    (n.t, n.distance)
+}
+
+/// The nearest point over `n + 1` equally spaced samples, each local minimum refined by
+/// Newton steps: the default of [`ParamCurveNearest::nearest`].
+pub(crate) fn nearest_sampled<C: ParamCurveDeriv>(
+    c: &C,
+    q: C::Point,
+    n: usize,
+    accuracy: f64,
+) -> Nearest {
+    let dist = |t: f64| c.eval(t).distance(q);
     let mut best = (0.0, dist(0.0));
     let samples: Vec<(f64, f64)> = (0..=n)
         .map(|k| {
@@ -163,57 +139,59 @@ pub fn nearest(s: &Segment, q: DVec3) -> (f64, f64) {
             f64::INFINITY
         };
         if d <= left && d <= right {
-            let r = newton_nearest(s, q, t, 1.0 / n as f64);
+            let r = newton_nearest(c, q, t, 1.0 / n as f64, accuracy);
             if r.1 < best.1 {
                 best = r;
             }
         }
     }
-    best
+    Nearest {
+        t: best.0,
+        distance: best.1,
+    }
 }
 
-fn newton_nearest(s: &Segment, q: DVec3, t0: f64, width: f64) -> (f64, f64) {
+fn newton_nearest<C: ParamCurveDeriv>(
+    c: &C,
+    q: C::Point,
+    t0: f64,
+    width: f64,
+    accuracy: f64,
+) -> (f64, f64) {
     let (lo, hi) = ((t0 - width).max(0.0), (t0 + width).min(1.0));
     let mut t = t0;
     for _ in 0..32 {
-        let p = s.eval(t) - q;
-        let d1 = s.eval_derivative(t);
-        let d2 = s.eval_second_derivative(t);
+        let p = c.eval(t) - q;
+        let d1 = c.eval_derivative(t);
+        let d2 = c.eval_second_derivative(t);
         let g = p.dot(d1);
         let dg = d1.dot(d1) + p.dot(d2);
         if dg <= 0.0 || !dg.is_finite() {
             break;
         }
         let next = (t - g / dg).clamp(lo, hi);
-        if (next - t).abs() <= 1e-15 {
-            t = next;
+        let step = (next - t).abs();
+        t = next;
+        if step <= 1e-15 || step * d1.length() <= accuracy {
             break;
         }
-        t = next;
     }
-    (t, s.eval(t).distance(q))
+    (t, c.eval(t).distance(q))
 }
 
-/// An axis-aligned box `(min, max)` containing the segment: exact for lines, arcs and
-/// Bezier curves up to degree 3; the control polygon's box for higher degrees and for
-/// rational curves.
-pub fn bounds(s: &Segment) -> (DVec3, DVec3) {
-    match s {
-        Segment::Line([a, b]) => (a.min(*b), a.max(*b)),
-        Segment::Bezier(b) => b.bounds(),
-        Segment::Rational(r) => {
-            let p = r.points();
-            p.iter()
-                .fold((p[0], p[0]), |(lo, hi), q| (lo.min(*q), hi.max(*q)))
-        }
-        Segment::Arc(a) => arc_bounds(a),
-        Segment::BSpline(_) => s
-            .pieces()
-            .iter()
-            .map(bounds)
-            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
-            .unwrap_or((s.start(), s.start())),
-    }
+/// An axis-aligned box `(min, max)` containing the curve: [`ParamCurveBounds::bounds`]
+/// (for a [`Segment`]: exact for lines, arcs and Bezier curves up to degree 3; the control
+/// polygon's box for higher degrees and for rational curves).
+pub fn bounds<C: ParamCurveBounds>(c: &C) -> (C::Point, C::Point) {
+    c.bounds()
+}
+
+/// The box of a list of points (the origin's for an empty list).
+pub(crate) fn points_bounds<V: Vector>(p: &[V]) -> (V, V) {
+    let first = p.first().copied().unwrap_or(V::ZERO);
+    p.iter().fold((first, first), |(lo, hi), q| {
+        (lo.min_by_coord(*q), hi.max_by_coord(*q))
+    })
 }
 
 /// The Bezier pieces of a B-spline segment with the segment-parameter interval each covers;
@@ -232,7 +210,7 @@ fn spline_parts(s: &Segment) -> Option<Vec<(f64, f64, Segment)>> {
     )
 }
 
-fn arc_bounds(a: &Arc) -> (DVec3, DVec3) {
+pub(crate) fn arc_bounds(a: &Arc) -> (DVec3, DVec3) {
     let (p0, p1) = (a.eval(0.0), a.eval(1.0));
     let (mut lo, mut hi) = (p0.min(p1), p0.max(p1));
     let (start, len) = if a.sweep >= 0.0 {
@@ -548,50 +526,44 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
     }
 }
 
-/// Appends the vertices of a polyline within `tolerance` of segment `s` (not its start).
-/// Bezier and rational segments use [`flatten_bezier`] (the convex hull bound holds for
-/// positive weights); arcs take equal angle steps with the chord error bounded by
-/// `sigma (1 - cos(step / 2))`, `sigma` the largest stretch of the ellipse.
-pub fn flatten(s: &Segment, tolerance: f64, out: &mut Vec<DVec3>) {
-    match s {
-        Segment::Line([_, b]) => out.push(*b),
-        Segment::BSpline(_) => {
-            for piece in s.pieces() {
-                flatten(&piece, tolerance, out);
-            }
-        }
-        Segment::Bezier(b) => flatten_bezier(b.points(), tolerance, out),
-        Segment::Rational(r) => {
-            // Flatten the rational curve by its own hull: subdivide the homogeneous curve.
-            flatten_rational(r, tolerance, out);
-        }
-        Segment::Arc(a) => {
-            let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
-            let tr = uu + vv;
-            let det = uu * vv - uv * uv;
-            let sigma = (tr / 2.0 + ((tr * tr / 4.0 - det).max(0.0)).sqrt()).sqrt();
-            let n = if tolerance > 0.0 && sigma > tolerance {
-                // Largest step with sigma (1 - cos(step / 2)) <= tolerance.
-                let step = 2.0 * (1.0 - tolerance / sigma).acos();
-                ((a.sweep.abs() / step).ceil() as usize).clamp(1, 1 << 20)
-            } else {
-                1
-            };
-            for k in 1..=n {
-                out.push(if k == n {
-                    a.eval(1.0)
-                } else {
-                    a.eval(k as f64 / n as f64)
-                });
-            }
-        }
+/// Appends the vertices of a polyline within `tolerance` of curve `c` (not its start):
+/// [`ParamCurveFlatten::flatten`]. Bezier curves use [`flatten_bezier`]; rational curves
+/// are halved until their control polygons are flat (the convex hull bound holds for
+/// positive weights); B-splines flatten their Bezier pieces; arcs take equal angle steps
+/// with the chord error bounded by `sigma (1 - cos(step / 2))`, `sigma` the largest
+/// stretch of the ellipse.
+pub fn flatten<C: ParamCurveFlatten>(c: &C, tolerance: f64, out: &mut Vec<C::Point>) {
+    c.flatten(tolerance, out);
+}
+
+/// Equal angle steps, each chord within `tolerance` of the arc.
+pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
+    let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
+    let tr = uu + vv;
+    let det = uu * vv - uv * uv;
+    let sigma = (tr / 2.0 + ((tr * tr / 4.0 - det).max(0.0)).sqrt()).sqrt();
+    let n = if tolerance > 0.0 && sigma > tolerance {
+        // Largest step with sigma (1 - cos(step / 2)) <= tolerance.
+        let step = 2.0 * (1.0 - tolerance / sigma).acos();
+        ((a.sweep.abs() / step).ceil() as usize).clamp(1, 1 << 20)
+    } else {
+        1
+    };
+    for k in 1..=n {
+        out.push(if k == n {
+            a.eval(1.0)
+        } else {
+            a.eval(k as f64 / n as f64)
+        });
     }
 }
 
-fn flatten_rational(
-    r: &crate::bezier::RationalBezier<DVec3>,
+/// Halves a rational curve until every piece's control polygon is within `tolerance` of
+/// its chord.
+pub(crate) fn flatten_rational<V: Homogeneous>(
+    r: &RationalBezier<V>,
     tolerance: f64,
-    out: &mut Vec<DVec3>,
+    out: &mut Vec<V>,
 ) {
     let mut stack = vec![(r.clone(), 0u32)];
     while let Some((piece, depth)) = stack.pop() {

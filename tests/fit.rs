@@ -34,13 +34,13 @@ fn check(points: &[DVec3], closed: bool, tol: f64) -> batten::fit::Fit {
         },
     )
     .unwrap();
-    let segs = &f.subpath.segments;
+    let segs = &f.subpath().segments;
     assert!(!segs.is_empty());
     // Continuous chain from the first point to the last (or back to the first).
     for w in segs.windows(2) {
         assert!(w[0].end() == w[1].start());
     }
-    if f.subpath.closed {
+    if f.subpath().closed {
         // A closed fit starts at its first corner (or the first point).
         assert_eq!(segs[segs.len() - 1].end(), segs[0].start());
         assert!(points.contains(&segs[0].start()));
@@ -76,7 +76,7 @@ fn twenty_thousand_noisy_points_within_tolerance_and_beside_kurbo() {
     let tol = 0.5;
     let pts = noisy_wave(20_000, 0.1, 0x1234567);
     let f = check(&pts, false, tol);
-    let ours = f.subpath.segments.len();
+    let ours = f.subpath().segments.len();
     // kurbo's optimizing fitter on the same polyline at the same accuracy.
     let mut bp = kurbo::BezPath::new();
     bp.move_to((pts[0].x, pts[0].y));
@@ -100,7 +100,7 @@ fn twenty_thousand_noisy_points_within_tolerance_and_beside_kurbo() {
     );
     // The curve is smooth: G1 at every joint (no corner found in a smooth wave).
     assert!(f.corners.is_empty(), "corners {:?}", f.corners);
-    for w in f.subpath.segments.windows(2) {
+    for w in f.subpath().segments.windows(2) {
         let a = w[0].tangent_direction(true, 1e-12).unwrap();
         let b = w[1].tangent_direction(false, 1e-12).unwrap();
         // Shared unit tangents; the angle is recomputed from rounded control points.
@@ -116,7 +116,7 @@ fn corners_are_kept() {
     let f = check(&pts, false, 0.01);
     assert_eq!(f.corners, [50]);
     assert!(
-        f.subpath
+        f.subpath()
             .segments
             .iter()
             .any(|s| s.end() == DVec3::new(50.0, 0.0, 0.0))
@@ -147,7 +147,7 @@ fn smooth_closed_loop_is_g1_at_the_seam() {
         .collect();
     let f = check(&pts, true, 0.01);
     assert!(f.corners.is_empty());
-    let segs = &f.subpath.segments;
+    let segs = &f.subpath().segments;
     let a = segs[segs.len() - 1].tangent_direction(true, 1e-12).unwrap();
     let b = segs[0].tangent_direction(false, 1e-12).unwrap();
     assert!(a.angle_between(b) < 1e-9);
@@ -159,7 +159,7 @@ fn awkward_inputs() {
     // Two points: one segment.
     assert_eq!(
         check(&[p(0.0, 0.0), p(3.0, 4.0)], false, 0.1)
-            .subpath
+            .subpath()
             .segments
             .len(),
         1
@@ -179,7 +179,7 @@ fn awkward_inputs() {
     let line: Vec<DVec3> = (0..100)
         .map(|i| p(i as f64 * 0.5, i as f64 * 0.25))
         .collect();
-    assert_eq!(check(&line, false, 1e-6).subpath.segments.len(), 1);
+    assert_eq!(check(&line, false, 1e-6).subpath().segments.len(), 1);
     // Three folded points (kurbo's fitting hung on these, see issue 9).
     check(&[p(0.0, 0.0), p(10.0, 0.0), p(0.0, 0.0)], false, 0.1);
     check(&[p(0.0, 0.0), p(10.0, 0.0), p(0.1, 0.0)], false, 0.1);
@@ -191,7 +191,7 @@ fn awkward_inputs() {
     // Closed by repeating the first point.
     let mut tri = vec![p(0.0, 0.0), p(5.0, 0.0), p(2.0, 4.0), p(0.0, 0.0)];
     let f = check(&tri, false, 0.01);
-    assert!(f.subpath.closed);
+    assert!(f.subpath().closed);
     tri.pop();
     check(&tri, true, 0.01);
     // Errors.
@@ -238,4 +238,49 @@ proptest! {
             Err(e) => prop_assert!(false, "{e}"),
         }
     }
+}
+
+/// The fitter is generic: the same points in 2D, in 3D at z = 0 and rotated rigidly into
+/// a tilted plane give the same pieces (the rotated ones within rounding), each within
+/// the tolerance by the 2D cubic's own nearest points.
+#[test]
+fn fits_in_2d_and_3d_alike() {
+    use batten::DVec2;
+    use batten::curve::ParamCurveNearest;
+    let pts3 = noisy_wave(2_000, 1.0, 5);
+    let pts2: Vec<DVec2> = pts3.iter().map(|p| p.truncate()).collect();
+    let opts = FitOptions {
+        tolerance: 1.5,
+        ..FitOptions::default()
+    };
+    let f2 = fit(&pts2, false, &opts).unwrap();
+    let f3 = fit(&pts3, false, &opts).unwrap();
+    assert_eq!(f2.cubics.len(), f3.cubics.len());
+    for (a, b) in f2.cubics.iter().zip(&f3.cubics) {
+        for (p, q) in a.points.iter().zip(&b.points) {
+            assert!(
+                p.extend(0.0).distance(*q) <= 1e-9 * (1.0 + q.length()),
+                "{p} {q}"
+            );
+        }
+    }
+    for p in &pts2 {
+        let d = f2
+            .cubics
+            .iter()
+            .map(|c| c.nearest(*p, 0.0).distance)
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= opts.tolerance * (1.0 + 1e-9), "{p}: {d}");
+    }
+    let rot = glam::DQuat::from_axis_angle(DVec3::new(0.3, -1.0, 0.6).normalize(), 1.1);
+    let tilted: Vec<DVec3> = pts3.iter().map(|p| rot * *p).collect();
+    let ft = fit(&tilted, false, &opts).unwrap();
+    assert_eq!(ft.cubics.len(), f3.cubics.len());
+    assert_eq!(ft.corners, f3.corners);
+    // Four coordinates are refused, not fitted.
+    let four: Vec<batten::DVec4> = pts3.iter().map(|p| p.extend(0.0)).collect();
+    assert_eq!(
+        fit(&four, false, &opts).unwrap_err(),
+        FitError::TooManyDimensions(4)
+    );
 }

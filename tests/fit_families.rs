@@ -50,7 +50,7 @@ fn options(sc: &Scan) -> FitOptions {
 fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {
     let sc = scan(shape, sigma, density, factor, seed);
     let f = fit(&sc.points, shape.closed(), &options(&sc)).unwrap();
-    let segs = &f.subpath.segments;
+    let segs = &f.subpath().segments;
     let d = deviations(&sc.points, segs);
     let worst = d.iter().copied().fold(0.0, f64::max) / sc.tolerance;
     // Each true corner has one found corner within the corner window (three tolerances)
@@ -294,7 +294,7 @@ fn counts_within_a_tenth_of_the_dynamic_programming_oracle() {
                     }
                     total
                 };
-                let count = f.subpath.segments.len();
+                let count = f.subpath().segments.len();
                 println!(
                     "| {} | {} | {} | {} | {} | {} |",
                     shape.name(),

@@ -155,8 +155,9 @@ impl Pipeline {
                 for s in &mut p.subpaths {
                     if let Some(pts) = s.polyline_points() {
                         if let Ok(f) = fit(&pts, s.closed, opts) {
-                            segs += f.subpath.segments.len();
-                            *s = f.subpath;
+                            let sub = f.subpath();
+                            segs += sub.segments.len();
+                            *s = sub;
                             fitted += 1;
                             changed = true;
                         }

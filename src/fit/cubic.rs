@@ -3,24 +3,24 @@
 //! reparameterization of every point; acceptance by the distance of every point to the
 //! curve (its nearest point, not the point at its first parameter).
 
-use crate::measure::nearest;
-use crate::path::Segment;
-use glam::DVec3;
+use crate::bezier::CubicBez;
+use crate::curve::ParamCurveNearest;
+use crate::vector::{DVec3, Vector};
 
 /// How one end of a fitted cubic is held.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum End {
+pub enum End<V = DVec3> {
     /// The end point and the tangent there are fitted.
     Free,
     /// The curve ends at this point; the tangent there is fitted.
-    Point(DVec3),
+    Point(V),
     /// The curve ends at this point with this unit tangent, pointing into the curve (from
     /// the end point towards its handle); only the handle's length is fitted.
-    Tangent(DVec3, DVec3),
+    Tangent(V, V),
 }
 
-impl End {
-    fn point(self) -> Option<DVec3> {
+impl<V: Vector> End<V> {
+    fn point(self) -> Option<V> {
         match self {
             End::Free => None,
             End::Point(p) | End::Tangent(p, _) => Some(p),
@@ -30,9 +30,9 @@ impl End {
 
 /// A cubic fitted by [`fit_cubic`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CubicFit {
+pub struct CubicFit<V = DVec3> {
     /// The control points, first to last.
-    pub controls: [DVec3; 4],
+    pub controls: [V; 4],
     /// The largest distance from a point to the curve: for each point, the distance to the
     /// nearest point found on the curve (Newton from its parameter, and the exact nearest
     /// point of [`crate::measure::nearest`] where that is over the tolerance), so at least
@@ -46,10 +46,18 @@ pub struct CubicFit {
 /// does not inflate (along the centroids of groups of points a tolerance long).
 ///
 /// Control points stay near the points: within their bounding box grown by its diagonal.
-pub fn fit_cubic(points: &[DVec3], start: End, end: End, tolerance: f64) -> Option<CubicFit> {
+pub fn fit_cubic<V: Vector>(
+    points: &[V],
+    start: End<V>,
+    end: End<V>,
+    tolerance: f64,
+) -> Option<CubicFit<V>> {
+    if V::DIM > 3 {
+        return None;
+    }
     if points.is_empty()
         || !(tolerance > 0.0 && tolerance.is_finite())
-        || points.iter().any(|p| !p.is_finite())
+        || points.iter().any(|p| !p.is_finite_vec())
     {
         return None;
     }
@@ -67,8 +75,8 @@ const ROUNDS: usize = 10;
 
 /// The fitting of cubics to ranges of one polyline, with scratch space reused across
 /// trials.
-pub(super) struct Fitter<'a> {
-    pts: &'a [DVec3],
+pub(super) struct Fitter<'a, V> {
+    pts: &'a [V],
     s: &'a [f64],
     tol: f64,
     idx: Vec<usize>,
@@ -77,13 +85,13 @@ pub(super) struct Fitter<'a> {
 
 /// Which control point an unknown moves, and along which direction.
 #[derive(Clone, Copy)]
-struct Col {
+struct Col<V> {
     ctrl: usize,
-    dir: DVec3,
+    dir: V,
 }
 
-impl<'a> Fitter<'a> {
-    pub(super) fn new(pts: &'a [DVec3], s: &'a [f64], tol: f64) -> Self {
+impl<'a, V: Vector> Fitter<'a, V> {
+    pub(super) fn new(pts: &'a [V], s: &'a [f64], tol: f64) -> Self {
         Fitter {
             pts,
             s,
@@ -94,7 +102,7 @@ impl<'a> Fitter<'a> {
     }
 
     /// The point `i`.
-    pub(super) fn point(&self, i: usize) -> DVec3 {
+    pub(super) fn point(&self, i: usize) -> V {
         self.pts[i]
     }
 
@@ -123,9 +131,9 @@ impl<'a> Fitter<'a> {
         first: usize,
         last: usize,
         origin: usize,
-        start: End,
-        end: End,
-    ) -> Option<([DVec3; 4], f64)> {
+        start: End<V>,
+        end: End<V>,
+    ) -> Option<([V; 4], f64)> {
         let (pts, s, tol) = (self.pts, self.s, self.tol);
         let s0 = s[origin];
         let span = s[last] - s0;
@@ -153,26 +161,27 @@ impl<'a> Fitter<'a> {
         let p0 = start.point().unwrap_or(pts[first]);
         let p3 = end.point().unwrap_or(pts[last]);
         let chord = p0.distance(p3);
-        let mut base = [p0, p0.lerp(p3, 1.0 / 3.0), p0.lerp(p3, 2.0 / 3.0), p3];
+        let mut base = [p0, p0.lerp_to(p3, 1.0 / 3.0), p0.lerp_to(p3, 2.0 / 3.0), p3];
         let mut cols = [Col {
             ctrl: 0,
-            dir: DVec3::ZERO,
+            dir: V::ZERO,
         }; 12];
         let mut n = 0;
-        let axes = [DVec3::X, DVec3::Y, DVec3::Z];
+        let axes: [V; 3] = core::array::from_fn(|i| V::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+        let axes = &axes[..V::DIM];
         for (e, (c_end, c_handle)) in [(start, (0, 1)), (end, (3, 2))] {
             match e {
                 End::Free => {
                     for (ctrl, dir) in [c_end, c_handle]
                         .into_iter()
-                        .flat_map(|c| axes.map(|d| (c, d)))
+                        .flat_map(|c| axes.iter().map(move |&d| (c, d)))
                     {
                         cols[n] = Col { ctrl, dir };
                         n += 1;
                     }
                 }
                 End::Point(_) => {
-                    for dir in axes {
+                    for &dir in axes {
                         cols[n] = Col {
                             ctrl: c_handle,
                             dir,
@@ -193,16 +202,23 @@ impl<'a> Fitter<'a> {
         let cols = &cols[..n];
         // Control points stay within the points' bounding box (the sample's, and the held
         // ends) grown by its diagonal.
-        let (mut lo_b, mut hi_b) = (p0.min(p3), p0.max(p3));
+        let (mut lo_b, mut hi_b) = (p0.min_by_coord(p3), p0.max_by_coord(p3));
         for &i in &self.idx {
-            lo_b = lo_b.min(pts[i]);
-            hi_b = hi_b.max(pts[i]);
+            lo_b = lo_b.min_by_coord(pts[i]);
+            hi_b = hi_b.max_by_coord(pts[i]);
         }
-        let grow = DVec3::splat((hi_b - lo_b).length());
+        let grow = (hi_b - lo_b).length();
+        let grow = V::from_fn(|_| grow);
         let (lo_b, hi_b) = (lo_b - grow, hi_b + grow);
-        let bounded = |c: &[DVec3; 4]| {
-            c.iter()
-                .all(|p| p.is_finite() && p.cmpge(lo_b).all() && p.cmple(hi_b).all())
+        let inside = |p: &V| {
+            p.is_finite_vec()
+                && (0..V::DIM).all(|i| {
+                    let x = p.coord(i);
+                    x >= lo_b.coord(i) && x <= hi_b.coord(i)
+                })
+        };
+        let bounded = |c: &[V; 4]| {
+            c.iter().all(inside)
                 && match start {
                     End::Tangent(p, t) => (c[1] - p).dot(t) >= 0.0,
                     _ => true,
@@ -213,7 +229,7 @@ impl<'a> Fitter<'a> {
                 }
         };
 
-        let mut best: Option<([DVec3; 4], f64)> = None;
+        let mut best: Option<([V; 4], f64)> = None;
         let mut last_err = f64::INFINITY;
         for round in 0..ROUNDS {
             let Some(c) = solve(pts, &self.idx, &self.u, &base, cols) else {
@@ -248,31 +264,23 @@ impl<'a> Fitter<'a> {
         first: usize,
         last: usize,
         origin: usize,
-        start: End,
-        end: End,
+        start: End<V>,
+        end: End<V>,
         verify: bool,
-    ) -> Option<CubicFit> {
+    ) -> Option<CubicFit<V>> {
         let (pts, s, tol) = (self.pts, self.s, self.tol);
         let m = last - first + 1;
         let (c, err) = self.least_squares(first, last, origin, start, end)?;
         if err > 2.0 * tol {
             return None;
         }
-        let mut seg: Option<Segment> = None;
-        let mut exact = |p: DVec3| {
-            let seg = seg.get_or_insert_with(|| {
-                crate::Bezier::new(c.to_vec())
-                    .map(Segment::Bezier)
-                    .unwrap_or(Segment::Line([c[0], c[3]]))
-            });
-            nearest(seg, p).1
-        };
+        let exact = |p: V| CubicBez { points: c }.nearest(p, 0.0).distance;
         let mut max_error = 0.0f64;
         if !verify || m <= SAMPLE {
             // The sample is every point, or all that is asked: settle the points over the
             // tolerance by their exact nearest points.
             for (k, &i) in self.idx.iter().enumerate() {
-                let mut d = bez(&c, self.u[k]).distance(pts[i]);
+                let mut d = CubicBez { points: c }.eval(self.u[k]).distance(pts[i]);
                 if d > tol {
                     d = d.min(exact(pts[i]));
                     if d > tol {
@@ -309,7 +317,7 @@ impl<'a> Fitter<'a> {
                 // Within the tolerance at the guessed parameter already: that distance
                 // bounds the true one. Otherwise Newton, then the exact nearest point.
                 let u = guess(i);
-                let mut d = bez(&c, u).distance(p);
+                let mut d = CubicBez { points: c }.eval(u).distance(p);
                 if d > tol {
                     d = newton(&c, p, u, 3).1;
                 }
@@ -329,20 +337,20 @@ impl<'a> Fitter<'a> {
     }
 }
 
-impl Fitter<'_> {
+impl<V: Vector> Fitter<'_, V> {
     /// The cubic fitted to `first..=last` cut back at its free ends to the points it fits:
     /// to the nearest points of the first (last) points on it, so the curve does not run
     /// on past them. Every point near a cut end is checked again; if one moved beyond the
     /// tolerance, the cubic is returned uncut.
     pub(super) fn trim(
         &self,
-        c: [DVec3; 4],
+        c: [V; 4],
         first: usize,
         last: usize,
         origin: usize,
         start_free: bool,
         end_free: bool,
-    ) -> [DVec3; 4] {
+    ) -> [V; 4] {
         const NEAR: usize = 256;
         if !(start_free || end_free) {
             return c;
@@ -373,7 +381,7 @@ impl Fitter<'_> {
         if !(a < b) || (a == 0.0 && b == 1.0) {
             return c;
         }
-        let cut = subsegment(&c, a, b);
+        let cut = CubicBez { points: c }.subsegment(a, b).points;
         let ok = head.chain(tail).all(|i| {
             let u = ((foot(i) - a) / (b - a)).clamp(0.0, 1.0);
             newton(&cut, pts[i], u, 8).1 <= self.tol
@@ -382,38 +390,23 @@ impl Fitter<'_> {
     }
 }
 
-/// The part of the cubic between parameters `a < b`, by de Casteljau.
-fn subsegment(c: &[DVec3; 4], a: f64, b: f64) -> [DVec3; 4] {
-    let split = |c: &[DVec3; 4], t: f64| {
-        let ab = c[0].lerp(c[1], t);
-        let bc = c[1].lerp(c[2], t);
-        let cd = c[2].lerp(c[3], t);
-        let abc = ab.lerp(bc, t);
-        let bcd = bc.lerp(cd, t);
-        let m = abc.lerp(bcd, t);
-        ([c[0], ab, abc, m], [m, bcd, cd, c[3]])
-    };
-    let left = if b < 1.0 { split(c, b).0 } else { *c };
-    if a > 0.0 { split(&left, a / b).1 } else { left }
-}
-
 /// The control points minimizing the squared distances from the points to the curve at
 /// their parameters, the unknowns being the coordinates `cols` add to `base`. A ridge of
 /// 1e-10 of the diagonal keeps the unknowns that the points do not determine (few points,
 /// or points all at one parameter) at the guess.
 // Index loops over the small matrices read as the formulas do.
 #[allow(clippy::needless_range_loop)]
-fn solve(
-    pts: &[DVec3],
+fn solve<V: Vector>(
+    pts: &[V],
     idx: &[usize],
     u: &[f64],
-    base: &[DVec3; 4],
-    cols: &[Col],
-) -> Option<[DVec3; 4]> {
+    base: &[V; 4],
+    cols: &[Col<V>],
+) -> Option<[V; 4]> {
     // The Gram matrix of the Bernstein basis over the parameters, and the moments of the
     // points.
     let mut g = [[0.0f64; 4]; 4];
-    let mut r = [DVec3::ZERO; 4];
+    let mut r = [V::ZERO; 4];
     for (&i, &t) in idx.iter().zip(u) {
         let b = bernstein(t);
         for k in 0..4 {
@@ -489,34 +482,21 @@ fn bernstein(t: f64) -> [f64; 4] {
     [s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t]
 }
 
-pub(super) fn bez(p: &[DVec3; 4], t: f64) -> DVec3 {
-    let b = bernstein(t);
-    p[0] * b[0] + p[1] * b[1] + p[2] * b[2] + p[3] * b[3]
-}
-
-pub(super) fn bez_d1(p: &[DVec3; 4], t: f64) -> DVec3 {
-    let s = 1.0 - t;
-    (p[1] - p[0]) * (3.0 * s * s) + (p[2] - p[1]) * (6.0 * s * t) + (p[3] - p[2]) * (3.0 * t * t)
-}
-
-fn bez_d2(p: &[DVec3; 4], t: f64) -> DVec3 {
-    (p[2] - p[1] * 2.0 + p[0]) * (6.0 * (1.0 - t)) + (p[3] - p[2] * 2.0 + p[1]) * (6.0 * t)
-}
-
 /// Newton steps on `(B(u) - q) . B'(u) = 0` from `u`, clamped to `[0, 1]`, each kept only
 /// when it brings the curve nearer. Returns the parameter and its distance.
-pub(super) fn newton(c: &[DVec3; 4], q: DVec3, mut u: f64, steps: usize) -> (f64, f64) {
-    let mut d = bez(c, u) - q;
+pub(super) fn newton<V: Vector>(c: &[V; 4], q: V, mut u: f64, steps: usize) -> (f64, f64) {
+    let c = CubicBez { points: *c };
+    let mut d = c.eval(u) - q;
     let mut dist = d.length();
     for _ in 0..steps {
-        let d1 = bez_d1(c, u);
+        let d1 = c.eval_derivative(u);
         let f = d.dot(d1);
-        let fp = d1.dot(d1) + d.dot(bez_d2(c, u));
+        let fp = d1.dot(d1) + d.dot(c.eval_second_derivative(u));
         if !(fp > 0.0) {
             break;
         }
         let v = (u - f / fp).clamp(0.0, 1.0);
-        let dv = bez(c, v) - q;
+        let dv = c.eval(v) - q;
         let lv = dv.length();
         if !(lv < dist) {
             break;

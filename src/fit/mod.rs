@@ -45,8 +45,9 @@ mod shape;
 
 pub use cubic::{CubicFit, End, fit_cubic};
 
+use crate::bezier::CubicBez;
 use crate::path::{Segment, Subpath};
-use glam::DVec3;
+use crate::vector::{DVec3, Vector};
 
 /// How to fit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -76,14 +77,49 @@ impl Default for FitOptions {
 
 /// The result of [`fit`].
 #[derive(Clone, Debug)]
-pub struct Fit {
-    /// Cubic Bezier segments (lines for runs of two points), G1 except at corners.
-    pub subpath: Subpath,
+pub struct Fit<V = DVec3> {
+    /// The cubic Bezier pieces in order, each starting where the one before ends, G1
+    /// except at corners. A straight piece has its handles on its chord
+    /// ([`Fit::is_straight`]).
+    pub cubics: Vec<CubicBez<V>>,
+    /// True when the chain returns to its start.
+    pub closed: bool,
     /// The largest distance from an input point to its piece of the curve (to the nearest
     /// point found, see [`CubicFit::max_error`]). At most the tolerance.
     pub max_error: f64,
     /// Indices (into the input) of the points kept as corners.
     pub corners: Vec<usize>,
+}
+
+impl<V: Vector> Fit<V> {
+    /// Whether piece `i` is a straight segment traced once: its handles on the chord,
+    /// within it, in order (to 1e-12 of the chord). Such a piece is written as a line.
+    /// False for an index out of range.
+    pub fn is_straight(&self, i: usize) -> bool {
+        self.cubics.get(i).is_some_and(|c| straight(&c.points))
+    }
+}
+
+impl Fit<DVec3> {
+    /// The chain as a subpath of the model: straight pieces as lines, the others as cubic
+    /// Bezier segments.
+    pub fn subpath(&self) -> Subpath {
+        let segs = self
+            .cubics
+            .iter()
+            .map(|c| {
+                let p = c.points;
+                if straight(&p) {
+                    Segment::Line([p[0], p[3]])
+                } else {
+                    crate::Bezier::new(p.to_vec())
+                        .map(Segment::Bezier)
+                        .unwrap_or(Segment::Line([p[0], p[3]]))
+                }
+            })
+            .collect();
+        Subpath::new(segs, self.closed)
+    }
 }
 
 /// Why a polyline cannot be fitted.
@@ -99,6 +135,8 @@ pub enum FitError {
     },
     /// The tolerance is not positive and finite.
     BadTolerance(f64),
+    /// The points have more than three coordinates.
+    TooManyDimensions(usize),
 }
 
 impl core::fmt::Display for FitError {
@@ -107,6 +145,9 @@ impl core::fmt::Display for FitError {
             FitError::TooFewPoints => write!(f, "fitting needs at least two distinct points"),
             FitError::NonFinite { index } => write!(f, "point {index} is not finite"),
             FitError::BadTolerance(t) => write!(f, "tolerance {t} is not positive and finite"),
+            FitError::TooManyDimensions(d) => {
+                write!(f, "fitting takes points of 1 to 3 coordinates, not {d}")
+            }
         }
     }
 }
@@ -114,17 +155,21 @@ impl core::fmt::Display for FitError {
 impl std::error::Error for FitError {}
 
 /// Fits the points with a chain of cubic Bezier segments within `opts.tolerance`. With
-/// `closed`, the chain returns to the first point, smoothly unless it is a corner.
-pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, FitError> {
+/// `closed`, the chain returns to the first point, smoothly unless it is a corner. The
+/// points have one to three coordinates (`f64`, `DVec2`, `DVec3`).
+pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<Fit<V>, FitError> {
     let tol = opts.tolerance;
     if !(tol > 0.0 && tol.is_finite()) {
         return Err(FitError::BadTolerance(tol));
     }
-    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
+    if V::DIM > 3 {
+        return Err(FitError::TooManyDimensions(V::DIM));
+    }
+    if let Some(index) = points.iter().position(|p| !p.is_finite_vec()) {
         return Err(FitError::NonFinite { index });
     }
     // Drop exactly repeated points, remembering where each kept point came from.
-    let mut pts: Vec<DVec3> = Vec::with_capacity(points.len() + 1);
+    let mut pts: Vec<V> = Vec::with_capacity(points.len() + 1);
     let mut origin: Vec<usize> = Vec::with_capacity(points.len() + 1);
     for (i, p) in points.iter().enumerate() {
         if pts.last() != Some(p) {
@@ -169,8 +214,8 @@ pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, Fit
     } else {
         0
     };
-    let (work, ws): (Vec<DVec3>, Vec<f64>) = if closed {
-        let w: Vec<DVec3> = (0..=m).map(|k| pts[(k + rotate) % m]).collect();
+    let (work, ws): (Vec<V>, Vec<f64>) = if closed {
+        let w: Vec<V> = (0..=m).map(|k| pts[(k + rotate) % m]).collect();
         let a: Vec<f64> = (0..=m)
             .map(|k| {
                 if k == m {
@@ -187,14 +232,14 @@ pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, Fit
     };
     let n = work.len();
     // Cuts at the corners, in work indices, with where each corner's joint goes.
-    let held = |c: &shape::Corner| {
+    let held = |c: &shape::Corner<V>| {
         if opts.free_ends {
             c.joint
         } else {
             pts[c.index]
         }
     };
-    let mut cuts: Vec<(usize, DVec3)> = corners
+    let mut cuts: Vec<(usize, V)> = corners
         .iter()
         .map(|c| ((c.index + m - rotate) % m, held(c)))
         .collect();
@@ -203,14 +248,14 @@ pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, Fit
             cuts.push((n - 1, j));
         }
     }
-    let free_or = |p: DVec3| {
+    let free_or = |p: V| {
         if opts.free_ends {
             End::Free
         } else {
             End::Point(p)
         }
     };
-    let mut bounds: Vec<(usize, End)> = Vec::with_capacity(cuts.len() + 2);
+    let mut bounds: Vec<(usize, End<V>)> = Vec::with_capacity(cuts.len() + 2);
     if cuts.first().is_none_or(|c| c.0 != 0) {
         bounds.push((0, free_or(work[0])));
     }
@@ -218,12 +263,12 @@ pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, Fit
     if bounds.last().is_none_or(|b| b.0 != n - 1) {
         bounds.push((n - 1, free_or(work[n - 1])));
     }
-    let mut pieces: Vec<[DVec3; 4]> = Vec::new();
+    let mut pieces: Vec<[V; 4]> = Vec::new();
     let mut max_error = 0.0f64;
     if closed && corners.is_empty() {
         // A closed curve without corners: three laps, the middle one fitted, so that the
         // joint windows at its seam see both sides.
-        let ext: Vec<DVec3> = (0..=3 * m).map(|k| work[k % m]).collect();
+        let ext: Vec<V> = (0..=3 * m).map(|k| work[k % m]).collect();
         let es: Vec<f64> = (0..=3 * m)
             .map(|k| ws[k % m] + (k / m) as f64 * total)
             .collect();
@@ -245,38 +290,30 @@ pub fn fit(points: &[DVec3], closed: bool, opts: &FitOptions) -> Result<Fit, Fit
             max_error = max_error.max(e);
         }
     }
-    let segs = pieces
+    let cubics = pieces
         .into_iter()
         .filter(|c| !(c[0] == c[1] && c[1] == c[2] && c[2] == c[3]))
-        .map(|c| {
-            if straight(&c) {
-                Segment::Line([c[0], c[3]])
-            } else {
-                crate::Bezier::new(c.to_vec())
-                    .map(Segment::Bezier)
-                    .unwrap_or(Segment::Line([c[0], c[3]]))
-            }
-        })
+        .map(|points| CubicBez { points })
         .collect();
     let corners = corners.iter().map(|c| origin[c.index]).collect::<Vec<_>>();
     Ok(Fit {
-        subpath: Subpath::new(segs, closed),
+        cubics,
+        closed,
         max_error,
         corners,
     })
 }
 
-/// Whether the cubic is a straight segment traced once: its handles on the chord, within
-/// it, in order (to 1e-12 of the chord). Such a piece is written as a line.
-fn straight(c: &[DVec3; 4]) -> bool {
+/// Whether the cubic is a straight segment traced once (see [`Fit::is_straight`]).
+fn straight<V: Vector>(c: &[V; 4]) -> bool {
     let d = c[3] - c[0];
     let l2 = d.length_squared();
     if !(l2 > 0.0) {
         return false;
     }
     let eps = 1e-12 * l2.sqrt();
-    let along = |p: DVec3| (p - c[0]).dot(d) / l2;
-    let off = |p: DVec3| (p - c[0] - d * along(p)).length();
+    let along = |p: V| (p - c[0]).dot(d) / l2;
+    let off = |p: V| (p - c[0] - d * along(p)).length();
     let (a, b) = (along(c[1]), along(c[2]));
     off(c[1]) <= eps
         && off(c[2]) <= eps
@@ -301,12 +338,12 @@ struct Run {
 
 /// How a run starts.
 #[derive(Clone, Copy)]
-enum Start {
+enum Start<V> {
     /// As the end says.
-    Held(End),
+    Held(End<V>),
     /// At the seam of a closed curve without corners: a joint like every other (at this
     /// point when given), where the run also ends.
-    Seam(Option<DVec3>),
+    Seam(Option<V>),
 }
 
 /// Fits the run's points with as few cubics as the greedy search finds, G1 where they
@@ -314,12 +351,12 @@ enum Start {
 /// at a position and tangent read off the points around it ([`joint`]), so the next piece
 /// starts from a tangent of the data, not from the end of a fit stretched to its limit.
 /// Returns the largest error.
-fn fit_run(
-    f: &mut cubic::Fitter,
+fn fit_run<V: Vector>(
+    f: &mut cubic::Fitter<V>,
     run: Run,
-    start: Start,
-    end: End,
-    out: &mut Vec<[DVec3; 4]>,
+    start: Start<V>,
+    end: End<V>,
+    out: &mut Vec<[V; 4]>,
 ) -> f64 {
     let Run { a, b, wa, wb } = run;
     let (mut st, end) = match start {
@@ -328,7 +365,7 @@ fn fit_run(
             // The seam's window: as long as a first piece from it with a free start.
             let len = longest(f, a, b - 1, b - a, |f, j, verify| {
                 f.fit(a, j, a, End::Free, End::Free, verify)
-                    .map(|c| (c, End::Free))
+                    .map(|c| (c, End::<V>::Free))
             })
             .map_or(f.arc(b) - f.arc(a), |(j, _, _)| f.arc(j) - f.arc(a));
             let total = f.arc(b) - f.arc(a);
@@ -400,7 +437,7 @@ fn fit_run(
                 } else {
                     f.point(j)
                 };
-                let controls = [p, p.lerp(q, 1.0 / 3.0), p.lerp(q, 2.0 / 3.0), q];
+                let controls = [p, p.lerp_to(q, 1.0 / 3.0), p.lerp_to(q, 2.0 / 3.0), q];
                 if j == b {
                     out.push(controls);
                     return worst;
@@ -424,13 +461,13 @@ fn fit_run(
 /// with what it returned: galloping up from `i + guess`, halving down, then bisecting (to
 /// within 1/64 of the piece), the trials on the sample of the points, the winner checked
 /// at every point (and the search continued below it if that fails).
-fn longest<T>(
-    f: &mut cubic::Fitter,
+fn longest<V: Vector, T>(
+    f: &mut cubic::Fitter<V>,
     i: usize,
     top: usize,
     guess: usize,
-    mut trial: impl FnMut(&mut cubic::Fitter, usize, bool) -> Option<(cubic::CubicFit, T)>,
-) -> Option<(usize, cubic::CubicFit, T)> {
+    mut trial: impl FnMut(&mut cubic::Fitter<V>, usize, bool) -> Option<(CubicFit<V>, T)>,
+) -> Option<(usize, CubicFit<V>, T)> {
     if top <= i {
         return None;
     }
@@ -482,13 +519,13 @@ fn longest<T>(
 /// point, and its unit tangent there. The point is inside that fit, where a least-squares
 /// curve is best determined, so position and tangent average the noise of the whole
 /// window.
-fn joint(
-    f: &mut cubic::Fitter,
+fn joint<V: Vector>(
+    f: &mut cubic::Fitter<V>,
     j: usize,
     half: f64,
     wa: usize,
     wb: usize,
-) -> Option<(DVec3, DVec3)> {
+) -> Option<(V, V)> {
     let sj = f.arc(j);
     let mut lo = f.first_at_or_after(sj - half).clamp(wa, j);
     let mut hi = f
@@ -508,6 +545,8 @@ fn joint(
         (j - lo) as f64 / (hi - lo) as f64
     };
     let (u, _) = cubic::newton(&c, f.point(j), u0, 8);
-    let t = cubic::bez_d1(&c, u).normalize_or_zero();
-    (t != DVec3::ZERO).then(|| (cubic::bez(&c, u), t))
+    let c = CubicBez { points: c };
+    let d = c.eval_derivative(u);
+    let l = d.length();
+    (l > 0.0 && l.is_finite()).then(|| (c.eval(u), d / l))
 }

@@ -1,7 +1,7 @@
 //! What the fitter reads off a noisy polyline before fitting: an arc length that noise
 //! along the curve does not inflate, and the corners, found at the scale of the tolerance.
 
-use glam::DVec3;
+use crate::vector::Vector;
 
 /// The arc length of each point along the polyline of the centroids of consecutive groups
 /// of points, each group reaching about `tol` from its first point: each point is projected
@@ -9,26 +9,26 @@ use glam::DVec3;
 /// dense scan the polyline's own length grows with the noise (every step zigzags); this
 /// one follows the curve, the noise of each centroid averaged over its group. A sparse
 /// polyline (points farther apart than `tol`) is its own centroid polyline.
-pub(super) fn robust_arclength(pts: &[DVec3], tol: f64) -> Vec<f64> {
+pub(super) fn robust_arclength<V: Vector>(pts: &[V], tol: f64) -> Vec<f64> {
     let n = pts.len();
     let mut s = vec![0.0; n];
     if n < 2 {
         return s;
     }
     // Groups [start, end) and their centroids.
-    let mut groups: Vec<(usize, usize, DVec3)> = Vec::new();
+    let mut groups: Vec<(usize, usize, V)> = Vec::new();
     let mut start = 0;
-    let mut sum = DVec3::ZERO;
+    let mut sum = V::ZERO;
     for i in 0..n {
         if i > start && pts[i].distance(pts[start]) >= tol {
             groups.push((start, i, sum / (i - start) as f64));
             start = i;
-            sum = DVec3::ZERO;
+            sum = V::ZERO;
         }
         sum += pts[i];
     }
     groups.push((start, n, sum / (n - start) as f64));
-    let c: Vec<DVec3> = if groups.len() == 1 {
+    let c: Vec<V> = if groups.len() == 1 {
         vec![pts[0], pts[n - 1]]
     } else {
         groups.iter().map(|g| g.2).collect()
@@ -40,7 +40,7 @@ pub(super) fn robust_arclength(pts: &[DVec3], tol: f64) -> Vec<f64> {
     let last = c.len() - 2;
     // The arc length of q projected on centroid edge k (extrapolated past the polyline's
     // ends), and its distance.
-    let project = |k: usize, q: DVec3| {
+    let project = |k: usize, q: V| {
         let d = c[k + 1] - c[k];
         let l = d.length();
         if !(l > 0.0) {
@@ -74,12 +74,12 @@ pub(super) fn robust_arclength(pts: &[DVec3], tol: f64) -> Vec<f64> {
 
 /// A corner found by [`corners`].
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Corner {
+pub(super) struct Corner<V> {
     /// Index of the input point at the corner.
     pub index: usize,
     /// Where the two sides' lines, fitted over the window either side, meet: the corner's
     /// position with the noise of its one point averaged out.
-    pub joint: DVec3,
+    pub joint: V,
 }
 
 /// The corners of the polyline at window length `w`.
@@ -102,7 +102,13 @@ pub(super) struct Corner {
 /// turns most is kept. Points whose windows reach past an open end are not corners. `s` is
 /// the arc length ([`robust_arclength`]) of `pts`, with one more entry, the whole length,
 /// for a closed polyline (whose last point is not repeated in `pts`). Linear time.
-pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64) -> Vec<Corner> {
+pub(super) fn corners<V: Vector>(
+    pts: &[V],
+    s: &[f64],
+    closed: bool,
+    w: f64,
+    angle: f64,
+) -> Vec<Corner<V>> {
     let m = pts.len();
     if m < 3 || !(w > 0.0) {
         return Vec::new();
@@ -117,7 +123,7 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
     // Arc length and prefix sums of positions over the laps.
     let mut arcs = Vec::with_capacity(len);
     let mut pre = Vec::with_capacity(len + 1);
-    pre.push(DVec3::ZERO);
+    pre.push(V::ZERO);
     for k in 0..len {
         arcs.push(s[k % m] + (k / m) as f64 * total);
         pre.push(pre[k] + pts[k % m]);
@@ -133,7 +139,7 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
     let span = ((4.0 * w * mean).ceil() as usize).clamp(2, len / 2 + 1);
     let range = if closed { m..2 * m } else { 0..m };
     let cos_angle = angle.cos();
-    let mut cands: Vec<(usize, f64, DVec3)> = Vec::new();
+    let mut cands: Vec<(usize, f64, V)> = Vec::new();
     for i in range {
         let (lo, hi) = (i.saturating_sub(span), (i + span).min(len - 1));
         let density = (hi - lo) as f64 / (arc(hi) - arc(lo)).max(f64::MIN_POSITIVE);
@@ -178,7 +184,7 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
         }
     }
     // Runs of neighbouring candidates: the one that turns most.
-    let mut groups: Vec<(usize, f64, DVec3, f64, f64)> = Vec::new(); // (i, turn, joint, first arc, last arc)
+    let mut groups: Vec<(usize, f64, V, f64, f64)> = Vec::new(); // (i, turn, joint, first arc, last arc)
     for (i, t, j) in cands {
         let a = arc(i);
         match groups.last_mut() {
@@ -200,7 +206,7 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
             }
         }
     }
-    let mut out: Vec<Corner> = groups
+    let mut out: Vec<Corner<V>> = groups
         .into_iter()
         .map(|g| Corner {
             index: g.0 % m,
@@ -214,8 +220,8 @@ pub(super) fn corners(pts: &[DVec3], s: &[f64], closed: bool, w: f64, angle: f64
 
 /// The midpoint of the shortest segment between the lines `p + s a` and `q + t b`, or
 /// `None` when they are nearly parallel.
-fn meet(p: DVec3, a: DVec3, q: DVec3, b: DVec3) -> Option<DVec3> {
-    let (a, b) = (a.normalize(), b.normalize());
+fn meet<V: Vector>(p: V, a: V, q: V, b: V) -> Option<V> {
+    let (a, b) = (a / a.length(), b / b.length());
     let c = a.dot(b);
     let den = 1.0 - c * c;
     if !(den > 1e-6) {
@@ -224,5 +230,5 @@ fn meet(p: DVec3, a: DVec3, q: DVec3, b: DVec3) -> Option<DVec3> {
     let r = q - p;
     let s = (r.dot(a) - c * r.dot(b)) / den;
     let t = (c * r.dot(a) - r.dot(b)) / den;
-    Some((p + a * s).lerp(q + b * t, 0.5))
+    Some((p + a * s).lerp_to(q + b * t, 0.5))
 }

@@ -60,7 +60,7 @@ pub fn point(v: &Value) -> DVec3 {
 
 pub fn distance_to_segments(q: DVec3, segs: &[&Segment]) -> f64 {
     segs.iter()
-        .map(|s| batten::measure::nearest(s, q).1)
+        .map(|s| batten::measure::nearest(*s, q).1)
         .fold(f64::INFINITY, f64::min)
 }
 
