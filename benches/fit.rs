@@ -40,10 +40,7 @@ fn bench(c: &mut Criterion) {
     for p in &pts[1..] {
         bp.line_to((p.x, p.y));
     }
-    let opts = FitOptions {
-        tolerance: tol,
-        ..FitOptions::default()
-    };
+    let opts = FitOptions::default().with_tolerance(tol);
     let mut g = c.benchmark_group("fit 20000 noisy points");
     g.bench_function("batten", |b| {
         b.iter(|| fit(black_box(&pts), false, &opts).unwrap())
@@ -76,11 +73,9 @@ fn bench(c: &mut Criterion) {
     let sigma = 0.002 * scan::SIZE;
     let length = scan::Shape::Spiral.sample(0.01).len() as f64 * 0.01;
     let spiral = scan::scan(scan::Shape::Spiral, 0.002, 1e6 * sigma / length, 2.0, 7);
-    let sopts = FitOptions {
-        tolerance: spiral.tolerance,
-        free_ends: true,
-        ..FitOptions::default()
-    };
+    let sopts = FitOptions::default()
+        .with_tolerance(spiral.tolerance)
+        .with_free_ends(true);
     g.bench_function(
         format!("batten spiral scan {} points", spiral.points.len()),
         |b| b.iter(|| fit(black_box(&spiral.points), false, &sopts).unwrap()),

@@ -70,10 +70,7 @@ pub fn svg_css_dtd(data: &[u8]) {
 pub fn dxf(data: &[u8]) {
     let strict = batten::io::dxf::read(
         data,
-        &batten::io::dxf::ReadOptions {
-            strict: true,
-            ..Default::default()
-        },
+        &batten::io::dxf::ReadOptions::default().with_strict(true),
     );
     let lenient = batten::io::dxf::read(data, &batten::io::dxf::ReadOptions::default());
     if let (Ok(s), Ok(l)) = (&strict, &lenient) {
@@ -86,10 +83,7 @@ pub fn dxf(data: &[u8]) {
         let _ = svg::to_string(
             &doc.paths,
             &doc.frame,
-            &svg::WriteOptions {
-                approximate: Some(1e-3),
-                ..Default::default()
-            },
+            &svg::WriteOptions::default().with_approximate(Some(1e-3)),
         );
         let _ = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions::default());
         dxf_back(&doc.paths, &doc.frame);
@@ -186,10 +180,7 @@ fn dxf_back(paths: &[Path], frame: &batten::io::Frame) {
         let mut opts = dxf::WriteOptions::version(v);
         opts.tolerance = (scale(paths) * 1e-6).max(1e-3);
         if let Ok((text, _)) = dxf::to_string(paths, frame, &opts) {
-            let strict = dxf::ReadOptions {
-                strict: true,
-                ..Default::default()
-            };
+            let strict = dxf::ReadOptions::default().with_strict(true);
             dxf::read(text.as_bytes(), &strict)
                 .unwrap_or_else(|e| panic!("batten cannot read its own DXF ({v:?}): {e}\n{text}"));
         }
@@ -216,10 +207,7 @@ pub fn roundtrip(data: &[u8]) {
         dxf_back(&paths, &svg::user_space());
     }
     if let Ok(doc) = obj::read_bytes(data) {
-        let opts = obj::WriteOptions {
-            curve_type: obj::CurveType::Source,
-            ..obj::WriteOptions::default()
-        };
+        let opts = obj::WriteOptions::default().with_curve_type(obj::CurveType::Source);
         if let Ok(text) = obj::to_string(&doc.paths, &doc.frame, &opts) {
             let back = obj::read(&text)
                 .unwrap_or_else(|e| panic!("batten cannot read its own OBJ: {e}\n{text}"));
@@ -269,11 +257,9 @@ pub fn fit_enforce(data: &[u8]) {
     if let Ok(f) = fit(
         &pts,
         closed,
-        &FitOptions {
-            tolerance: tol,
-            free_ends: mode & 0x80 != 0,
-            ..FitOptions::default()
-        },
+        &FitOptions::default()
+            .with_tolerance(tol)
+            .with_free_ends(mode & 0x80 != 0),
     ) {
         assert!(f.max_error <= tol, "fit error {} over {tol}", f.max_error);
         for s in &f.subpath().segments {
@@ -288,11 +274,9 @@ pub fn fit_enforce(data: &[u8]) {
             .map(|w| Segment::Line([w[0], w[1]]))
             .collect();
         let mut sub = Subpath::new(segs, closed);
-        let opts = EnforceOptions {
-            bend_lines: mode & 0x40 != 0,
-            tolerances: Tolerances::for_size(1.0),
-            ..EnforceOptions::default()
-        };
+        let opts = EnforceOptions::default()
+            .with_bend_lines(mode & 0x40 != 0)
+            .with_tolerances(Tolerances::for_size(1.0));
         for level in [Continuity::C0, Continuity::G1, Continuity::C1] {
             let _ = enforce(&mut sub, level, &opts);
         }

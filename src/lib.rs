@@ -73,6 +73,7 @@ pub mod io;
 pub mod lagrange;
 mod linalg;
 pub mod measure;
+mod options;
 pub mod path;
 pub mod spline;
 pub mod vector;

@@ -509,7 +509,9 @@ pub struct Subpath {
     pub closed: bool,
     /// Knot values: `segments.len() + 1` strictly increasing numbers, segment `i` running
     /// over `[knots[i], knots[i + 1]]` of a global parameter or time. `None`: one unit of
-    /// parameter per segment.
+    /// parameter per segment. Private, because they must match the segments: knots left
+    /// behind by a change to the segments (a push, a removal) are ignored, see
+    /// [`Subpath::knots`].
     knots: Option<Vec<f64>>,
 }
 
@@ -547,9 +549,15 @@ impl Subpath {
         Some(pts)
     }
 
-    /// The knots, if any were given.
+    /// The knots, if any were given and they still match the segments (one more knot
+    /// than segments). Knots that no longer match, because segments were pushed or
+    /// removed through the public `segments` field since they were set, are not returned:
+    /// the subpath then has one unit of parameter per segment, never a knot vector shifted
+    /// against its segments.
     pub fn knots(&self) -> Option<&[f64]> {
-        self.knots.as_deref()
+        self.knots
+            .as_deref()
+            .filter(|k| k.len() == self.segments.len() + 1)
     }
 
     /// Replaces the knots (checked as in [`Subpath::with_knots`]); `None` removes them.
@@ -563,7 +571,7 @@ impl Subpath {
 
     /// The parameter length of segment `i`: `knots[i + 1] - knots[i]`, or 1 without knots.
     pub fn knot_interval(&self, i: usize) -> f64 {
-        match &self.knots {
+        match self.knots() {
             Some(k) if i + 1 < k.len() => k[i + 1] - k[i],
             _ => 1.0,
         }
@@ -582,7 +590,7 @@ impl Subpath {
     #[must_use]
     pub fn reversed(&self) -> Subpath {
         let segments = self.segments.iter().rev().map(Segment::reversed).collect();
-        let knots = self.knots.as_ref().map(|k| {
+        let knots = self.knots().map(|k| {
             let (a, b) = (k[0], k[k.len() - 1]);
             k.iter().rev().map(|x| a + b - x).collect()
         });

@@ -438,10 +438,7 @@ proptest! {
     fn obj_to_obj_keeps_the_spline(c in spline()) {
         use batten::io::obj;
         let path = as_path(&c);
-        let text = obj::to_string(std::slice::from_ref(&path), &batten::io::Frame::default(), &obj::WriteOptions {
-            curve_type: obj::CurveType::Source,
-            ..obj::WriteOptions::default()
-        }).unwrap();
+        let text = obj::to_string(std::slice::from_ref(&path), &batten::io::Frame::default(), &obj::WriteOptions::default().with_curve_type(obj::CurveType::Source)).unwrap();
         let cstype = if c.is_rational() { "cstype rat bspline" } else { "cstype bspline" };
         prop_assert!(text.contains(cstype), "{}", text);
         let doc = obj::read(&text).unwrap();
@@ -460,10 +457,7 @@ proptest! {
         let batten::Segment::BSpline(original) = &path.subpaths[0].segments[0] else { unreachable!() };
         let back = the_bspline(&doc);
         same_spline(original, &back)?;
-        let text = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions {
-            curve_type: obj::CurveType::Source,
-            ..obj::WriteOptions::default()
-        }).unwrap();
+        let text = obj::to_string(&doc.paths, &doc.frame, &obj::WriteOptions::default().with_curve_type(obj::CurveType::Source)).unwrap();
         same_spline(original, &the_bspline(&obj::read(&text).unwrap()))?;
     }
 }
@@ -539,10 +533,7 @@ fn enforcement_moves_bspline_handles_and_keeps_the_spline() {
         let report = enforce(
             &mut sub,
             level,
-            &EnforceOptions {
-                tolerances: tol,
-                ..EnforceOptions::default()
-            },
+            &EnforceOptions::default().with_tolerances(tol),
         )
         .unwrap();
         assert!(report.unenforceable.is_empty(), "{report:?}");
@@ -581,10 +572,7 @@ fn enforcement_moves_bspline_handles_and_keeps_the_spline() {
     enforce(
         &mut sub,
         Continuity::G1,
-        &EnforceOptions {
-            tolerances: tol,
-            ..EnforceOptions::default()
-        },
+        &EnforceOptions::default().with_tolerances(tol),
     )
     .unwrap();
     assert!(analyze(&sub, &tol)[0].continuity >= Continuity::G1);

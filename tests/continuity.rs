@@ -237,7 +237,7 @@ proptest! {
         corner in 5.0..90.0f64,
     ) {
         let level = if c1 { Continuity::C1 } else { Continuity::G1 };
-        let opts = EnforceOptions { corner_angle_deg: corner, ..EnforceOptions::default() };
+        let opts = EnforceOptions::default().with_corner_angle_deg(corner);
         let mut fixed = sub.clone();
         let report = enforce(&mut fixed, level, &opts).unwrap();
         prop_assert!(report.unenforceable.is_empty(), "{:?}", report);
@@ -271,10 +271,7 @@ proptest! {
 #[test]
 fn bad_options_are_rejected() {
     let mut sub = pair(v(0.0, 0.0), v(2.0, 0.0), None);
-    let opts = EnforceOptions {
-        corner_angle_deg: f64::NAN,
-        ..EnforceOptions::default()
-    };
+    let opts = EnforceOptions::default().with_corner_angle_deg(f64::NAN);
     assert!(matches!(
         enforce(&mut sub, Continuity::G1, &opts),
         Err(Error::BadParameter { .. })
@@ -301,10 +298,7 @@ fn bend_lines_smooths_kinked_polylines_and_keeps_corners() {
     assert_eq!(a, rigid, "lines are rigid by default");
     assert!(!r.unenforceable.is_empty());
     let mut b = rigid.clone();
-    let opts = EnforceOptions {
-        bend_lines: true,
-        ..EnforceOptions::default()
-    };
+    let opts = EnforceOptions::default().with_bend_lines(true);
     let r = enforce(&mut b, Continuity::G1, &opts).unwrap();
     assert!(r.unenforceable.is_empty(), "{r:?}");
     assert_eq!(r.corners, [2], "{r:?}");
@@ -465,7 +459,7 @@ proptest! {
     ) {
         let level = if c1 { Continuity::C1 } else { Continuity::G1 };
         let sub = build(&pieces);
-        let opts = EnforceOptions { bend_lines, ..EnforceOptions::default() };
+        let opts = EnforceOptions::default().with_bend_lines(bend_lines);
         let tol = opts.tolerances;
         let mut fixed = sub.clone();
         let report = enforce(&mut fixed, level, &opts).unwrap();
@@ -672,7 +666,7 @@ proptest! {
         let arc = Arc { center: v(1.0, -2.0), u: a, v: b, start, sweep: sweep.to_radians() };
         let sub = line_then_arc(arc, kink, false);
         let tol = Tolerances::for_size(radius * 4.0);
-        let opts = EnforceOptions { tolerances: tol, ..EnforceOptions::default() };
+        let opts = EnforceOptions::default().with_tolerances(tol);
         let mut fixed = sub.clone();
         let r = enforce(&mut fixed, Continuity::G1, &opts).unwrap();
         prop_assert!(r.unenforceable.is_empty(), "{:?}", r);
@@ -692,4 +686,26 @@ proptest! {
             (other, Some(_)) => prop_assert!(false, "{:?}", other),
         }
     }
+}
+
+/// Knots cannot drift against the segments: after a segment is pushed through the public
+/// field, the stale knots are not reported, and every interval is one unit.
+#[test]
+fn stale_knots_are_not_reported() {
+    let p = |x: f64| DVec3::new(x, 0.0, 0.0);
+    let segs = vec![
+        Segment::line(p(0.0), p(1.0)).unwrap(),
+        Segment::line(p(1.0), p(3.0)).unwrap(),
+    ];
+    let mut s = Subpath::with_knots(segs, false, vec![0.0, 1.0, 3.0]).unwrap();
+    assert_eq!(s.knots(), Some(&[0.0, 1.0, 3.0][..]));
+    assert_eq!(s.knot_interval(1), 2.0);
+    s.segments.push(Segment::line(p(3.0), p(4.0)).unwrap());
+    assert_eq!(s.knots(), None);
+    assert_eq!(s.knot_interval(1), 1.0);
+    assert_eq!(s.reversed().knots(), None);
+    // Set again for the new segments, they are back.
+    s.set_knots(Some(vec![0.0, 1.0, 3.0, 4.0])).unwrap();
+    assert_eq!(s.knot_interval(2), 1.0);
+    assert_eq!(s.reversed().knots(), Some(&[0.0, 1.0, 3.0, 4.0][..]));
 }

@@ -98,10 +98,7 @@ fn read_str(text: &str) -> Result<Document, batten::io::Error> {
 fn strict(text: &str) -> Result<Document, batten::io::Error> {
     dxf::read(
         text.as_bytes(),
-        &dxf::ReadOptions {
-            strict: true,
-            ..Default::default()
-        },
+        &dxf::ReadOptions::default().with_strict(true),
     )
 }
 

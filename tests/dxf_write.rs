@@ -255,13 +255,7 @@ fn dxf_bytes(doc: &Document, version: dxf::Version) -> (Vec<u8>, Vec<io::Warning
 }
 
 fn strict_read(bytes: &[u8]) -> Result<Document, io::Error> {
-    dxf::read(
-        bytes,
-        &dxf::ReadOptions {
-            strict: true,
-            ..Default::default()
-        },
-    )
+    dxf::read(bytes, &dxf::ReadOptions::default().with_strict(true))
 }
 
 /// ezdxf's verdict on files batten wrote, one per file: `Err` says what it found.
@@ -439,7 +433,7 @@ fn svg_and_obj_through_dxf_come_back_as_the_same_curves() {
         let via = strict_read(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(via.frame.unit, doc.frame.unit, "{name}");
         let (back, _) = io::write_bytes(&via, format, &io::WriteOptions::default()).unwrap();
-        let back = io::read_bytes(&back, format, None, false).unwrap();
+        let back = io::read_bytes(&back, format, &io::ReadOptions::default()).unwrap();
         let (a, b) = (model(doc), model(back));
         let tol = 1e-9 * size(&a);
         same_curves(&a, &b, tol).unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -45,17 +45,13 @@ fn drawings() -> Vec<PathBuf> {
 
 /// The pipeline `batten convert --enforce LEVEL` runs (the command bends lines).
 fn pipeline(level: Continuity, corner: f64) -> Pipeline {
-    Pipeline {
-        enforce: Some(EnforceStep {
-            level,
-            options: EnforceOptions {
-                corner_angle_deg: corner,
-                bend_lines: true,
-                ..EnforceOptions::default()
-            },
-        }),
-        ..Pipeline::default()
-    }
+    Pipeline::default().with_enforce(Some(
+        EnforceStep::new(level).with_options(
+            EnforceOptions::default()
+                .with_corner_angle_deg(corner)
+                .with_bend_lines(true),
+        ),
+    ))
 }
 
 /// Every joint of `back` below `level` that is not a corner is listed by the enforcement
@@ -137,7 +133,12 @@ fn enforce_g1_then_require_g1_holds_on_real_drawings() {
         let mut wo = io::WriteOptions::default();
         wo.svg.approximate = Some(1e-3);
         let (bytes, _) = io::write_bytes(&doc, Format::Svg, &wo).unwrap();
-        let back = io::read_bytes(&bytes, Format::Svg, None, true).unwrap();
+        let back = io::read_bytes(
+            &bytes,
+            Format::Svg,
+            &io::ReadOptions::default().with_strict(true),
+        )
+        .unwrap();
         below_level_are_listed(&back, &e, Continuity::G1, corner, f);
         // The points the curves pass through stay: every input joint position is within
         // the linear tolerance of an output segment end.
@@ -202,7 +203,12 @@ fn enforce_c1_then_require_c1_holds_through_obj() {
         let e = pipeline.run(&mut doc).unwrap().enforce.unwrap();
         with_knots += e.knots_set;
         let (bytes, _) = io::write_bytes(&doc, Format::Obj, &io::WriteOptions::default()).unwrap();
-        let back = io::read_bytes(&bytes, Format::Obj, None, true).unwrap();
+        let back = io::read_bytes(
+            &bytes,
+            Format::Obj,
+            &io::ReadOptions::default().with_strict(true),
+        )
+        .unwrap();
         below_level_are_listed(&back, &e, Continuity::C1, corner, f);
         checked += 1;
     }

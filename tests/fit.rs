@@ -25,15 +25,7 @@ fn noisy_wave(n: usize, noise: f64, seed: u64) -> Vec<DVec3> {
 }
 
 fn check(points: &[DVec3], closed: bool, tol: f64) -> batten::fit::Fit {
-    let f = fit(
-        points,
-        closed,
-        &FitOptions {
-            tolerance: tol,
-            ..FitOptions::default()
-        },
-    )
-    .unwrap();
+    let f = fit(points, closed, &FitOptions::default().with_tolerance(tol)).unwrap();
     let segs = &f.subpath().segments;
     assert!(!segs.is_empty());
     // Continuous chain from the first point to the last (or back to the first).
@@ -208,10 +200,7 @@ fn awkward_inputs() {
         fit(&[p(0.0, 0.0), p(f64::NAN, 0.0)], false, &o).unwrap_err(),
         FitError::NonFinite { index: 1 }
     );
-    let bad = FitOptions {
-        tolerance: 0.0,
-        ..o
-    };
+    let bad = o.with_tolerance(0.0);
     assert!(matches!(
         fit(&[p(0.0, 0.0), p(1.0, 0.0)], false, &bad),
         Err(FitError::BadTolerance(_))
@@ -232,7 +221,7 @@ proptest! {
                 pts.push(p);
             }
         }
-        match fit(&pts, closed, &FitOptions { tolerance: tol * scale, ..FitOptions::default() }) {
+        match fit(&pts, closed, &FitOptions::default().with_tolerance(tol * scale)) {
             Ok(_) => { check(&pts, closed, tol * scale); }
             Err(FitError::TooFewPoints) => prop_assert!(pts.iter().all(|q| *q == pts[0]) || closed),
             Err(e) => prop_assert!(false, "{e}"),
@@ -249,10 +238,7 @@ fn fits_in_2d_and_3d_alike() {
     use batten::curve::ParamCurveNearest;
     let pts3 = noisy_wave(2_000, 1.0, 5);
     let pts2: Vec<DVec2> = pts3.iter().map(|p| p.truncate()).collect();
-    let opts = FitOptions {
-        tolerance: 1.5,
-        ..FitOptions::default()
-    };
+    let opts = FitOptions::default().with_tolerance(1.5);
     let f2 = fit(&pts2, false, &opts).unwrap();
     let f3 = fit(&pts3, false, &opts).unwrap();
     assert_eq!(f2.cubics.len(), f3.cubics.len());

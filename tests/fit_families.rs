@@ -40,11 +40,9 @@ struct Row {
 }
 
 fn options(sc: &Scan) -> FitOptions {
-    FitOptions {
-        tolerance: sc.tolerance,
-        free_ends: true,
-        ..FitOptions::default()
-    }
+    FitOptions::default()
+        .with_tolerance(sc.tolerance)
+        .with_free_ends(true)
 }
 
 fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {

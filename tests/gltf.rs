@@ -131,10 +131,7 @@ fn degenerate_primitives_give_clear_errors() {
             "LINE_STRIP needs at least 2 vertices, found 1",
         ),
     ] {
-        let strict = gltf::ReadOptions {
-            strict: true,
-            ..Default::default()
-        };
+        let strict = gltf::ReadOptions::default().with_strict(true);
         match gltf::read_file_with(&dir.join(file), &strict) {
             Err(Error::Invalid { json_path, message }) => {
                 assert_eq!(json_path, "meshes[0].primitives[0].indices", "{file}");
@@ -179,10 +176,7 @@ fn every_corpus_file_loads_and_variants_agree() {
         Default::default();
     for f in &files {
         let degenerate = f.to_string_lossy().contains("DegeneratePrimitives");
-        let strict = gltf::ReadOptions {
-            strict: true,
-            ..Default::default()
-        };
+        let strict = gltf::ReadOptions::default().with_strict(true);
         match gltf::read_file_with(f, &strict) {
             Ok(doc) => {
                 assert!(!degenerate, "{}", f.display());
@@ -334,10 +328,7 @@ fn a_count_zero_accessor_leaves_the_good_animations() {
         "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}],
         "samplers": [{"input": 0, "output": 2, "interpolation": "LINEAR"}]}));
     let bytes = serde_json::to_vec(&doc).unwrap();
-    let strict = ReadOptions {
-        strict: true,
-        ..ReadOptions::default()
-    };
+    let strict = ReadOptions::default().with_strict(true);
     match gltf::read(&bytes, &strict) {
         Err(batten::io::Error::Invalid { json_path, .. }) => {
             assert_eq!(json_path, "accessors[2].count")
@@ -462,10 +453,7 @@ proptest! {
             path.source = Some(CurveSource { kind: CurveKind::Hermite, degree: 3, rational: false });
         }
         let second = random_path(seed.wrapping_mul(31), !closed, !knots);
-        let opts = WriteOptions {
-            layout: [Layout::Binary, Layout::Embedded, Layout::External { bin_uri: "b.bin".into() }][layout].clone(),
-            ..WriteOptions::default()
-        };
+        let opts = WriteOptions::default().with_layout([Layout::Binary, Layout::Embedded, Layout::External { bin_uri: "b.bin".into() }][layout].clone());
         let paths = vec![path, second];
         let out = gltf::write(&paths, &batten::io::Frame::default(), &opts).unwrap();
         let back = match &out.bin {
@@ -473,7 +461,7 @@ proptest! {
                 let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("gltf-rt-{seed}"));
                 std::fs::create_dir_all(&dir).unwrap();
                 std::fs::write(dir.join("b.bin"), bin).unwrap();
-                let opts = ReadOptions { base_dir: Some(dir.clone()), ..ReadOptions::default() };
+                let opts = ReadOptions::default().with_base_dir(Some(dir.clone()));
                 let d = gltf::read(&out.main, &opts).unwrap();
                 std::fs::remove_dir_all(&dir).unwrap();
                 d
@@ -569,14 +557,7 @@ fn writer_layout_follows_the_rules() {
     let prims = j["meshes"][0]["primitives"].as_array().unwrap();
     assert_eq!(prims[0]["extras"]["batten"]["preview"], 0);
     // and reading with previews gives it as an extra polyline.
-    let with = gltf::read(
-        b,
-        &ReadOptions {
-            previews: true,
-            ..ReadOptions::default()
-        },
-    )
-    .unwrap();
+    let with = gltf::read(b, &ReadOptions::default().with_previews(true)).unwrap();
     let without = gltf::read(b, &ReadOptions::default()).unwrap();
     assert_eq!(with.paths.len(), without.paths.len() + 1);
 }
@@ -600,10 +581,7 @@ fn arcs_and_high_degree_segments_are_approximated_within_tolerance() {
         (Segment::Rational(arc.to_rational()[0].clone()), 1e-3),
     ] {
         let path = Path::new(vec![Subpath::new(vec![seg.clone()], false)]);
-        let opts = WriteOptions {
-            tolerance: tol,
-            ..WriteOptions::default()
-        };
+        let opts = WriteOptions::default().with_tolerance(tol);
         let back = gltf::read(
             &gltf::write(&[path], &batten::io::Frame::default(), &opts)
                 .unwrap()
@@ -669,11 +647,7 @@ fn writes_files_for_the_validator() {
             },
         ),
     ] {
-        let opts = WriteOptions {
-            layout,
-            fill: true,
-            ..WriteOptions::default()
-        };
+        let opts = WriteOptions::default().with_layout(layout).with_fill(true);
         gltf::write_file(
             &valid.join(name),
             &paths,
@@ -694,10 +668,7 @@ fn writes_files_for_the_validator() {
     let out = gltf::write(
         &paths[..1],
         &batten::io::Frame::default(),
-        &WriteOptions {
-            layout: Layout::Embedded,
-            ..WriteOptions::default()
-        },
+        &WriteOptions::default().with_layout(Layout::Embedded),
     )
     .unwrap();
     let mut j = json_of(&out.main);
@@ -710,10 +681,7 @@ fn writes_files_for_the_validator() {
     )
     .unwrap();
     // ... which batten's reader refuses too.
-    let strict = ReadOptions {
-        strict: true,
-        ..ReadOptions::default()
-    };
+    let strict = ReadOptions::default().with_strict(true);
     let e = gltf::read(&serde_json::to_vec(&j).unwrap(), &strict).unwrap_err();
     assert!(e.to_string().contains("needs"), "{e}");
 }

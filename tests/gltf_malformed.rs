@@ -52,13 +52,7 @@ fn encode(mut doc: Value, bin: &[u8]) -> Vec<u8> {
 }
 
 fn read(bytes: &[u8]) -> Result<batten::io::Document, Error> {
-    gltf::read(
-        bytes,
-        &ReadOptions {
-            strict: true,
-            ..ReadOptions::default()
-        },
-    )
+    gltf::read(bytes, &ReadOptions::default().with_strict(true))
 }
 
 /// Asserts an `Invalid` error at `path` whose message contains `needle`.
@@ -328,11 +322,9 @@ fn buffer_uri_errors() {
     invalid(&encode(d, &bin), "buffers[0]", "no directory");
     let mut d = doc.clone();
     d["buffers"][0]["uri"] = json!("../../etc/passwd");
-    let mut opts = ReadOptions {
-        base_dir: Some(std::env::temp_dir()),
-        strict: true,
-        ..ReadOptions::default()
-    };
+    let mut opts = ReadOptions::default()
+        .with_base_dir(Some(std::env::temp_dir()))
+        .with_strict(true);
     let bytes = encode(d, &bin);
     match gltf::read(&bytes, &opts) {
         Err(Error::Invalid { json_path, message }) => {

@@ -153,7 +153,7 @@ fn model_constructors_reject_non_finite_points() {
             Format::Svg,
         ),
     ] {
-        if let Ok(doc) = io::read_bytes(bytes, f, None, false) {
+        if let Ok(doc) = io::read_bytes(bytes, f, &io::ReadOptions::default()) {
             for p in &doc.paths {
                 for s in p.segments() {
                     assert!(s.start().is_finite() && s.end().is_finite(), "{f:?}: {s:?}");

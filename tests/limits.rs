@@ -209,10 +209,7 @@ fn gltf_with(accessor: serde_json::Value, bin_len: usize) -> Vec<u8> {
 #[test]
 #[ignore = "slow: 2^24 zero-filled components (7 s in a debug build); CI runs it"]
 fn gltf_accessor_against_its_buffer_and_zero_filled_size() {
-    let strict = gltf::ReadOptions {
-        strict: true,
-        ..Default::default()
-    };
+    let strict = gltf::ReadOptions::default().with_strict(true);
     let read = |b: &[u8]| gltf::read(b, &strict);
     // 10 VEC3 floats need 120 bytes: exactly fits, one more element does not.
     let acc = |count: u64| serde_json::json!({"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3"});

@@ -284,10 +284,7 @@ fn cardinal_and_taylor_cross_check_with_the_basis_module() {
         let back = obj::to_string(
             &bezier_doc.paths,
             &bezier_doc.frame,
-            &WriteOptions {
-                curve_type: ty,
-                ..WriteOptions::default()
-            },
+            &WriteOptions::default().with_curve_type(ty),
         )
         .unwrap();
         let src = std::fs::read_to_string(
@@ -323,10 +320,7 @@ fn types_that_cannot_hold_a_curve_say_where() {
     match obj::to_string(
         &doc.paths,
         &doc.frame,
-        &WriteOptions {
-            curve_type: CurveType::Cardinal,
-            ..WriteOptions::default()
-        },
+        &WriteOptions::default().with_curve_type(CurveType::Cardinal),
     ) {
         Err(Error::Unrepresentable { path: 0, message }) => {
             assert!(message.contains("joint 1"), "{message}")
@@ -337,10 +331,7 @@ fn types_that_cannot_hold_a_curve_say_where() {
     let text = obj::to_string(
         &doc.paths,
         &doc.frame,
-        &WriteOptions {
-            curve_type: CurveType::Hermite,
-            ..WriteOptions::default()
-        },
+        &WriteOptions::default().with_curve_type(CurveType::Hermite),
     )
     .unwrap();
     let p = &read(&text).paths[0];
@@ -355,10 +346,7 @@ fn types_that_cannot_hold_a_curve_say_where() {
     match obj::to_string(
         &kinked.paths,
         &kinked.frame,
-        &WriteOptions {
-            curve_type: CurveType::Hermite,
-            ..WriteOptions::default()
-        },
+        &WriteOptions::default().with_curve_type(CurveType::Hermite),
     ) {
         Err(Error::Unrepresentable { message, .. }) => {
             assert!(message.contains("joint 1"), "{message}")
@@ -479,7 +467,7 @@ proptest! {
         };
         let text = curve_text(kind, degree, rational, &pts, segs, &mat);
         let first = read(&text);
-        let written = obj::to_string(&first.paths, &first.frame, &WriteOptions { curve_type: CurveType::Source, ..WriteOptions::default() }).unwrap();
+        let written = obj::to_string(&first.paths, &first.frame, &WriteOptions::default().with_curve_type(CurveType::Source)).unwrap();
         let second = read(&written);
         prop_assert_eq!(second.paths.len(), 1, "{}", written);
         let (a, b) = (&first.paths[0], &second.paths[0]);
@@ -495,7 +483,7 @@ proptest! {
         }
         // Bezier, B-spline and Taylor can hold any curve: write each and compare.
         for ty in [CurveType::Bezier, CurveType::BSpline, CurveType::Taylor] {
-            let w = obj::to_string(&first.paths, &first.frame, &WriteOptions { curve_type: ty.clone(), ..WriteOptions::default() }).unwrap();
+            let w = obj::to_string(&first.paths, &first.frame, &WriteOptions::default().with_curve_type(ty.clone())).unwrap();
             let c = read(&w);
             for k in 0..=20 {
                 let t = lo + (hi - lo) * k as f64 / 20.0;
@@ -518,7 +506,7 @@ proptest! {
     ]), 0..40)) {
         let text = lines.join("\n");
         if let Ok(doc) = obj::read(&text) {
-            let _ = obj::to_string(&doc.paths, &doc.frame, &WriteOptions { curve_type: CurveType::Source, ..WriteOptions::default() });
+            let _ = obj::to_string(&doc.paths, &doc.frame, &WriteOptions::default().with_curve_type(CurveType::Source));
         }
     }
 }

@@ -40,10 +40,7 @@ fn precision_is_decimal_places() {
         (Some(2), [0.0, 1234.57, 98765.43, 1e6]),
         (Some(0), [0.0, 1235.0, 98765.0, 1e6]),
     ] {
-        let opts = svg::WriteOptions {
-            precision: places,
-            ..svg::WriteOptions::default()
-        };
+        let opts = svg::WriteOptions::default().with_precision(places);
         let (text, _) = svg::to_string(&[line_path(None)], &svg::user_space(), &opts).unwrap();
         assert_eq!(d_numbers(&text), expected, "{places:?}: {text}");
     }
@@ -71,7 +68,7 @@ proptest! {
         prop_assert!(back.is_ok(), "{:?}", back.err());
         prop_assert_eq!(back.unwrap().paths.len(), 1);
         // glTF: valid JSON, and the name comes back as it was.
-        let out = gltf::write(&paths, &batten::io::Frame::default(), &gltf::WriteOptions { layout: gltf::Layout::Embedded, ..gltf::WriteOptions::default() }).unwrap();
+        let out = gltf::write(&paths, &batten::io::Frame::default(), &gltf::WriteOptions::default().with_layout(gltf::Layout::Embedded)).unwrap();
         prop_assert!(serde_json::from_slice::<serde_json::Value>(&out.main).is_ok());
         let doc = gltf::read(&out.main, &gltf::ReadOptions::default()).unwrap();
         prop_assert_eq!(doc.paths[0].name.as_deref(), Some(name.as_str()));

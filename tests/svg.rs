@@ -647,7 +647,7 @@ proptest! {
     // Relative output is exact only where differences are: over ordinary drawing magnitudes.
     // (Extreme magnitudes are covered by extreme_relative_output_stays_finite.)
     fn relative_and_rounded_output_stays_close(p in random_path_with(|| -1e6..1e6f64)) {
-        for opts in [WriteOptions { relative: true, ..WriteOptions::default() }, WriteOptions { precision: Some(12), ..WriteOptions::default() }] {
+        for opts in [WriteOptions::default().with_relative(true), WriteOptions::default().with_precision(Some(12))] {
             let (text, _) = svg::to_string(std::slice::from_ref(&p), &svg::user_space(), &opts).unwrap();
             let doc = svg::read(&text, &ReadOptions::strict(true)).unwrap();
             let size = p.segments().flat_map(|s| s.control_points().unwrap()).map(|q| q.abs().max_element()).fold(1.0, f64::max);
@@ -661,7 +661,7 @@ proptest! {
 
     #[test]
     fn extreme_relative_output_stays_finite(p in random_path()) {
-        let (text, _) = svg::to_string(std::slice::from_ref(&p), &svg::user_space(), &WriteOptions { relative: true, ..WriteOptions::default() }).unwrap();
+        let (text, _) = svg::to_string(std::slice::from_ref(&p), &svg::user_space(), &WriteOptions::default().with_relative(true)).unwrap();
         prop_assert!(!text.contains("inf") && !text.contains("NaN"), "{}", text);
         let doc = svg::read(&text, &ReadOptions::strict(true)).unwrap();
         prop_assert!(doc.paths[0].segments().all(|s| s.control_points().unwrap().iter().all(|q| q.is_finite())));
@@ -841,10 +841,7 @@ fn a_bad_path_among_good_ones_is_kept_up_to_its_error() {
                 <path d='M 0 0 L 10 0'/>\n\
                 <path d='M 0 5 L 10 5 L 3 # 4'/>\n\
                 <path d='M 0 9 C 1 1 2 2 3 3'/>\n</svg>";
-    let strict = ReadOptions {
-        strict: true,
-        ..ReadOptions::default()
-    };
+    let strict = ReadOptions::default().with_strict(true);
     assert!(matches!(
         svg::read(text, &strict),
         Err(Error::Syntax { line: 3, .. })

@@ -834,7 +834,12 @@ fn strict_quiet_stdin_stdout_out_dir() {
         "formats/obj/wave.obj",
     );
     assert!(o.status.success());
-    let mut doc = io::read_bytes(&o.stdout, Format::Svg, None, true).unwrap();
+    let mut doc = io::read_bytes(
+        &o.stdout,
+        Format::Svg,
+        &io::ReadOptions::default().with_strict(true),
+    )
+    .unwrap();
     doc.to_unit(io::Unit::M);
     assert!(max_diff(&sample("obj/wave.obj"), &doc) < 1e-12);
     // Standard input without --from is a usage error.
@@ -1024,10 +1029,14 @@ fn plot_svg_png_and_compare() {
     assert!(text.contains("stroke-dasharray"), "control polygons");
     // The picture is an SVG batten can read.
     assert!(
-        !io::read_bytes(text.as_bytes(), Format::Svg, None, true)
-            .unwrap()
-            .paths
-            .is_empty()
+        !io::read_bytes(
+            text.as_bytes(),
+            Format::Svg,
+            &io::ReadOptions::default().with_strict(true)
+        )
+        .unwrap()
+        .paths
+        .is_empty()
     );
     // After enforcement the kinks are G1 (yellow); corners stay squares at --corner-angle 10.
     let fixed = d.join("fixed.svg");

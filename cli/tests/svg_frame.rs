@@ -205,10 +205,7 @@ fn paint_and_layers_survive_clean_up_to_svg() {
 #[test]
 fn hidden_elements_are_kept_on_request_and_written_hidden() {
     let text = std::fs::read_to_string(sample()).unwrap();
-    let opts = svg::ReadOptions {
-        keep_hidden: true,
-        ..svg::ReadOptions::default()
-    };
+    let opts = svg::ReadOptions::default().with_keep_hidden(true);
     let doc = svg::read(&text, &opts).unwrap();
     let hidden: Vec<(Option<&str>, &str)> = doc
         .paths
@@ -286,15 +283,9 @@ fn switch_tests_the_language() {
 </switch></svg>"#
     );
     assert_eq!(names(&text, &svg::ReadOptions::default()), ["en"]);
-    let ru = svg::ReadOptions {
-        languages: vec!["ru".into()],
-        ..svg::ReadOptions::default()
-    };
+    let ru = svg::ReadOptions::default().with_languages(vec!["ru".into()]);
     assert_eq!(names(&text, &ru), ["ru"]);
-    let de = svg::ReadOptions {
-        languages: vec!["de".into()],
-        ..svg::ReadOptions::default()
-    };
+    let de = svg::ReadOptions::default().with_languages(vec!["de".into()]);
     assert_eq!(names(&text, &de), ["other"]);
 }
 
@@ -393,7 +384,7 @@ proptest! {
         }
         doc.paths.push(Path::new(vec![Subpath::new(segs, closed)]));
         let (bytes, _) = io::write_bytes(&doc, Format::Svg, &io::WriteOptions::default()).unwrap();
-        let back = io::read_bytes(&bytes, Format::Svg, None, true).unwrap();
+        let back = io::read_bytes(&bytes, Format::Svg, &io::ReadOptions::default().with_strict(true)).unwrap();
         prop_assert_eq!(&back.frame, &doc.frame);
         prop_assert_eq!(&back.paths[0].subpaths, &doc.paths[0].subpaths);
     }

@@ -13,6 +13,7 @@ use core::fmt;
 /// the order of the fields. Every length is in the document's coordinates as they are
 /// when [`Pipeline::run`] is called (the command maps to the output's frame first).
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct Pipeline {
     /// Merge end points closer than this and chain open subpaths ([`snap`]).
     pub snap: Option<f64>,
@@ -27,8 +28,17 @@ pub struct Pipeline {
     pub flatten: Option<f64>,
 }
 
+crate::options::setters!(Pipeline {
+    with_snap => snap: Option<f64>,
+    with_simplify => simplify: Option<f64>,
+    with_fit => fit: Option<FitOptions>,
+    with_enforce => enforce: Option<EnforceStep>,
+    with_flatten => flatten: Option<f64>,
+});
+
 /// The settings of the enforcement step.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct EnforceStep {
     /// The level: C0, G1 or C1.
     pub level: Continuity,
@@ -37,6 +47,21 @@ pub struct EnforceStep {
     /// tolerances `batten inspect` classifies with.
     pub options: EnforceOptions,
 }
+
+impl EnforceStep {
+    /// Enforcement of `level` with the default options.
+    pub fn new(level: Continuity) -> Self {
+        EnforceStep {
+            level,
+            options: EnforceOptions::default(),
+        }
+    }
+}
+
+crate::options::setters!(EnforceStep {
+    with_level => level: Continuity,
+    with_options => options: EnforceOptions,
+});
 
 /// A joint the enforcement step left below its level.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -10,6 +10,7 @@ use crate::vector::{DVec2, DVec3};
 
 /// Settings for [`enforce`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct EnforceOptions {
     /// Joints whose tangents turn by more than this many degrees are intentional corners
     /// (see [`super::is_corner`]): they are made C0 but otherwise left as they are.
@@ -24,6 +25,12 @@ pub struct EnforceOptions {
     /// reported unenforceable.
     pub bend_lines: bool,
 }
+
+crate::options::setters!(EnforceOptions {
+    with_corner_angle_deg => corner_angle_deg: f64,
+    with_tolerances => tolerances: Tolerances,
+    with_bend_lines => bend_lines: bool,
+});
 
 impl Default for EnforceOptions {
     fn default() -> Self {

@@ -50,6 +50,7 @@ impl Continuity {
 /// relative tolerance for comparing derivative magnitudes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub struct Tolerances {
     /// Largest gap between ends that still counts as meeting, in units of length.
     pub linear: f64,
@@ -57,6 +58,11 @@ pub struct Tolerances {
     /// relative tolerance on derivative and curvature magnitudes.
     pub angular: f64,
 }
+
+crate::options::setters!(Tolerances {
+    with_linear => linear: f64,
+    with_angular => angular: f64,
+});
 
 impl Default for Tolerances {
     fn default() -> Self {
@@ -68,6 +74,11 @@ impl Default for Tolerances {
 }
 
 impl Tolerances {
+    /// Tolerances of `linear` units of length and `angular` radians.
+    pub fn new(linear: f64, angular: f64) -> Tolerances {
+        Tolerances { linear, angular }
+    }
+
     /// The defaults for a drawing of the given size (e.g. the diagonal of its bounds):
     /// linear `1e-9 * size` (at least `1e-12`), angular `1e-9` rad.
     pub fn for_size(size: f64) -> Tolerances {

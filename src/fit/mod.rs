@@ -8,7 +8,7 @@
 //! - **Corners at the scale of the tolerance** (`shape`): directions are compared over
 //!   windows of three tolerances either side of a point, each the difference of two
 //!   centroids, so no single noisy point decides; a corner must turn by more than
-//!   [`FitOptions::corner_angle`] over one window and over two, and the turn must be
+//!   [`FitOptions::corner_angle_deg`] over one window and over two, and the turn must be
 //!   concentrated at the point (the turn over one window at least 3/4 of the turn over
 //!   two), which a bend of a radius above the windows is not. A bend whose radius is below
 //!   about 1.5 tolerances is, at that tolerance, as much a corner as a bend (the families
@@ -51,13 +51,14 @@ use crate::vector::{DVec3, Vector};
 
 /// How to fit.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct FitOptions {
     /// The largest distance allowed between an input point and the output curve.
     pub tolerance: f64,
-    /// A point where the polyline turns by more than this (radians), measured over
+    /// A point where the polyline turns by more than this many degrees, measured over
     /// windows of three tolerances either side (see the module docs), is a corner: the
-    /// curve turns there without tangent continuity. Default 45 degrees.
-    pub corner_angle: f64,
+    /// curve turns there without tangent continuity. Default 45.
+    pub corner_angle_deg: f64,
     /// Fit the end points of an open input and the positions of its corners instead of
     /// keeping them at input points. Default `false`: the output starts, ends and turns at
     /// input points, so a drawing stays connected. Set it for scans, where each point
@@ -65,11 +66,17 @@ pub struct FitOptions {
     pub free_ends: bool,
 }
 
+crate::options::setters!(FitOptions {
+    with_tolerance => tolerance: f64,
+    with_corner_angle_deg => corner_angle_deg: f64,
+    with_free_ends => free_ends: bool,
+});
+
 impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
             tolerance: 1e-3,
-            corner_angle: 45f64.to_radians(),
+            corner_angle_deg: 45.0,
             free_ends: false,
         }
     }
@@ -204,7 +211,7 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
     let corners = if closed && 4.0 * window > total {
         Vec::new()
     } else {
-        shape::corners(&pts, &s, closed, window, opts.corner_angle)
+        shape::corners(&pts, &s, closed, window, opts.corner_angle_deg.to_radians())
     };
 
     // The polyline to fit, with its arc length: a closed one starts at its first corner

@@ -238,16 +238,12 @@ fn not_built(format: Format) -> Error {
     }
 }
 
-/// Reads a document in the given format. `base_dir` is where glTF's external buffers are
-/// looked up. Every format follows one policy: lenient by default (an element that breaks
-/// a rule is passed over with a warning naming its line or JSON path, the rest is read),
-/// and with `strict` the first problem is an error.
-pub fn read_bytes(
-    bytes: &[u8],
-    format: Format,
-    base_dir: Option<&std::path::Path>,
-    strict: bool,
-) -> Result<Document, Error> {
+/// Reads a document in the given format with `opts` ([`ReadOptions`]). Every format
+/// follows one policy: lenient by default (an element that breaks a rule is passed over
+/// with a warning naming its line or JSON path, the rest is read), and with
+/// [`ReadOptions::strict`] the first problem is an error.
+pub fn read_bytes(bytes: &[u8], format: Format, opts: &ReadOptions) -> Result<Document, Error> {
+    let strict = opts.strict;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
         return Err(Error::Invalid {
             json_path: String::new(),
@@ -273,29 +269,29 @@ pub fn read_bytes(
                     .count(),
                 message: "SVG text is not UTF-8".into(),
             })?;
-            svg::read(text, &svg::ReadOptions::strict(strict))
+            svg::read(
+                text,
+                &opts.svg.clone().with_strict(strict || opts.svg.strict),
+            )
         }
         #[cfg(feature = "obj")]
         Format::Obj => obj::read_bytes_with(bytes, &obj::ReadOptions::strict(strict)),
         #[cfg(feature = "dxf")]
         Format::Dxf => dxf::read(
             bytes,
-            &dxf::ReadOptions {
-                strict,
-                ..Default::default()
-            },
+            &opts.dxf.clone().with_strict(strict || opts.dxf.strict),
         ),
         #[cfg(feature = "gltf")]
         Format::Gltf | Format::Glb => gltf::read(
             bytes,
-            &gltf::ReadOptions {
-                base_dir: base_dir.map(|d| d.to_path_buf()),
-                strict,
-                ..gltf::ReadOptions::default()
-            },
+            &opts
+                .gltf
+                .clone()
+                .with_strict(strict || opts.gltf.strict)
+                .with_base_dir(opts.base_dir.clone().or_else(|| opts.gltf.base_dir.clone())),
         ),
         _ => {
-            let _ = (base_dir, strict);
+            let _ = strict;
             Err(not_built(format))
         }
     }
@@ -303,6 +299,16 @@ pub fn read_bytes(
 
 /// Reads a file, the format chosen by its extension (or by `format` when given).
 pub fn read_file(path: &std::path::Path, format: Option<Format>) -> Result<Document, Error> {
+    read_file_with(path, format, &ReadOptions::default())
+}
+
+/// [`read_file`] with options; the base directory for external resources is the file's
+/// own unless `opts.base_dir` names one.
+pub fn read_file_with(
+    path: &std::path::Path,
+    format: Option<Format>,
+    opts: &ReadOptions,
+) -> Result<Document, Error> {
     let format = format
         .or_else(|| Format::from_path(path))
         .ok_or_else(|| Error::Invalid {
@@ -320,11 +326,52 @@ pub fn read_file(path: &std::path::Path, format: Option<Format>) -> Result<Docum
         });
     }
     let bytes = std::fs::read(path)?;
-    read_bytes(&bytes, format, path.parent(), false)
+    let mut opts = opts.clone();
+    if opts.base_dir.is_none() {
+        opts.base_dir = path.parent().map(|d| d.to_path_buf());
+    }
+    read_bytes(&bytes, format, &opts)
 }
+
+/// How [`read_bytes`] and [`read_file_with`] read each format: lenient by default (what
+/// breaks a rule is skipped with a warning), strict on request, one policy for every
+/// format.
+#[derive(Clone, Debug, Default)]
+#[non_exhaustive]
+pub struct ReadOptions {
+    /// Fail on the first thing that breaks a rule, with its place, instead of skipping it
+    /// with a warning. Applies to every format (a per-format `strict` below makes that
+    /// format strict too).
+    pub strict: bool,
+    /// Where a glTF file's external buffers are looked up (none by default: only
+    /// embedded data is read; `gltf.base_dir` when this is `None`). [`read_file_with`]
+    /// uses the file's directory.
+    pub base_dir: Option<std::path::PathBuf>,
+    /// For SVG: languages for `<switch>`, hidden elements.
+    #[cfg(feature = "svg")]
+    pub svg: svg::ReadOptions,
+    /// For DXF: paper space.
+    #[cfg(feature = "dxf")]
+    pub dxf: dxf::ReadOptions,
+    /// For glTF: previews.
+    #[cfg(feature = "gltf")]
+    pub gltf: gltf::ReadOptions,
+}
+
+crate::options::setters!(ReadOptions {
+    with_strict => strict: bool,
+    with_base_dir => base_dir: Option<std::path::PathBuf>,
+    #[cfg(feature = "svg")]
+    with_svg => svg: svg::ReadOptions,
+    #[cfg(feature = "dxf")]
+    with_dxf => dxf: dxf::ReadOptions,
+    #[cfg(feature = "gltf")]
+    with_gltf => gltf: gltf::ReadOptions,
+});
 
 /// How [`write_bytes`] writes each format.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct WriteOptions {
     /// For SVG.
     #[cfg(feature = "svg")]
@@ -340,6 +387,17 @@ pub struct WriteOptions {
     #[cfg(feature = "dxf")]
     pub dxf: dxf::WriteOptions,
 }
+
+crate::options::setters!(WriteOptions {
+    #[cfg(feature = "svg")]
+    with_svg => svg: svg::WriteOptions,
+    #[cfg(feature = "obj")]
+    with_obj => obj: obj::WriteOptions,
+    #[cfg(feature = "gltf")]
+    with_gltf => gltf: gltf::WriteOptions,
+    #[cfg(feature = "dxf")]
+    with_dxf => dxf: dxf::WriteOptions,
+});
 
 /// Writes a document in the given format into one file's bytes, with the warnings the
 /// writer gave. Each writer maps the paths from the document's frame to its format's: SVG

@@ -45,6 +45,10 @@ pub struct ReadOptions {
     pub strict: bool,
 }
 
+crate::options::setters!(ReadOptions {
+    with_strict => strict: bool,
+});
+
 impl ReadOptions {
     /// Strict (`true`) or lenient reading.
     pub fn strict(strict: bool) -> Self {
@@ -1236,12 +1240,14 @@ pub const HERMITE_BMAT: [f64; 16] = [
 
 /// Settings for [`write()`].
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct WriteOptions {
     /// The curve type.
     pub curve_type: CurveType,
-    /// Relative tolerance (times the path's size) for deciding that control points shared
-    /// by neighbouring segments agree, for the types that share them. Default 1e-9.
-    pub tolerance: f64,
+    /// Relative tolerance (times the path's size, not a distance) for deciding that
+    /// control points shared by neighbouring segments agree, for the types that share
+    /// them. Default 1e-9.
+    pub relative_tolerance: f64,
     /// Also write each closed planar path as a triangle mesh (`v` and `f` under `o
     /// NAME_fill`, even-odd fill, see [`crate::fill`]), its curves flattened within this
     /// distance. Default `None`: curves only.
@@ -1249,11 +1255,18 @@ pub struct WriteOptions {
     pub fill: Option<f64>,
 }
 
+crate::options::setters!(WriteOptions {
+    with_curve_type => curve_type: CurveType,
+    with_relative_tolerance => relative_tolerance: f64,
+    #[cfg(feature = "fill")]
+    with_fill => fill: Option<f64>,
+});
+
 impl Default for WriteOptions {
     fn default() -> Self {
         WriteOptions {
             curve_type: CurveType::Bezier,
-            tolerance: 1e-9,
+            relative_tolerance: 1e-9,
             #[cfg(feature = "fill")]
             fill: None,
         }
@@ -1329,7 +1342,7 @@ pub fn to_string(
             if sub.segments.iter().all(|s| matches!(s, Segment::Line(_))) {
                 w.polyline(sub);
             } else {
-                w.curve(sub, &ty, keep_rat, opts.tolerance)
+                w.curve(sub, &ty, keep_rat, opts.relative_tolerance)
                     .map_err(|message| Error::Unrepresentable { path: pi, message })?;
             }
         }

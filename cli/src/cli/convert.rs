@@ -219,23 +219,22 @@ struct Converted {
 
 /// The clean-up steps of the arguments as the library's pipeline.
 fn pipeline(a: &ConvertArgs) -> Pipeline {
-    Pipeline {
-        snap: a.snap,
-        simplify: a.simplify,
-        fit: a.fit.map(|tolerance| FitOptions {
-            tolerance,
-            corner_angle: a.fit_corner_angle.to_radians(),
-            free_ends: a.fit_free_ends,
-        }),
-        enforce: a.enforce.map(|level| EnforceStep {
-            level: level_of(level),
-            options: EnforceOptions {
-                corner_angle_deg: a.corner_angle,
-                // A kinked polyline can only become smooth by bending its lines.
-                bend_lines: true,
-                ..EnforceOptions::default()
-            },
-        }),
-        flatten: a.flatten,
-    }
+    Pipeline::default()
+        .with_snap(a.snap)
+        .with_simplify(a.simplify)
+        .with_fit(a.fit.map(|tolerance| {
+            FitOptions::default()
+                .with_tolerance(tolerance)
+                .with_corner_angle_deg(a.fit_corner_angle)
+                .with_free_ends(a.fit_free_ends)
+        }))
+        .with_enforce(a.enforce.map(|level| {
+            EnforceStep::new(level_of(level)).with_options(
+                EnforceOptions::default()
+                    .with_corner_angle_deg(a.corner_angle)
+                    // A kinked polyline can only become smooth by bending its lines.
+                    .with_bend_lines(true),
+            )
+        }))
+        .with_flatten(a.flatten)
 }

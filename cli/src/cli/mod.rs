@@ -132,9 +132,14 @@ pub fn read_input(
         }
         std::fs::read(path).map_err(|e| CliError::input(&name, e.to_string()))?
     };
-    let base = if stdin { None } else { path.parent() };
-    let doc =
-        io::read_bytes(&bytes, format, base, strict).map_err(|e| CliError::from_io(&name, &e))?;
+    let opts = io::ReadOptions::default()
+        .with_strict(strict)
+        .with_base_dir(if stdin {
+            None
+        } else {
+            path.parent().map(|d| d.to_path_buf())
+        });
+    let doc = io::read_bytes(&bytes, format, &opts).map_err(|e| CliError::from_io(&name, &e))?;
     Ok((doc, format))
 }
 

@@ -24,6 +24,7 @@ pub const MAX_INSERTS: usize = 1 << 20;
 
 /// Settings for [`read()`].
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct ReadOptions {
     /// Stop at the first problem instead of skipping what breaks a rule with a warning.
     pub strict: bool,
@@ -31,3 +32,8 @@ pub struct ReadOptions {
     /// read, and a warning counts what was passed over.
     pub paper_space: bool,
 }
+
+crate::options::setters!(ReadOptions {
+    with_strict => strict: bool,
+    with_paper_space => paper_space: bool,
+});

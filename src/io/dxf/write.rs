@@ -55,6 +55,11 @@ pub struct WriteOptions {
     pub tolerance: f64,
 }
 
+crate::options::setters!(WriteOptions {
+    with_version => version: Version,
+    with_tolerance => tolerance: f64,
+});
+
 impl Default for WriteOptions {
     fn default() -> Self {
         WriteOptions {

@@ -26,6 +26,7 @@ pub const MAX_ZERO_FILLED: u64 = 1 << 24;
 
 /// How to read a glTF file.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct ReadOptions {
     /// Where external buffers (`"uri": "scene.bin"`) are looked up. `None`: external
     /// buffers are an error; embedded (`data:`) and GLB buffers need no directory.
@@ -39,6 +40,12 @@ pub struct ReadOptions {
     /// version, references between objects) are errors either way.
     pub strict: bool,
 }
+
+crate::options::setters!(ReadOptions {
+    with_base_dir => base_dir: Option<PathBuf>,
+    with_previews => previews: bool,
+    with_strict => strict: bool,
+});
 
 fn invalid(json_path: impl Into<String>, message: impl Into<String>) -> Error {
     Error::Invalid {

@@ -28,6 +28,7 @@ pub enum Layout {
 
 /// How to write glTF.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct WriteOptions {
     /// Container layout.
     pub layout: Layout,
@@ -40,6 +41,13 @@ pub struct WriteOptions {
     /// [`crate::fill`].
     pub fill: bool,
 }
+
+crate::options::setters!(WriteOptions {
+    with_layout => layout: Layout,
+    with_tolerance => tolerance: f64,
+    with_preview => preview: bool,
+    with_fill => fill: bool,
+});
 
 impl Default for WriteOptions {
     fn default() -> Self {

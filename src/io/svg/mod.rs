@@ -60,6 +60,7 @@ pub(crate) const BATTEN_NS: &str = "urn:x-batten:frame";
 
 /// Settings for [`read()`].
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct ReadOptions {
     /// Stop at the first problem instead of keeping what precedes it.
     pub strict: bool,
@@ -72,6 +73,12 @@ pub struct ReadOptions {
     /// `<marker>`, `<pattern>`) are never read as drawings.
     pub keep_hidden: bool,
 }
+
+crate::options::setters!(ReadOptions {
+    with_strict => strict: bool,
+    with_languages => languages: Vec<String>,
+    with_keep_hidden => keep_hidden: bool,
+});
 
 impl Default for ReadOptions {
     fn default() -> Self {

@@ -6,6 +6,7 @@ use glam::{DAffine2, DMat2, DVec2};
 
 /// Settings for [`write()`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct WriteOptions {
     /// Decimal places for coordinates (at most 20; each moves by at most half a unit of
     /// the last place written); `None` (the default) writes the shortest form that reads
@@ -22,6 +23,12 @@ pub struct WriteOptions {
     /// circular or elliptic arcs (as `A`), rational curves with equal weights.
     pub approximate: Option<f64>,
 }
+
+crate::options::setters!(WriteOptions {
+    with_precision => precision: Option<usize>,
+    with_relative => relative: bool,
+    with_approximate => approximate: Option<f64>,
+});
 
 /// Writes a standalone SVG document, one `<path>` per path with its name as `id`, in the
 /// document's frame:
