@@ -237,6 +237,16 @@ fn every_corpus_file_loads_and_variants_agree() {
 
 /// A glTF document with one CUBICSPLINE translation sampler, the buffer embedded.
 fn cubicspline_doc(times: &[f32], outputs: &[[f32; 3]]) -> Vec<u8> {
+    animation_doc(times, outputs, "CUBICSPLINE", json!({}))
+}
+
+/// One translation animation of a node with these extras.
+fn animation_doc(
+    times: &[f32],
+    outputs: &[[f32; 3]],
+    interpolation: &str,
+    extras: Value,
+) -> Vec<u8> {
     let mut bin: Vec<u8> = times.iter().flat_map(|t| t.to_le_bytes()).collect();
     let toff = bin.len();
     bin.extend(outputs.iter().flatten().flat_map(|x| x.to_le_bytes()));
@@ -247,9 +257,9 @@ fn cubicspline_doc(times: &[f32], outputs: &[[f32; 3]]) -> Vec<u8> {
     );
     let doc = json!({
         "asset": {"version": "2.0"},
-        "nodes": [{"name": "mover"}],
+        "nodes": [{"name": "mover", "extras": extras}],
         "animations": [{"name": "fly", "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}],
-            "samplers": [{"input": 0, "output": 1, "interpolation": "CUBICSPLINE"}]}],
+            "samplers": [{"input": 0, "output": 1, "interpolation": interpolation}]}],
         "accessors": [
             {"bufferView": 0, "componentType": 5126, "count": times.len(), "type": "SCALAR"},
             {"bufferView": 1, "componentType": 5126, "count": outputs.len(), "type": "VEC3"}],
@@ -825,4 +835,32 @@ fn samples_in_formats_read_back_as_their_sources() {
     for (a, b) in src.paths.iter().zip(&smooth.paths) {
         assert_same_curve(a, b);
     }
+}
+
+/// A kernel's refusal reaches the caller typed, with the place and the kernel error as its
+/// source: key times made equal by a huge `time_offset` (1 + 1e300 == 2 + 1e300) are not
+/// knots.
+#[test]
+fn a_kernel_error_keeps_its_source() {
+    use std::error::Error as _;
+    let times: [f32; 3] = [0.0, 1.0, 2.0];
+    let outputs: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]];
+    let extras = json!({"batten": {"time_offset": 1e300}});
+    let bytes = animation_doc(&times, &outputs, "LINEAR", extras);
+    let opts = batten::io::gltf::ReadOptions::default().with_strict(true);
+    let err = batten::io::gltf::read(&bytes, &opts).unwrap_err();
+    let batten::io::Error::Curve { place, source } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(place, "animations[0].samplers[0].input");
+    assert!(
+        matches!(source, batten::Error::BadParameter { name: "knot", .. }),
+        "{source:?}"
+    );
+    assert!(err.source().is_some());
+    assert!(
+        err.to_string()
+            .starts_with("animations[0].samplers[0].input: "),
+        "{err}"
+    );
 }

@@ -109,6 +109,15 @@ pub enum Error {
     },
     /// Reading or writing the underlying stream failed.
     Io(std::io::Error),
+    /// A curve kernel refused what the file describes (a knot vector, control points),
+    /// at a place named like [`Error::Invalid`]'s JSON path or as `line N`; the kernel's
+    /// error is the [`source`](std::error::Error::source).
+    Curve {
+        /// Where in the file.
+        place: String,
+        /// The kernel's error.
+        source: crate::Error,
+    },
 }
 
 impl fmt::Display for Error {
@@ -123,6 +132,7 @@ impl fmt::Display for Error {
             Error::Invalid { json_path, message } if json_path.is_empty() => write!(f, "{message}"),
             Error::Invalid { json_path, message } => write!(f, "{json_path}: {message}"),
             Error::Io(e) => write!(f, "{e}"),
+            Error::Curve { place, source } => write!(f, "{place}: {source}"),
         }
     }
 }
@@ -131,6 +141,7 @@ impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Error::Io(e) => Some(e),
+            Error::Curve { source, .. } => Some(source),
             _ => None,
         }
     }

@@ -148,13 +148,19 @@ impl Reader<'_> {
                     match degrees.get(k) {
                         Some(1) => Segment::Line([p0, p3]),
                         Some(2) => Segment::Bezier(
-                            Bezier::new(vec![p0, (p1 * 3.0 - p0) * 0.5, p3])
-                                .map_err(|e| invalid(&sjp, e.to_string()))?,
+                            Bezier::new(vec![p0, (p1 * 3.0 - p0) * 0.5, p3]).map_err(|source| {
+                                Error::Curve {
+                                    place: sjp.clone(),
+                                    source,
+                                }
+                            })?,
                         ),
-                        _ => Segment::Bezier(
-                            Bezier::new(vec![p0, p1, p2, p3])
-                                .map_err(|e| invalid(&sjp, e.to_string()))?,
-                        ),
+                        _ => Segment::Bezier(Bezier::new(vec![p0, p1, p2, p3]).map_err(
+                            |source| Error::Curve {
+                                place: sjp.clone(),
+                                source,
+                            },
+                        )?),
                     }
                 }
                 _ => Segment::Line([v(k), v(k + 1)]),
@@ -188,8 +194,10 @@ impl Reader<'_> {
         let mut sub = Subpath::new(segments, closed);
         if !uniform {
             let knots: Vec<f64> = times.iter().map(|t| t + offset).collect();
-            sub.set_knots(Some(knots))
-                .map_err(|e| invalid(format!("{sjp}.input"), format!("{e}")))?;
+            sub.set_knots(Some(knots)).map_err(|source| Error::Curve {
+                place: format!("{sjp}.input"),
+                source,
+            })?;
         }
         if self.regroup(&extras, vec![sub.clone()]) {
             return Ok(());
