@@ -12,11 +12,18 @@ counts=$(cargo run -q --release --example flatten_counts)
 # The fitting families' summary, as tests/fit_families.rs prints it.
 families=$(cargo test -q --release --test fit_families -- --include-ignored --nocapture families 2>/dev/null \
     | sed -n '/listed shortfalls/,/^$/p' | grep -E '^(\||[0-9])')
-python3 - "$counts" "$families" <<'PY'
+# The Python bindings beside the Rust rows of this run, when BATTEN_PY names a Python with
+# batten installed (pip install ./python) and scipy (geomdl too, if installed).
+pybench=""
+if [ -n "${BATTEN_PY:-}" ]; then
+    pybench=$("$BATTEN_PY" python/benches/bench.py)
+fi
+python3 - "$counts" "$families" "$pybench" <<'PY'
 import json, os, sys, glob, subprocess, datetime, platform
 
 counts = sys.argv[1]
 families = sys.argv[2]
+pybench = sys.argv[3]
 rows = {}
 for bench in glob.glob("target/criterion/**/new/benchmark.json", recursive=True):
     d = os.path.dirname(bench)
@@ -100,6 +107,14 @@ out.append("point to the output by exact nearest points. The test prints every c
 for line in families.strip().splitlines():
     out.append(line if line.startswith("|") else f"{line}\n")
 out.append("")
+if pybench.strip():
+    out.append("## Python bindings\n")
+    out.append("`python python/benches/bench.py` (run by this script after the benches above): best of")
+    out.append("several wall-time runs, each job beside the Rust rows of this report (`bspline eval 1e6")
+    out.append("parameters`, `fit 1000000 points`) and beside scipy and geomdl doing the same job.\n")
+    for line in pybench.strip().splitlines():
+        out.append(f"- {line.strip()}")
+    out.append("")
 open("BENCHMARKS.md", "w").write("\n".join(out))
 print("wrote BENCHMARKS.md")
 PY
