@@ -78,22 +78,35 @@ def read(source: Union[PathLike, bytes], format: Optional[str] = None, strict: b
     return doc
 
 
-def write(doc: Document, path: PathLike) -> None:
-    """Writes the document atomically, the format from the extension; the writer's
+def write(doc: Document, path: PathLike, precision: Optional[int] = None, basis: Optional[str] = None,
+          dxf_version: Optional[str] = None, tolerance: float = 1e-3, fill: bool = False) -> None:
+    """Writes the document atomically, the format from the extension, with the options of
+    ``batten convert``: `precision` (SVG decimals), `basis` (OBJ curve type: source,
+    bezier, hermite, cardinal, taylor, bspline), `dxf_version` (r2000, r12), `tolerance`
+    (approximations, in the document's unit), `fill` (meshes, OBJ and glTF). The writer's
     warnings (curves approximated, for instance) go through :mod:`warnings`."""
     p = os.fspath(path)
-    _warn(_batten.write_file(doc, p), p)
+    _warn(_batten.write_file(doc, p, precision, basis, dxf_version, tolerance, fill), p)
 
 
-def convert(src: PathLike, dst: PathLike, strict: bool = False, **clean) -> dict:
-    """Reads `src`, runs the clean-up steps named in `clean` (the options of
-    :meth:`Document.clean`: snap, simplify, fit, fit_corner_angle_deg, fit_free_ends,
-    enforce, corner_angle_deg, flatten), writes `dst`, and returns the report with the
-    read's warnings and the counts."""
+_WRITE_OPTIONS = ("precision", "basis", "dxf_version", "tolerance", "fill")
+
+
+def convert(src: PathLike, dst: PathLike, strict: bool = False, units: Optional[str] = None, **options) -> dict:
+    """``batten convert`` from Python: reads `src` (strictly with `strict`), maps it to
+    `units` (mm, cm, m, in, ft, pt, pc, px) or to the model frame (y up; an SVG written
+    as SVG stays in its user space), runs the clean-up steps of :meth:`Document.clean`
+    named in `options` (snap, simplify, fit, fit_corner_angle_deg, fit_free_ends,
+    enforce, corner_angle_deg, flatten), writes `dst` with the options of :func:`write`
+    named there, and returns the clean-up report with the read's warnings and the counts."""
+    write_opts = {k: options.pop(k) for k in _WRITE_OPTIONS if k in options}
     doc = read(src, strict=strict)
-    doc.to_model()
-    report = doc.clean(**clean) if clean else {}
-    write(doc, dst)
+    if units is not None:
+        doc.to_unit(units)
+    elif not (os.fspath(src).lower().endswith(".svg") and os.fspath(dst).lower().endswith(".svg")):
+        doc.to_model()
+    report = doc.clean(**options) if options else {}
+    write(doc, dst, **write_opts)
     report["warnings"] = [m for _, m in doc.warnings]
     report["paths"] = len(doc.paths)
     report["segments"] = doc.segment_count()

@@ -601,6 +601,15 @@ impl Document_ {
         self.doc.size()
     }
 
+    /// Maps the coordinates to the model frame (y up) in `unit` (mm, cm, m, in, ft, pt,
+    /// pc, px), exactly scaled; a unitless document is read as being in it.
+    // The name is the Rust API's `Document::to_unit`, which changes the document in place.
+    #[allow(clippy::wrong_self_convention)]
+    fn to_unit(&mut self, unit: &str) -> PyResult<()> {
+        self.doc.to_unit(unit_of(unit)?);
+        Ok(())
+    }
+
     /// Maps the coordinates to the model frame (y up, in the document's unit).
     // The name is the Rust API's `Document::to_model`, which changes the document in place.
     #[allow(clippy::wrong_self_convention)]
@@ -708,22 +717,86 @@ fn read_bytes(py: Python<'_>, data: &[u8], format: &str, strict: bool) -> PyResu
     Ok(Document_ { doc })
 }
 
-/// Writes the document (atomically); the format from the extension. Returns the writer's
+fn unit_of(name: &str) -> PyResult<io::Unit> {
+    use io::Unit;
+    [
+        Unit::Mm,
+        Unit::Cm,
+        Unit::M,
+        Unit::In,
+        Unit::Ft,
+        Unit::Pt,
+        Unit::Pc,
+        Unit::Px,
+    ]
+    .into_iter()
+    .find(|u| u.symbol() == name)
+    .ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "unknown unit '{name}': mm, cm, m, in, ft, pt, pc or px"
+        ))
+    })
+}
+
+/// Writes the document (atomically); the format from the extension. `precision`: SVG
+/// decimals; `basis`: the OBJ curve type (source, bezier, hermite, cardinal, taylor,
+/// bspline); `dxf_version`: r2000 or r12; `tolerance`: how far approximations may move a
+/// curve, in the document's unit (curves SVG cannot hold, glTF pieces and previews, R12
+/// polylines); `fill`: meshes of closed planar paths (OBJ, glTF). Returns the writer's
 /// warnings as `(line or None, message)`.
 #[pyfunction]
+#[pyo3(signature = (doc, path, precision = None, basis = None, dxf_version = None, tolerance = 1e-3, fill = false))]
+#[allow(clippy::too_many_arguments)]
 fn write_file(
     py: Python<'_>,
     doc: &Document_,
     path: &str,
+    precision: Option<usize>,
+    basis: Option<&str>,
+    dxf_version: Option<&str>,
+    tolerance: f64,
+    fill: bool,
 ) -> PyResult<Vec<(Option<usize>, String)>> {
+    use io::obj::CurveType;
+    let mut opts = io::WriteOptions::default();
+    opts.svg = opts
+        .svg
+        .with_precision(precision)
+        .with_approximate(Some(tolerance));
+    opts.obj = opts.obj.with_curve_type(match basis.unwrap_or("source") {
+        "source" => CurveType::Source,
+        "bezier" => CurveType::Bezier,
+        "hermite" => CurveType::Hermite,
+        "cardinal" => CurveType::Cardinal,
+        "taylor" => CurveType::Taylor,
+        "bspline" => CurveType::BSpline,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "unknown OBJ basis '{other}': source, bezier, hermite, cardinal, taylor or bspline"
+            )));
+        }
+    });
+    opts.obj = opts
+        .obj
+        .with_fill(fill.then(|| tolerance.min(doc.doc.size() * 1e-3)));
+    opts.gltf = opts
+        .gltf
+        .with_tolerance(tolerance * doc.doc.frame.unit.factor_to(io::Unit::M))
+        .with_fill(fill);
+    opts.dxf =
+        opts.dxf
+            .with_tolerance(tolerance)
+            .with_version(match dxf_version.unwrap_or("r2000") {
+                "r2000" => io::dxf::Version::R2000,
+                "r12" => io::dxf::Version::R12,
+                other => {
+                    return Err(PyValueError::new_err(format!(
+                        "unknown DXF version '{other}': r2000 or r12"
+                    )));
+                }
+            });
     let w = py
-        .detach(|| {
-            io::write_file(
-                std::path::Path::new(path),
-                &doc.doc,
-                &io::WriteOptions::default(),
-            )
-        })
+        .detach(|| io::write_file(std::path::Path::new(path), &doc.doc, &opts))
         .map_err(|e| io_err(py, &e, Some(path)))?;
     Ok(w.into_iter().map(|w| (w.line, w.message)).collect())
 }

@@ -196,3 +196,30 @@ def test_convert_and_analyze(tmp_path):
     joints = back.analyze(0, 0)
     order = ["None", "C0", "G1", "C1", "G2", "C2"]
     assert all(order.index(j["continuity"]) >= order.index("G1") for j in joints)
+
+
+def test_units_and_write_options(tmp_path):
+    # A drawing in mm, converted to inches: the coordinates scale by exactly 1 / 25.4.
+    doc = batten.read(FORMATS / "svg" / "drawing-mm.svg")
+    doc.to_model()
+    assert doc.unit == "mm"
+    mm = doc.paths[0]["subpaths"][0]["segments"][0]
+    doc.to_unit("in")
+    assert doc.unit == "in"
+    inch = doc.paths[0]["subpaths"][0]["segments"][0]
+    key = "control_points" if "control_points" in mm else "center"
+    assert np.max(np.abs(inch[key] * 25.4 - mm[key])) < 1e-12
+    with pytest.raises(ValueError):
+        doc.to_unit("furlong")
+    # The OBJ basis and the DXF version reach the writers.
+    src = FORMATS / "obj" / "bspline.obj"
+    batten.convert(src, tmp_path / "b.obj", basis="bezier")
+    assert "cstype bezier" in (tmp_path / "b.obj").read_text()
+    batten.convert(src, tmp_path / "s.obj")
+    assert "cstype bspline" in (tmp_path / "s.obj").read_text()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        batten.convert(src, tmp_path / "r12.dxf", dxf_version="r12", tolerance=1e-4)
+    assert "AC1009" in (tmp_path / "r12.dxf").read_text()
+    with pytest.raises(ValueError):
+        batten.write(batten.read(src), tmp_path / "x.dxf", dxf_version="r14")
