@@ -1,6 +1,7 @@
-"""Benchmarks of the Python bindings beside the same jobs in scipy and geomdl (run by hand:
-`python python/benches/bench.py`; the figures go in BENCHMARKS.md). Each figure is the best of
-several runs of wall time, on one machine, in one run of this script."""
+"""Benchmarks of the Python bindings beside the same jobs in scipy and geomdl
+(`python python/benches/bench.py`; `bash benches/report.sh` runs it with BATTEN_PY set and
+puts its lines in BENCHMARKS.md). Each figure is the best of several wall-time runs, and
+the B-spline evaluation's median too, on one machine, in one run of this script."""
 
 import time
 
@@ -10,13 +11,22 @@ import scipy.interpolate as si
 import batten
 
 
-def best(f, runs=5):
+def timings(f, runs):
     out = []
     for _ in range(runs):
         t = time.perf_counter()
         f()
         out.append(time.perf_counter() - t)
-    return min(out)
+    return out
+
+
+def best(f, runs=5):
+    return min(timings(f, runs))
+
+
+def median(f, runs=15):
+    """The median, the statistic criterion reports for the Rust rows."""
+    return float(np.median(timings(f, runs)))
 
 
 def clamped_uniform_knots(n, degree):
@@ -33,7 +43,9 @@ def main():
     lo, hi = knots[degree], knots[n]
     u = lo + (hi - lo) * np.arange(m) / m
     ours = best(lambda: batten.bspline_eval(degree, knots, ctrl, u), runs=15)
-    print(f"bspline eval 1e6 parameters, cubic, 1e5 control points: batten {ours * 1e3:.1f} ms")
+    mid = median(lambda: batten.bspline_eval(degree, knots, ctrl, u))
+    print(f"bspline eval 1e6 parameters, cubic, 1e5 control points: batten {ours * 1e3:.1f} ms"
+          f" (best of 15), median {mid * 1e3:.1f} ms")
     spl = si.BSpline(knots, ctrl, degree)
     sc = best(lambda: spl(u))
     print(f"  scipy BSpline: {sc * 1e3:.1f} ms ({sc / ours:.2f}x batten)")
