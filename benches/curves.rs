@@ -6,22 +6,10 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use std::hint::black_box;
 
 /// Deterministic pseudo-random numbers in [0, 1) (xorshift64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-fn cubics(n: usize) -> Vec<[DVec2; 4]> {
-    let mut r = Rng(0x2545_F491_4F6C_DD1D);
-    (0..n)
-        .map(|_| core::array::from_fn(|_| DVec2::new(r.next() * 100.0, r.next() * 100.0)))
-        .collect()
-}
+#[path = "inputs/flatten.rs"]
+#[allow(dead_code)]
+mod inputs;
+use inputs::{Rng, cubics};
 
 fn to_kurbo(c: &[DVec2; 4]) -> kurbo::CubicBez {
     let p = |v: DVec2| kurbo::Point::new(v.x, v.y);
@@ -187,5 +175,96 @@ fn flatten(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, split, de_casteljau, eval, flatten);
+/// A mix of 500 cubics, 250 elliptic arcs and 250 elliptic arcs as rational quadratics
+/// (for the peers, which have no rational curves: the same arcs as their arc types).
+fn flatten_mix(c: &mut Criterion) {
+    let mix = inputs::mix();
+    let (segs, arcs, barcs, conics) = (&mix.cubics, &mix.arcs, &mix.batten_arcs, &mix.conics);
+    for tol in [0.1, 0.001] {
+        let mut g = c.benchmark_group(format!("flatten mix tol {tol}"));
+        g.throughput(Throughput::Elements(1000));
+        let mut out: Vec<DVec2> = Vec::with_capacity(1 << 20);
+        let mut out3: Vec<batten::DVec3> = Vec::with_capacity(1 << 20);
+        g.bench_function("batten", |x| {
+            x.iter(|| {
+                out.clear();
+                out3.clear();
+                for s in segs {
+                    batten::measure::flatten_bezier(s, tol, &mut out);
+                }
+                for a in barcs {
+                    batten::measure::flatten(a, tol, &mut out3);
+                }
+                for q in conics {
+                    batten::measure::flatten(q, tol, &mut out);
+                }
+                out.len() + out3.len()
+            })
+        });
+        let kurbo_arc = |&(c, rad, rot, start, sweep): &inputs::ArcParams| kurbo::Arc {
+            center: kurbo::Point::new(c.x, c.y),
+            radii: kurbo::Vec2::new(rad.x, rad.y),
+            start_angle: start,
+            sweep_angle: sweep,
+            x_rotation: rot,
+        };
+        let (ks, ka): (Vec<kurbo::CubicBez>, Vec<kurbo::Arc>) = (
+            segs.iter().map(to_kurbo).collect(),
+            arcs.iter().map(kurbo_arc).collect(),
+        );
+        let mut kout: Vec<kurbo::PathEl> = Vec::with_capacity(1 << 20);
+        g.bench_function("kurbo", |x| {
+            x.iter(|| {
+                use kurbo::Shape;
+                kout.clear();
+                for s in &ks {
+                    let mut path = kurbo::BezPath::new();
+                    path.move_to(s.p0);
+                    path.curve_to(s.p1, s.p2, s.p3);
+                    kurbo::flatten(path, tol, |el| kout.push(el));
+                }
+                for a in &ka {
+                    // kurbo flattens an arc through its cubic approximation at tol / 10.
+                    kurbo::flatten(a.path_elements(tol / 10.0), tol, |el| kout.push(el));
+                }
+                kout.len()
+            })
+        });
+        let lyon_arc =
+            |&(c, rad, rot, start, sweep): &(DVec2, DVec2, f64, f64, f64)| lyon_geom::Arc {
+                center: lyon_geom::point(c.x, c.y),
+                radii: lyon_geom::vector(rad.x, rad.y),
+                start_angle: lyon_geom::Angle::radians(start),
+                sweep_angle: lyon_geom::Angle::radians(sweep),
+                x_rotation: lyon_geom::Angle::radians(rot),
+            };
+        let (ls, la): (
+            Vec<lyon_geom::CubicBezierSegment<f64>>,
+            Vec<lyon_geom::Arc<f64>>,
+        ) = (
+            segs.iter().map(to_lyon).collect(),
+            arcs.iter().map(lyon_arc).collect(),
+        );
+        let mut lout: Vec<lyon_geom::Point<f64>> = Vec::with_capacity(1 << 20);
+        g.bench_function("lyon", |x| {
+            x.iter(|| {
+                lout.clear();
+                for s in &ls {
+                    s.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
+                        lout.push(seg.to)
+                    });
+                }
+                for a in &la {
+                    a.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
+                        lout.push(seg.to)
+                    });
+                }
+                lout.len()
+            })
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, split, de_casteljau, eval, flatten, flatten_mix);
 criterion_main!(benches);

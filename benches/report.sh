@@ -94,9 +94,17 @@ for group in sorted(rows):
         out.append(line)
     out.append("")
 out.append("## Flattening: segment counts and deviation\n")
-out.append("`cargo run --release --example flatten_counts` on the flatten benches' 1000 cubics:\n")
+out.append("`cargo run --release --example flatten_counts`: the flatten benches' 1000 cubics and")
+out.append("their mix of cubics, arcs and conics (deviation by dense sampling); then arcs, rational")
+out.append("quadratics and NURBS circles against the fewest chords that meet the tolerance (for a")
+out.append("circle `ceil(sweep / (2 acos(1 - tol / r)))`, for the ellipse a greedy search by sampling):\n")
 for line in counts.strip().splitlines():
-    out.append(f"- {line}")
+    if line.startswith("|"):
+        out.append(line)
+    elif line.strip():
+        out.append(f"- {line}")
+    else:
+        out.append("")
 out.append("")
 out.append("## Fitting at the noise floor: generated scans\n")
 out.append("`cargo test --release --test fit_families -- --include-ignored --nocapture`: every family of")

@@ -1,8 +1,16 @@
 //! Segment counts of batten, kurbo and lyon flattening the benchmark's 1000 cubics, and the
-//! largest deviation each reaches (dense sampling). `benches/report.sh` prints these into
-//! BENCHMARKS.md.
+//! largest deviation each reaches (dense sampling); then circular and elliptic arcs, rational
+//! quadratics and NURBS circles against the fewest chords that meet the tolerance.
+//! `benches/report.sh` prints these into BENCHMARKS.md.
 
-use batten::{CubicBez, DVec2};
+use batten::curve::ParamCurve;
+use batten::measure::flatten;
+use batten::{Arc, BSpline, CubicBez, DVec2, DVec3, RationalBezier};
+use std::f64::consts::{FRAC_1_SQRT_2, PI, TAU};
+
+#[path = "../benches/inputs/flatten.rs"]
+#[allow(dead_code)]
+mod inputs;
 
 struct Rng(u64);
 impl Rng {
@@ -84,6 +92,253 @@ fn main() {
         }
         println!(
             "tol {tol}: segments batten {nb}, kurbo {nk}, lyon {nl}; worst deviation / tol: batten {wb:.3}, kurbo {wk:.3} ({over_k} of 1000 over), lyon {wl:.3} ({over_l} over)"
+        );
+    }
+    mix();
+    arcs();
+}
+
+/// The largest distance from `eval` at 400 samples between `t0` and `t1` to the chord
+/// between its ends.
+fn chord_error(eval: &dyn Fn(f64) -> DVec2, t0: f64, t1: f64) -> f64 {
+    let (a, b) = (eval(t0), eval(t1));
+    (0..=400)
+        .map(|k| {
+            let p = eval(t0 + (t1 - t0) * k as f64 / 400.0);
+            let d = b - a;
+            let s = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            p.distance(a + d * s)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The fewest chords within `tol` of a convex curve, independently of batten's flattener:
+/// greedily, each chord the longest (by bisection on its end parameter) whose sampled
+/// error is within `tol`; greedy is optimal where a shorter piece of an admissible chord's
+/// arc is admissible too, as on convex arcs.
+fn fewest(eval: &dyn Fn(f64) -> DVec2, tol: f64) -> usize {
+    let (mut t, mut n) = (0.0, 0);
+    while t < 1.0 {
+        n += 1;
+        if chord_error(eval, t, 1.0) <= tol {
+            break;
+        }
+        let (mut lo, mut hi) = (t, 1.0);
+        for _ in 0..50 {
+            let m = 0.5 * (lo + hi);
+            if chord_error(eval, t, m) <= tol {
+                lo = m
+            } else {
+                hi = m
+            }
+        }
+        t = lo;
+    }
+    n
+}
+
+/// The standard NURBS circle: nine control points, weights 1 and 1/sqrt(2), knots at
+/// quarter turns (Piegl and Tiller, The NURBS Book, example 7.2), stretched to `a` x `b`.
+fn nurbs_ellipse(a: f64, b: f64) -> BSpline<DVec2> {
+    let corners = [
+        (1., 0.),
+        (1., 1.),
+        (0., 1.),
+        (-1., 1.),
+        (-1., 0.),
+        (-1., -1.),
+        (0., -1.),
+        (1., -1.),
+        (1., 0.),
+    ];
+    let points = corners
+        .iter()
+        .map(|&(x, y)| DVec2::new(x * a, y * b))
+        .collect();
+    let weights = (0..9)
+        .map(|i| if i % 2 == 1 { FRAC_1_SQRT_2 } else { 1.0 })
+        .collect();
+    let knots = vec![0., 0., 0., 1., 1., 2., 2., 3., 3., 4., 4., 4.];
+    BSpline::new(2, knots, points, Some(weights)).unwrap()
+}
+
+/// An arc in the XY plane flattened to 2D points.
+fn flatten_arc_2d(arc: &Arc, tol: f64, out: &mut Vec<DVec2>) {
+    let mut v = Vec::new();
+    flatten(arc, tol, &mut v);
+    out.extend(v.into_iter().map(|p| DVec2::new(p.x, p.y)));
+}
+
+fn arcs() {
+    let flat2 = |c: &dyn Fn(&mut Vec<DVec2>), eval: &dyn Fn(f64) -> DVec2, tol: f64| {
+        let mut poly = vec![eval(0.0)];
+        c(&mut poly);
+        let worst = (0..=20_000)
+            .map(|k| {
+                let p = eval(k as f64 / 20_000.0);
+                poly.windows(2)
+                    .map(|w| {
+                        let d = w[1] - w[0];
+                        let s = ((p - w[0]).dot(d) / d.length_squared().max(f64::MIN_POSITIVE))
+                            .clamp(0.0, 1.0);
+                        p.distance(w[0] + d * s)
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max);
+        (poly.len() - 1, worst / tol)
+    };
+    let xy = |p: DVec3| DVec2::new(p.x, p.y);
+    let mut rows = Vec::new();
+    for (name, r, sweep) in [
+        ("circle r 10", 10.0, TAU),
+        ("arc r 5, 120 deg", 5.0, TAU / 3.0),
+        ("circle r 1", 1.0, TAU),
+    ] {
+        for tol in [0.1, 0.02, 1e-4] {
+            let arc = Arc {
+                center: DVec3::ZERO,
+                u: DVec3::X * r,
+                v: DVec3::Y * r,
+                start: 0.3,
+                sweep,
+            };
+            let min = (sweep / (2.0 * (1.0 - tol / r).acos())).ceil() as usize;
+            let (n, w) = flat2(&|o| flatten_arc_2d(&arc, tol, o), &|t| xy(arc.eval(t)), tol);
+            rows.push((format!("{name}, Arc"), tol, n, min, w));
+            if sweep < PI {
+                let half = sweep / 2.0;
+                let (p0, p2) = (arc.eval(0.0), arc.eval(1.0));
+                let p1 = DVec3::new((0.3 + half).cos(), (0.3 + half).sin(), 0.0) * (r / half.cos());
+                let conic = RationalBezier::new(&[xy(p0), xy(p1), xy(p2)], &[1.0, half.cos(), 1.0])
+                    .unwrap();
+                let (n, w) = flat2(&|o| flatten(&conic, tol, o), &|t| conic.eval(t), tol);
+                rows.push((format!("{name}, rational quadratic"), tol, n, min, w));
+            } else {
+                let nurbs = nurbs_ellipse(r, r);
+                let (n, w) = flat2(
+                    &|o| flatten(&nurbs, tol, o),
+                    &|t| ParamCurve::eval(&nurbs, t),
+                    tol,
+                );
+                rows.push((format!("{name}, NURBS"), tol, n, min, w));
+                let quarter = nurbs.rational_pieces()[0].clone();
+                let min = (PI / 2.0 / (2.0 * (1.0 - tol / r).acos())).ceil() as usize;
+                let (n, w) = flat2(&|o| flatten(&quarter, tol, o), &|t| quarter.eval(t), tol);
+                rows.push((format!("{name}, rational quarter"), tol, n, min, w));
+            }
+        }
+    }
+    for tol in [0.1, 0.01] {
+        let arc = Arc {
+            center: DVec3::ZERO,
+            u: DVec3::X * 20.0,
+            v: DVec3::Y * 5.0,
+            start: 0.0,
+            sweep: TAU,
+        };
+        let min = fewest(&|t| xy(arc.eval(t)), tol);
+        let (n, w) = flat2(&|o| flatten_arc_2d(&arc, tol, o), &|t| xy(arc.eval(t)), tol);
+        rows.push(("ellipse 20 x 5, Arc".to_string(), tol, n, min, w));
+        let nurbs = nurbs_ellipse(20.0, 5.0);
+        let (n, w) = flat2(
+            &|o| flatten(&nurbs, tol, o),
+            &|t| ParamCurve::eval(&nurbs, t),
+            tol,
+        );
+        rows.push(("ellipse 20 x 5, NURBS".to_string(), tol, n, min, w));
+    }
+    println!();
+    println!("| curve | tol | batten chords | fewest chords | ratio | worst deviation / tol |");
+    println!("|---|---|---|---|---|---|");
+    for (name, tol, n, min, w) in rows {
+        println!(
+            "| {name} | {tol} | {n} | {min} | {:.2} | {w:.4} |",
+            n as f64 / min as f64
+        );
+    }
+}
+
+/// The distance from `p` to a polyline.
+fn to_polyline(p: DVec2, poly: &[DVec2]) -> f64 {
+    poly.windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let s = ((p - w[0]).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            p.distance(w[0] + d * s)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Segment counts of the three on the mixed bench input (`flatten mix`), and batten's
+/// worst deviation on its arcs and conics (1000 samples each).
+fn mix() {
+    let m = inputs::mix();
+    for tol in [0.1, 0.001] {
+        let (mut nb, mut nk, mut nl, mut worst) = (0usize, 0usize, 0usize, 0.0f64);
+        for s in &m.cubics {
+            let mut v = Vec::new();
+            batten::measure::flatten_bezier(s, tol, &mut v);
+            nb += v.len();
+        }
+        let xy = |p: DVec3| DVec2::new(p.x, p.y);
+        for a in &m.batten_arcs {
+            let mut v = vec![a.eval(0.0)];
+            flatten(a, tol, &mut v);
+            nb += v.len() - 1;
+            let poly: Vec<DVec2> = v.into_iter().map(xy).collect();
+            for k in 0..=1000 {
+                worst = worst.max(to_polyline(xy(a.eval(k as f64 / 1000.0)), &poly) / tol);
+            }
+        }
+        for q in &m.conics {
+            let mut poly = vec![q.eval(0.0)];
+            flatten(q, tol, &mut poly);
+            nb += poly.len() - 1;
+            for k in 0..=1000 {
+                worst = worst.max(to_polyline(q.eval(k as f64 / 1000.0), &poly) / tol);
+            }
+        }
+        for s in &m.cubics {
+            let p = |v: DVec2| kurbo::Point::new(v.x, v.y);
+            let mut path = kurbo::BezPath::new();
+            path.move_to(p(s[0]));
+            path.curve_to(p(s[1]), p(s[2]), p(s[3]));
+            kurbo::flatten(path, tol, |el| {
+                nk += matches!(el, kurbo::PathEl::LineTo(_)) as usize
+            });
+            let q = |v: DVec2| lyon_geom::point(v.x, v.y);
+            let l = lyon_geom::CubicBezierSegment {
+                from: q(s[0]),
+                ctrl1: q(s[1]),
+                ctrl2: q(s[2]),
+                to: q(s[3]),
+            };
+            l.for_each_flattened(tol, &mut |_: &lyon_geom::LineSegment<f64>| nl += 1);
+        }
+        for &(c, rad, rot, start, sweep) in &m.arcs {
+            use kurbo::Shape;
+            let a = kurbo::Arc {
+                center: kurbo::Point::new(c.x, c.y),
+                radii: kurbo::Vec2::new(rad.x, rad.y),
+                start_angle: start,
+                sweep_angle: sweep,
+                x_rotation: rot,
+            };
+            kurbo::flatten(a.path_elements(tol / 10.0), tol, |el| {
+                nk += matches!(el, kurbo::PathEl::LineTo(_)) as usize
+            });
+            let l = lyon_geom::Arc {
+                center: lyon_geom::point(c.x, c.y),
+                radii: lyon_geom::vector(rad.x, rad.y),
+                start_angle: lyon_geom::Angle::radians(start),
+                sweep_angle: lyon_geom::Angle::radians(sweep),
+                x_rotation: lyon_geom::Angle::radians(rot),
+            };
+            l.for_each_flattened(tol, &mut |_: &lyon_geom::LineSegment<f64>| nl += 1);
+        }
+        println!(
+            "mix tol {tol} (500 cubics, 250 arcs, 250 conics): segments batten {nb}, kurbo {nk}, lyon {nl}; batten's worst deviation on the arcs and conics / tol {worst:.3}"
         );
     }
 }

@@ -413,12 +413,19 @@ impl<V: Homogeneous> ParamCurveBounds for BSpline<V> {
 
 impl<V: Homogeneous> ParamCurveFlatten for BSpline<V> {
     fn flatten(&self, tolerance: f64, out: &mut Vec<V>) {
+        // Runs of rational pieces together: arcs of one circle flatten as one arc.
+        let mut run: Vec<RationalBezier<V>> = Vec::new();
         for (_, _, piece) in spline_spans(self) {
             match piece {
-                Piece::Bezier(p) => p.flatten(tolerance, out),
-                Piece::Rational(p) => p.flatten(tolerance, out),
+                Piece::Bezier(p) => {
+                    measure::flatten_rational_chain(&run, tolerance, out);
+                    run.clear();
+                    p.flatten(tolerance, out);
+                }
+                Piece::Rational(p) => run.push(p),
             }
         }
+        measure::flatten_rational_chain(&run, tolerance, out);
     }
 }
 

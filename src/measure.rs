@@ -139,9 +139,14 @@ pub(crate) fn nearest_sampled<C: ParamCurveDeriv>(
             f64::INFINITY
         };
         if d <= left && d <= right {
-            let r = newton_nearest(c, q, t, 1.0 / n as f64, accuracy);
-            if r.1 < best.1 {
-                best = r;
+            // From the sample and from both sides of it: at a cusp the sample's own
+            // condition (P - q) . P' = 0 holds with P' = 0, and Newton would stay there.
+            let h = 1.0 / n as f64;
+            for start in [t, t - 0.5 * h, t + 0.5 * h] {
+                let r = newton_nearest(c, q, start.clamp(0.0, 1.0), h, accuracy);
+                if r.1 < best.1 {
+                    best = r;
+                }
             }
         }
     }
@@ -158,7 +163,7 @@ fn newton_nearest<C: ParamCurveDeriv>(
     width: f64,
     accuracy: f64,
 ) -> (f64, f64) {
-    let (lo, hi) = ((t0 - width).max(0.0), (t0 + width).min(1.0));
+    let (lo, hi) = ((t0 - 1.5 * width).max(0.0), (t0 + 1.5 * width).min(1.0));
     let mut t = t0;
     for _ in 0..32 {
         let p = c.eval(t) - q;
@@ -354,62 +359,241 @@ fn cubic_deviation<V: Vector>(p: &[V; 4], limit: f64) -> f64 {
     best * (1.0 + 1e-12)
 }
 
-/// Flattens a cubic in two steps. First a plan: a chord of parameter width `h` at `t`
-/// deviates by about `|P''_perp(t)| h^2 / 8` (`P''_perp` the part of the second derivative
-/// across the tangent), so the number of chords needed is about
-/// `integral sqrt(|P''_perp| / (8 tol)) dt`, and spreading the cut points evenly in that
-/// integral puts them where the curve bends. The density is sampled at 32 midpoints. Then
-/// every planned piece is checked against the guaranteed bound and split further if needed,
-/// so the plan only affects the count, never the tolerance.
-fn flatten_cubic_planned<V: Vector>(c: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
-    const N: usize = 24;
-    let mut cum = [0.0f64; N + 1];
-    // P'(t) = 3 (a t^2 + 2 b t + k), P''(t) = 6 (a t + b), from the power form.
-    let [p0, p1, p2, p3] = c.points;
-    let a = p3 - p0 + (p1 - p2) * 3.0;
-    let b = p0 - p1 * 2.0 + p2;
-    let k = p1 - p0;
-    for j in 0..N {
-        let t = (j as f64 + 0.5) / N as f64;
-        let d1 = ((a * t + b * 2.0) * t + k) * 3.0;
-        let d2 = (a * t + b) * 6.0;
-        let s2 = d1.length_squared();
-        let cross2 = (s2 * d2.length_squared() - d1.dot(d2).powi(2)).max(0.0);
-        let g = if s2 > 0.0 {
-            (cross2.sqrt() / s2.sqrt()).sqrt()
+/// Largest of `|w1(u) - w2(u)| / 2` over [0, 1], rounded up, where `w1 = u(1-u)(2-u)/6` and
+/// `w2 = u(1-u)(1+u)/6` are the chord-error weights of the two ends (see
+/// [`flatten_cubic_planned`]): the maximum of `u(1-u)(1-2u)/6` is `sqrt(3)/108 = 0.016037...`
+/// at `u = (3 - sqrt(3))/6`.
+const END_WEIGHT_SPREAD: f64 = 0.008_019;
+
+/// The most samples of the plan's chord density per cubic (half as many are tried first).
+const PLAN_SAMPLES: usize = 32;
+
+/// A cubic in power form, `P(t) = c0 + t (c1 + t (c2 + t c3))`, with `P''(t) = s0 + t s1`.
+#[derive(Clone, Copy)]
+struct Power<V> {
+    c: [V; 4],
+    s: [V; 2],
+}
+
+impl<V: Vector> Power<V> {
+    fn new(cb: &CubicBez<V>) -> Self {
+        let [p0, p1, p2, p3] = cb.points;
+        let c2 = (p0 - p1 * 2.0 + p2) * 3.0;
+        let c3 = p3 - p0 + (p1 - p2) * 3.0;
+        Power {
+            c: [p0, (p1 - p0) * 3.0, c2, c3],
+            s: [c2 * 2.0, c3 * 6.0],
+        }
+    }
+    #[inline(always)]
+    fn node(&self, t: f64) -> Node<V> {
+        let c = &self.c;
+        Node {
+            t,
+            p: c[0] + (c[1] + (c[2] + c[3] * t) * t) * t,
+            s: self.s[0] + self.s[1] * t,
+        }
+    }
+}
+
+/// A knot of the flattener: parameter, point and second derivative.
+#[derive(Clone, Copy)]
+struct Node<V> {
+    t: f64,
+    p: V,
+    s: V,
+}
+
+/// `|D|` times the bound of [`flatten_cubic_planned`] on the offset across the chord `D`
+/// per unit `h^2`: from the signed offsets `x_a`, `x_b` of the second derivatives across
+/// `D` in 2D, from their sizes otherwise.
+#[inline(always)]
+fn across_bound<V: Vector>(sa: V, sb: V, d: V, dd: f64) -> f64 {
+    let (sum, diff) = if V::DIM == 2 {
+        let cross = |v: V| v.coord(0) * d.coord(1) - v.coord(1) * d.coord(0);
+        let (xa, xb) = (cross(sa), cross(sb));
+        ((xa + xb).abs(), (xa - xb).abs())
+    } else {
+        let size = |v: V| {
+            let s = v.dot(d);
+            (v.length_squared() * dd - s * s).max(0.0).sqrt()
+        };
+        let (xa, xb) = (size(sa), size(sb));
+        (xa + xb, (xa - xb).abs())
+    };
+    sum * 0.0625 + END_WEIGHT_SPREAD * diff
+}
+
+/// Whether the chord between two nodes is proven within `tolerance` of the cubic between
+/// them, both ways (see [`flatten_cubic_planned`]).
+#[inline(always)]
+fn chord_within<V: Vector>(a: &Node<V>, b: &Node<V>, tolerance: f64) -> bool {
+    let d = b.p - a.p;
+    let dd = d.length_squared();
+    let h2 = (b.t - a.t) * (b.t - a.t);
+    let across = h2 * across_bound(a.s, b.s, d, dd);
+    let along = h2 * a.s.dot(d).abs().max(b.s.dot(d).abs());
+    dd > 0.0 && across * across <= tolerance * tolerance * dd && along <= 2.0 * dd
+}
+
+/// Emits the cubic between two nodes: the chord when [`chord_within`] proves it, else the
+/// two halves (up to three times), else `k` equal steps proven by the parametric bound
+/// `|P(t) - L(t)| <= (h^2 / 8) max(|S_a|, |S_b|)` (`L` the chord at the same parameter),
+/// which holds without any condition on the chord.
+fn refine<V: Vector>(
+    pw: &Power<V>,
+    a: Node<V>,
+    b: Node<V>,
+    tolerance: f64,
+    depth: u32,
+    out: &mut Vec<V>,
+) {
+    if chord_within(&a, &b, tolerance) {
+        out.push(b.p);
+        return;
+    }
+    if depth < 3 {
+        let m = pw.node(0.5 * (a.t + b.t));
+        refine(pw, a, m, tolerance, depth + 1, out);
+        refine(pw, m, b, tolerance, depth + 1, out);
+        return;
+    }
+    let h = b.t - a.t;
+    let m = a.s.length_squared().max(b.s.length_squared()).sqrt();
+    let k = (h * (m / (8.0 * tolerance)).sqrt())
+        .ceil()
+        .clamp(1.0, 65_536.0) as usize;
+    for i in 1..k {
+        out.push(pw.node(a.t + h * i as f64 / k as f64).p);
+    }
+    out.push(b.p);
+}
+
+/// The plan of [`flatten_cubic_planned`]: fills `cum` (`n + 1` entries) with the
+/// cumulative chord density `sqrt(|P''_perp|)` at `n` midpoints and returns the number of
+/// pieces, `1.05` times the density's integral over `sqrt(8 tol)`, at least 1.
+fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
+    let n = cum.len() - 1;
+    let [_, c1, c2, c3] = pw.c;
+    let (e1, e2) = (c2 * 2.0, c3 * 3.0);
+    let inv = 1.0 / n as f64;
+    // The densities first (independent: their square roots overlap), then their sums.
+    let mut g = [0.0f64; PLAN_SAMPLES];
+    for (j, g) in g[..n].iter_mut().enumerate() {
+        let t = (j as f64 + 0.5) * inv;
+        let d1 = c1 + (e1 + e2 * t) * t;
+        let d2 = pw.s[0] + pw.s[1] * t;
+        let s2 = d1.length_squared().max(f64::MIN_POSITIVE);
+        // The root of the part of the second derivative across the tangent.
+        *g = (across_bound(d2, d2, d1, s2) * 8.0 / s2.sqrt()).sqrt();
+    }
+    cum[0] = 0.0;
+    for j in 0..n {
+        cum[j + 1] = cum[j] + g[j];
+    }
+    let pieces = (cum[n] * inv / (8.0 * tolerance).sqrt() * 1.05).ceil();
+    if pieces.is_finite() {
+        pieces.clamp(1.0, 65_536.0) as usize
+    } else {
+        1
+    }
+}
+
+/// Flattens a cubic (quadratics come here elevated) in two steps, a plan and a proof.
+///
+/// **Plan.** A chord of parameter width `h` at `t` deviates by about `|S_perp(t)| h^2 / 8`
+/// (`S = P''`, `S_perp` its part across the tangent), so the number of chords needed is about
+/// `integral sqrt(|S_perp| / (8 tol)) dt`, and spreading the cut points evenly in that
+/// integral puts them where the curve bends. The density is sampled at 16 midpoints (32
+/// when that plans more than 64 pieces), and 5 % more pieces than the integral are taken.
+///
+/// **Proof.** Every planned piece `[t_a, t_b]` (`h = t_b - t_a`, chord `D = P(t_b) - P(t_a)`)
+/// is emitted as its chord only when a bound proves it within the tolerance; otherwise it
+/// is halved (three times at most) and then cut into steps proven by the parametric bound
+/// below. The bound, for a polynomial `P` whose second derivative `S` is affine in `t` (a
+/// cubic's):
+///
+/// 1. Let `g(t)` be the offset of `P(t) - P(t_a)` across `D` (a scalar in 2D, the part
+///    perpendicular to `D` otherwise). `g(t_a) = g(t_b) = 0` and `g'' = S_perp` is affine,
+///    so with `u = (t - t_a) / h`, `g = -h^2 (x_a w1(u) + x_b w2(u))` exactly, where `x_a`,
+///    `x_b` are `S`'s offsets across `D` at the ends and `w1 = u(1-u)(2-u)/6`,
+///    `w2 = u(1-u)(1+u)/6` are the solutions of `w'' = 1 - u` and `w'' = u` vanishing at 0
+///    and 1 (in 3D the norm of an affine vector is convex, which makes this an upper bound
+///    with `|x_a|`, `|x_b|`).
+/// 2. Writing `x_a w1 + x_b w2 = (x_a + x_b)/2 (w1 + w2) + (x_a - x_b)/2 (w1 - w2)` with
+///    `max (w1 + w2) = 1/8` and `max |w1 - w2| = sqrt(3)/108`:
+///    `|g| <= h^2 (|x_a + x_b| / 16 + 0.008019 |x_a - x_b|)`. In 2D the signs count, so the
+///    bound is tight at inflections too.
+/// 3. Along `D`, `s(t) = (P(t) - P(t_a)) . D/|D|` differs from its linear part
+///    `u |D|` by at most `h^2 u (1-u) M / 2` (the same argument, `M` the larger of
+///    `|S . D/|D||` at the ends), so `s` stays within `[0, |D|]` when
+///    `h^2 M <= 2 |D|`.
+/// 4. Then every curve point projects onto the chord inside it, at the distance `|g|`; and
+///    `s` runs continuously from 0 to `|D|`, so every chord point has a curve point with the
+///    same projection, at the distance `|g|`. The Hausdorff distance both ways is at most
+///    the bound of step 2; the check is `bound <= tol` with `|D| > 0` and step 3's
+///    condition, all in products (no square roots).
+/// 5. The parametric bound, for the steps a failing piece is cut into (cusps, where step 3
+///    cannot hold): `|P(t) - L(t)| <= (h^2 / 8) max(|S_a|, |S_b|)` for `L` the chord at the
+///    same parameter (the interpolation error of a linear interpolant), which holds both ways
+///    without conditions.
+///
+/// The tests check the result against exact measures, both ways, on random and on
+/// adversarial cubics (cusps, loops, curves that double back along their chord). Magnitudes
+/// beyond `[1e-100, 1e100]`, where the products overflow or underflow, go to the scaled
+/// exact path ([`flatten_piece`]).
+fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
+    let m = cb.points.iter().fold(0.0f64, |m, q| m.max(q.max_abs()));
+    if !(1e-100..=1e100).contains(&m) || !(tolerance >= 1e-200) {
+        // Squares of such magnitudes overflow or underflow: the scaled exact path.
+        return flatten_cubic(cb, 0.0, 1.0, tolerance, out);
+    }
+    let pw = Power::new(cb);
+    let mut cum = [0.0f64; PLAN_SAMPLES + 1];
+    let mut n = PLAN_SAMPLES / 2;
+    let mut pieces = plan(&pw, &mut cum[..=n], tolerance);
+    if pieces > 4 * n {
+        // Many pieces per bin: a finer density table places them better.
+        n = PLAN_SAMPLES;
+        pieces = plan(&pw, &mut cum, tolerance);
+    }
+    let step = cum[n] / pieces as f64;
+    out.reserve(pieces);
+    let mut prev = Node {
+        t: 0.0,
+        p: cb.points[0],
+        s: pw.s[0],
+    };
+    // Piece i ends where the cumulative density reaches i * step: in bin j, the number of
+    // sums below the target (counted without branches), linearly within the bin.
+    let inv = 1.0 / n as f64;
+    let mut rate = [0.0f64; PLAN_SAMPLES];
+    for (r, w) in rate[..n].iter_mut().zip(cum.windows(2)) {
+        *r = if w[1] > w[0] {
+            inv / (w[1] - w[0])
         } else {
             0.0
         };
-        cum[j + 1] = cum[j] + g / N as f64;
     }
-    let total = cum[N];
-    let pieces = (total / (8.0 * tolerance).sqrt() * 1.05).ceil();
-    if !(pieces > 1.0) || !pieces.is_finite() {
-        return flatten_cubic(c, 0.0, 1.0, tolerance, out);
-    }
-    let pieces = (pieces as usize).min(1 << 16);
-    let mut t_prev = 0.0;
-    let mut prev = knot(c, 0.0);
-    let mut j = 0;
-    for i in 1..=pieces {
-        let t = if i == pieces {
-            1.0
+    let inner = &cum[1..n];
+    for i in 1..pieces {
+        let target = i as f64 * step;
+        let j = inner.iter().map(|&c| (c < target) as usize).sum::<usize>();
+        let t = (j as f64 * inv + (target - cum[j]) * rate[j]).max(prev.t);
+        let next = pw.node(t);
+        if chord_within(&prev, &next, tolerance) {
+            out.push(next.p);
         } else {
-            let target = total * i as f64 / pieces as f64;
-            while j < N && cum[j + 1] < target {
-                j += 1;
-            }
-            let (a, b) = (cum[j], cum[j + 1]);
-            let f = if b > a { (target - a) / (b - a) } else { 0.0 };
-            ((j as f64 + f) / N as f64).clamp(t_prev, 1.0)
-        };
-        if t > t_prev {
-            let next = knot(c, t);
-            flatten_piece(c, prev, next, tolerance, 0, out);
-            prev = next;
-            t_prev = t;
+            refine(&pw, prev, next, tolerance, 0, out);
         }
+        prev = next;
     }
+    let last = Node {
+        t: 1.0,
+        p: cb.points[3],
+        s: pw.s[0] + pw.s[1],
+    };
+    refine(&pw, prev, last, tolerance, 0, out);
 }
 
 /// A point of a cubic with its parameter and derivative, so that neighbouring pieces share
@@ -474,14 +658,15 @@ fn flatten_cubic<V: Vector>(c: &CubicBez<V>, t0: f64, t1: f64, tolerance: f64, o
 /// Appends to `out` the vertices of a polyline that stays within `tolerance` of the Bezier
 /// curve with control points `points` (the first vertex, `points[0]`, is not appended).
 ///
-/// The bound is guaranteed, not estimated: a piece is emitted as its chord only when a bound
-/// of its distance from that chord is within `tolerance`. For cubics (and quadratics, elevated
-/// exactly) the bound is the exact maximum offset from the chord in 2D (see the module's
-/// `cubic_deviation`); for other degrees it is the distance of the control polygon from the
-/// chord (convex hull property). A piece that is not flat enough is cut into
-/// `k = ceil(sqrt(deviation / tolerance))` equal parameter steps (the offset shrinks with the
-/// square of the step). Non-finite input, or a tolerance that is not positive, appends the
-/// end point only.
+/// The bound is proven, not estimated, and holds both ways (every curve point near the
+/// polyline and every polyline point near the curve). Cubics (and quadratics, elevated
+/// exactly) are planned from their curvature and each chord is emitted only when a bound
+/// derived from the second derivative at its ends proves it (see the module's
+/// `flatten_cubic_planned` for the proof); the count is close to the fewest chords.
+/// Other degrees are cut until the control polygon is within `tolerance` of its chord
+/// (convex hull property), `k = ceil(sqrt(deviation / tolerance))` equal parameter steps at
+/// a time. Non-finite input, or a tolerance that is not positive, appends the end point
+/// only.
 pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>) {
     let Some(&last) = points.last() else {
         return;
@@ -536,35 +721,201 @@ pub fn flatten<C: ParamCurveFlatten>(c: &C, tolerance: f64, out: &mut Vec<C::Poi
     c.flatten(tolerance, out);
 }
 
-/// Equal angle steps, each chord within `tolerance` of the arc.
+/// Flattens an elliptic arc within `tolerance`, with the fewest chords for circles and
+/// (greedily, each chord as long as the bound allows) for ellipses.
+///
+/// A circle of radius `r` takes equal angle steps, the largest with `r (1 - cos(step / 2))
+/// <= tolerance`. For an ellipse `E(theta) = C + u cos(theta) + v sin(theta)`, the chord
+/// from `theta_m - h` to `theta_m + h` is the affine image of a circle's chord, and distances
+/// to a line scale by one factor under an affine map, so the arc point farthest from the
+/// chord is the image of the circle's, at `theta_m`, at the distance
+/// `(1 - cos h) |u x v| / |T(theta_m)|` (`T = -u sin + v cos`, the tangent, parallel to the
+/// chord). Where both end tangents point forward along the chord, the arc (convex, turning
+/// by less than pi) projects onto the chord inside it, so that distance is the Hausdorff
+/// distance both ways. Each chord is the largest half-angle `h <= pi/4` found by
+/// fixed-point steps on `1 - cos h = tolerance |T(theta + h)| / |u x v|`, then shrunk until
+/// both conditions hold exactly.
 pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
     let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
     let tr = uu + vv;
-    let det = uu * vv - uv * uv;
+    let det = (uu * vv - uv * uv).max(0.0);
     let sigma = (tr / 2.0 + ((tr * tr / 4.0 - det).max(0.0)).sqrt()).sqrt();
-    let n = if tolerance > 0.0 && sigma > tolerance {
+    let k = det.sqrt();
+    let circle = sigma - k / sigma <= 1e-9 * sigma;
+    let usable = tolerance > 0.0 && sigma > tolerance && a.sweep.is_finite() && k.is_finite();
+    if usable && !circle && k > 0.0 {
+        return flatten_ellipse(a, tolerance, k, out);
+    }
+    let n = if usable {
         // Largest step with sigma (1 - cos(step / 2)) <= tolerance.
         let step = 2.0 * (1.0 - tolerance / sigma).acos();
         ((a.sweep.abs() / step).ceil() as usize).clamp(1, 1 << 20)
     } else {
         1
     };
-    for k in 1..=n {
-        out.push(if k == n {
+    for i in 1..=n {
+        out.push(if i == n {
             a.eval(1.0)
         } else {
-            a.eval(k as f64 / n as f64)
+            a.eval(i as f64 / n as f64)
         });
     }
 }
 
-/// Halves a rational curve until every piece's control polygon is within `tolerance` of
-/// its chord.
+/// The greedy chords of [`flatten_arc`] on a non-circular ellipse (`k = |u x v| > 0`).
+fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, out: &mut Vec<DVec3>) {
+    let dir = a.sweep.signum();
+    let tangent = |theta: f64| {
+        let (s, c) = theta.sin_cos();
+        a.v * c - a.u * s
+    };
+    // 1 - cos h = 2 sin^2(h / 2), without cancellation for small h.
+    let deviation =
+        |theta: f64, h: f64| 2.0 * (0.5 * h).sin().powi(2) * k / tangent(theta + dir * h).length();
+    let forward = |theta: f64, h: f64| {
+        let m = tangent(theta + dir * h);
+        tangent(theta).dot(m) >= 0.0 && tangent(theta + 2.0 * dir * h).dot(m) >= 0.0
+    };
+    let end = a.start + a.sweep;
+    // Aim a little under the tolerance, so that the exact check passes at once.
+    let aim = tolerance * (1.0 - 1e-4);
+    let mut theta = a.start;
+    let mut left = a.sweep.abs();
+    let limit = (1usize << 20) as f64;
+    let mut count = 0.0;
+    loop {
+        let half = |theta: f64, h: f64| {
+            // 1 - cos h = r: h = 2 asin(sqrt(r / 2)).
+            let r = (aim * tangent(theta + dir * h).length() / k).min(1.0);
+            (2.0 * (0.5 * r).sqrt().asin()).min(std::f64::consts::FRAC_PI_4)
+        };
+        let mut h = half(theta, 0.0);
+        for _ in 0..2 {
+            h = half(theta, h);
+        }
+        // Shrink until both conditions hold: by the square root of the excess (the error
+        // grows with h^2), or by a tenth where only the direction fails.
+        for _ in 0..64 {
+            let d = deviation(theta, h);
+            if d <= tolerance && forward(theta, h) {
+                break;
+            }
+            h *= if d > tolerance {
+                (0.999 * (tolerance / d).sqrt()).min(0.999)
+            } else {
+                0.9
+            };
+        }
+        count += 1.0;
+        if 2.0 * h >= left || !(h > 0.0) || count >= limit {
+            // The rest in the fewest equal chords that pass both conditions.
+            let fits = |m: f64| {
+                let h = left / (2.0 * m);
+                (0..m as usize).all(|i| {
+                    let t = theta + dir * 2.0 * h * i as f64;
+                    deviation(t, h) <= tolerance && forward(t, h)
+                })
+            };
+            let mut m = 1.0;
+            while m < 64.0 && !fits(m) {
+                m += 1.0;
+            }
+            for i in 1..m as usize {
+                let t = theta + dir * left * i as f64 / m;
+                out.push(a.eval((t - a.start) / a.sweep));
+            }
+            out.push(a.eval(1.0));
+            return;
+        }
+        theta += dir * 2.0 * h;
+        left = (end - theta) * dir;
+        out.push(a.eval((theta - a.start) / a.sweep));
+    }
+}
+
+/// The elliptic arc a rational quadratic traces (see [`Arc::from_rational`]), for points of
+/// up to three coordinates.
+fn conic_arc<V: Homogeneous>(r: &RationalBezier<V>) -> Option<Arc> {
+    if r.degree() != 2 || V::DIM > 3 {
+        return None;
+    }
+    let lift = |p: &V| DVec3::from_fn(|k| if k < V::DIM { p.coord(k) } else { 0.0 });
+    let points: Vec<DVec3> = r.points().iter().map(lift).collect();
+    Arc::from_rational(&RationalBezier::new(&points, &r.weights()).ok()?)
+}
+
+/// Flattens a chain of rational pieces (the pieces of a NURBS curve, in order), taking
+/// consecutive pieces that are arcs of one ellipse as one arc ([`flatten_arc`]), so that a
+/// NURBS circle gets the fewest chords of the whole circle rather than of each quarter;
+/// the other pieces by [`flatten_rational`]. Each run ends exactly at its last control
+/// point.
+pub(crate) fn flatten_rational_chain<V: Homogeneous>(
+    pieces: &[RationalBezier<V>],
+    tolerance: f64,
+    out: &mut Vec<V>,
+) {
+    let drop = |p: DVec3| V::from_fn(|k| p.coord(k));
+    let mut i = 0;
+    while i < pieces.len() {
+        let Some(mut arc) = conic_arc(&pieces[i]) else {
+            flatten_rational(&pieces[i], tolerance, out);
+            i += 1;
+            continue;
+        };
+        let mut j = i + 1;
+        while let Some(next) = pieces.get(j).and_then(conic_arc) {
+            if !continues(&arc, &next) {
+                break;
+            }
+            arc.sweep += next.sweep;
+            j += 1;
+        }
+        let start = out.len();
+        let mut points = Vec::new();
+        flatten_arc(&arc, tolerance, &mut points);
+        out.extend(points.into_iter().map(drop));
+        if out.len() > start {
+            let end = pieces[j - 1].points();
+            *out.last_mut().expect("pushed above") = end[end.len() - 1];
+        }
+        i = j;
+    }
+}
+
+/// Whether `b` continues `a` on the same ellipse in the same direction, so that `a`
+/// extended by `b`'s sweep traces both: equal centres; `b`'s semi-diameters the rotation of
+/// `a`'s by one angle `phi` (`u_b = u_a cos phi + v_a sin phi`, `v_b = -u_a sin phi +
+/// v_a cos phi`, which makes `b`'s angle `psi` the angle `phi + psi` of `a`); and `b`
+/// starting where `a` ends; all to 1e-9 of the ellipse's size.
+fn continues(a: &Arc, b: &Arc) -> bool {
+    let eps = 1e-9 * a.u.length().max(a.v.length());
+    let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
+    let det = uu * vv - uv * uv;
+    if !(det > 0.0) {
+        return false;
+    }
+    // b.u in the basis (a.u, a.v), by the normal equations.
+    let (x, y) = (a.u.dot(b.u), a.v.dot(b.u));
+    let (c, s) = ((vv * x - uv * y) / det, (uu * y - uv * x) / det);
+    a.center.distance(b.center) <= eps
+        && b.u.distance(a.u * c + a.v * s) <= eps
+        && b.v.distance(a.v * c - a.u * s) <= eps
+        && a.sweep * b.sweep > 0.0
+        && a.eval(1.0).distance(b.eval(0.0)) <= eps
+        && (a.sweep + b.sweep).abs() <= 2.0 * std::f64::consts::TAU
+}
+
+/// Flattens a rational curve: an elliptic rational quadratic as its arc
+/// ([`flatten_rational_chain`]); otherwise halves it until every piece's control polygon is
+/// within `tolerance` of its chord.
 pub(crate) fn flatten_rational<V: Homogeneous>(
     r: &RationalBezier<V>,
     tolerance: f64,
     out: &mut Vec<V>,
 ) {
+    if conic_arc(r).is_some() {
+        return flatten_rational_chain(std::slice::from_ref(r), tolerance, out);
+    }
     let mut stack = vec![(r.clone(), 0u32)];
     while let Some((piece, depth)) = stack.pop() {
         let pts = piece.points();

@@ -346,3 +346,193 @@ fn flattening_at_1e300_terminates_within_its_tolerance() {
         }
     }
 }
+
+/// The Hausdorff distance both ways between a cubic and its flattening, on the cases where
+/// a chord test can be fooled: cusps, loops, inflections, curves that double back along
+/// their own chord (all control points on one line, out of order), near-straight curves,
+/// quadratics and 3D curves, at tolerances from 1e-6 (1e-3 for the random ones) to 10 of a
+/// curve of size 100.
+#[test]
+fn flattening_is_within_tolerance_both_ways_on_hard_cubics() {
+    fn check<V: Vector>(p: [V; 4], tol: f64, name: &str) {
+        let mut poly = vec![p[0]];
+        flatten_bezier(&p, tol, &mut poly);
+        assert_eq!(*poly.last().unwrap(), p[3], "{name}");
+        let c = batten::CubicBez::new(p[0], p[1], p[2], p[3]);
+        let n = 2000;
+        for k in 0..=n {
+            let q = c.eval(k as f64 / n as f64);
+            let d = distance_to_polyline(q, &poly);
+            assert!(
+                d <= tol * (1.0 + 1e-9),
+                "{name}: curve point {d} > {tol} away"
+            );
+        }
+        // Every chord point near the curve: exact nearest points at three places per chord.
+        for w in poly.windows(2) {
+            for k in 1..4 {
+                let q = w[0].lerp_to(w[1], k as f64 / 4.0);
+                let (_, d) = nearest(&c, q);
+                assert!(
+                    d <= tol * (1.0 + 1e-9),
+                    "{name}: chord point {d} > {tol} away"
+                );
+            }
+        }
+    }
+    let v = |x: f64, y: f64| DVec2::new(x, y);
+    let cases: Vec<(&str, [DVec2; 4])> = vec![
+        (
+            "cusp",
+            [v(0.0, 0.0), v(100.0, 100.0), v(0.0, 100.0), v(100.0, 0.0)],
+        ),
+        (
+            "loop",
+            [v(0.0, 0.0), v(150.0, 100.0), v(-50.0, 100.0), v(100.0, 0.0)],
+        ),
+        (
+            "inflection",
+            [v(0.0, 0.0), v(50.0, 80.0), v(50.0, -80.0), v(100.0, 0.0)],
+        ),
+        (
+            "back along the chord",
+            [v(0.0, 0.0), v(100.0, 0.0), v(-50.0, 0.0), v(30.0, 0.0)],
+        ),
+        (
+            "turn back on itself",
+            [v(0.0, 0.0), v(100.0, 0.0), v(100.0, 0.0), v(0.0, 0.0)],
+        ),
+        (
+            "near straight",
+            [v(0.0, 0.0), v(33.0, 1e-3), v(66.0, -1e-3), v(100.0, 0.0)],
+        ),
+        ("point", [v(5.0, 5.0); 4]),
+        (
+            "one handle",
+            [v(0.0, 0.0), v(0.0, 0.0), v(100.0, 50.0), v(100.0, 0.0)],
+        ),
+    ];
+    for tol in [10.0, 1.0, 0.1, 1e-3, 1e-6] {
+        for (name, p) in &cases {
+            check(*p, tol, name);
+        }
+        if tol < 1e-4 {
+            continue;
+        }
+        let mut rng = Rng(7);
+        for _ in 0..20 {
+            let p: [DVec3; 4] = core::array::from_fn(|_| {
+                DVec3::new(
+                    rng.range(0.0, 100.0),
+                    rng.range(0.0, 100.0),
+                    rng.range(0.0, 100.0),
+                )
+            });
+            check(p, tol, "3D");
+            let q = [
+                p[0],
+                p[0].lerp(p[1], 2.0 / 3.0),
+                p[2].lerp(p[1], 2.0 / 3.0),
+                p[2],
+            ];
+            check(q, tol, "quadratic");
+        }
+    }
+}
+
+/// Arcs of ellipses up to 1000:1 in 3D, flattened within tolerance both ways (curve
+/// samples to the polyline, chord points to the arc by exact nearest points), and circles,
+/// rational quadratics and NURBS circles with the fewest chords: `ceil(sweep / (2 acos(1 -
+/// tol / r)))`.
+#[test]
+fn arcs_flatten_within_tolerance_with_the_fewest_chords() {
+    use std::f64::consts::{FRAC_1_SQRT_2, TAU};
+    let mut rng = Rng(99);
+    for _ in 0..60 {
+        let r = rng.range(0.5, 50.0);
+        let ratio = 10f64.powf(rng.range(0.0, 3.0));
+        let axis = DVec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        );
+        let u = axis.normalize() * r;
+        let v = axis
+            .any_orthonormal_vector()
+            .lerp(u.normalize(), rng.range(-0.5, 0.5));
+        let arc = Arc {
+            center: DVec3::new(rng.range(-9.0, 9.0), 0.0, 3.0),
+            u,
+            v: v.normalize() * (r / ratio),
+            start: rng.range(-4.0, 4.0),
+            sweep: rng.range(-TAU, TAU),
+        };
+        let tol = r * 10f64.powf(-rng.range(1.0, 4.0));
+        let mut poly = vec![arc.eval(0.0)];
+        flatten(&arc, tol, &mut poly);
+        for k in 0..=4000 {
+            let d = distance_to_polyline(arc.eval(k as f64 / 4000.0), &poly);
+            assert!(
+                d <= tol * (1.0 + 1e-9),
+                "{arc:?} at {tol}: curve point {d} away"
+            );
+        }
+        for w in poly.windows(2) {
+            let (_, d) = nearest(&arc, w[0].lerp(w[1], 0.5));
+            assert!(
+                d <= tol * (1.0 + 1e-9),
+                "{arc:?} at {tol}: chord midpoint {d} away"
+            );
+        }
+    }
+    let fewest = |sweep: f64, r: f64, tol: f64| (sweep / (2.0 * (1.0 - tol / r).acos())).ceil();
+    for (r, tol) in [(1.0, 0.02), (1.0, 1e-4), (10.0, 0.1), (3.0, 1e-3)] {
+        let circle = Arc {
+            center: DVec3::ZERO,
+            u: DVec3::X * r,
+            v: DVec3::Y * r,
+            start: 0.0,
+            sweep: TAU,
+        };
+        let mut poly = Vec::new();
+        flatten(&circle, tol, &mut poly);
+        assert_eq!(
+            poly.len() as f64,
+            fewest(TAU, r, tol),
+            "circle {r} at {tol}"
+        );
+        // The NURBS circle (Piegl and Tiller, example 7.2) as a whole, and one quarter.
+        let corners = [
+            (1., 0.),
+            (1., 1.),
+            (0., 1.),
+            (-1., 1.),
+            (-1., 0.),
+            (-1., -1.),
+        ];
+        let corners = [&corners[..], &[(0., -1.), (1., -1.), (1., 0.)]].concat();
+        let points: Vec<DVec2> = corners.iter().map(|&(x, y)| DVec2::new(x, y) * r).collect();
+        let weights: Vec<f64> = (0..9)
+            .map(|i| if i % 2 == 1 { FRAC_1_SQRT_2 } else { 1.0 })
+            .collect();
+        let knots = vec![0., 0., 0., 1., 1., 2., 2., 3., 3., 4., 4., 4.];
+        let nurbs = batten::BSpline::new(2, knots, points.clone(), Some(weights.clone())).unwrap();
+        let mut poly = Vec::new();
+        flatten(&nurbs, tol, &mut poly);
+        assert_eq!(
+            poly.len() as f64,
+            fewest(TAU, r, tol),
+            "NURBS circle {r} at {tol}"
+        );
+        assert_eq!(*poly.last().unwrap(), points[8]);
+        let quarter = RationalBezier::new(&points[..3], &weights[..3]).unwrap();
+        let mut poly = Vec::new();
+        flatten(&quarter, tol, &mut poly);
+        assert_eq!(
+            poly.len() as f64,
+            fewest(TAU / 4.0, r, tol),
+            "quarter {r} at {tol}"
+        );
+        assert_eq!(*poly.last().unwrap(), points[2]);
+    }
+}
