@@ -266,5 +266,59 @@ fn flatten_mix(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, split, de_casteljau, eval, flatten, flatten_mix);
+/// Joint analysis (`continuity::analyze`) of a 10^6-joint polyline and cubic chain.
+fn analyze(c: &mut Criterion) {
+    use batten::{DVec3, Segment, Subpath, continuity};
+    let n = 1_000_000;
+    let pts: Vec<DVec3> = (0..=n)
+        .map(|i| {
+            let t = i as f64 * 0.001;
+            DVec3::new(t, (t * 3.0).sin(), 0.0)
+        })
+        .collect();
+    let poly = Subpath::new(
+        pts.windows(2)
+            .map(|w| Segment::Line([w[0], w[1]]))
+            .collect(),
+        false,
+    );
+    let cubic = Subpath::new(
+        pts.windows(2)
+            .map(|w| {
+                let p = vec![w[0], w[0].lerp(w[1], 0.3), w[0].lerp(w[1], 0.7), w[1]];
+                Segment::Bezier(Bezier::new(p).unwrap())
+            })
+            .collect(),
+        false,
+    );
+    let tol = continuity::Tolerances::default();
+    let mut g = c.benchmark_group("analyze 1e6 joints");
+    g.throughput(Throughput::Elements(n as u64 - 1));
+    g.sample_size(10);
+    // Streamed (what `batten inspect` does: count the classes, keep nothing per joint) and
+    // collected into a Vec of reports.
+    let classes = |s: &Subpath| {
+        let mut count = [0usize; 6];
+        for r in continuity::joint_reports(s, &tol) {
+            count[r.continuity as usize] += 1;
+        }
+        count
+    };
+    g.bench_function("batten polyline", |x| x.iter(|| classes(&poly)));
+    g.bench_function("batten cubic chain", |x| x.iter(|| classes(&cubic)));
+    g.bench_function("batten polyline, collected", |x| {
+        x.iter(|| continuity::analyze(&poly, &tol).len())
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    split,
+    de_casteljau,
+    eval,
+    flatten,
+    flatten_mix,
+    analyze
+);
 criterion_main!(benches);

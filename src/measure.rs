@@ -142,8 +142,9 @@ pub(crate) fn nearest_sampled<C: ParamCurveDeriv>(
             // From the sample and from both sides of it: at a cusp the sample's own
             // condition (P - q) . P' = 0 holds with P' = 0, and Newton would stay there.
             let h = 1.0 / n as f64;
+            let (lo, hi) = ((t - h).max(0.0), (t + h).min(1.0));
             for start in [t, t - 0.5 * h, t + 0.5 * h] {
-                let r = newton_nearest(c, q, start.clamp(0.0, 1.0), h, accuracy);
+                let r = newton_nearest(c, q, start.clamp(lo, hi), (lo, hi), accuracy);
                 if r.1 < best.1 {
                     best = r;
                 }
@@ -160,10 +161,9 @@ fn newton_nearest<C: ParamCurveDeriv>(
     c: &C,
     q: C::Point,
     t0: f64,
-    width: f64,
+    (lo, hi): (f64, f64),
     accuracy: f64,
 ) -> (f64, f64) {
-    let (lo, hi) = ((t0 - 1.5 * width).max(0.0), (t0 + 1.5 * width).min(1.0));
     let mut t = t0;
     for _ in 0..32 {
         let p = c.eval(t) - q;

@@ -478,7 +478,14 @@ fn arcs_flatten_within_tolerance_with_the_fewest_chords() {
             );
         }
         for w in poly.windows(2) {
-            let (_, d) = nearest(&arc, w[0].lerp(w[1], 0.5));
+            let q = w[0].lerp(w[1], 0.5);
+            let (_, mut d) = nearest(&arc, q);
+            if d > tol {
+                // `nearest` samples 64 points and can miss the minimum at the sharp end of
+                // a thin ellipse; any curve point's distance bounds the true one from above.
+                let dense = (0..=100_000).map(|k| arc.eval(k as f64 / 1e5).distance(q));
+                d = dense.fold(d, f64::min);
+            }
             assert!(
                 d <= tol * (1.0 + 1e-9),
                 "{arc:?} at {tol}: chord midpoint {d} away"

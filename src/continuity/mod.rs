@@ -125,7 +125,8 @@ pub struct JointReport {
     pub c2: bool,
 }
 
-/// The angle between two unit vectors, accurate for small angles.
+/// The angle between two nonzero vectors (of any lengths whose products stay finite),
+/// accurate for small angles.
 fn angle_between(a: DVec3, b: DVec3) -> f64 {
     a.cross(b).length().atan2(a.dot(b))
 }
@@ -135,46 +136,48 @@ fn curvature_vector(d: DVec3, a: DVec3) -> DVec3 {
     if s2 == 0.0 {
         return DVec3::NAN;
     }
-    let t = d / s2.sqrt();
-    (a - t * a.dot(t)) / s2
+    // (a - t (a . t)) / |d|^2 with t = d / |d|, without the square root.
+    (a - d * (a.dot(d) / s2)) / s2
 }
 
 /// Classifies the joint where segment `a` (knot interval `ha`) ends and `b` (interval `hb`)
 /// begins.
 pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) -> JointReport {
-    let (pa, pb) = (a.end(), b.start());
+    let ((pa, da_local, a2), (pb, db_local, b2)) = (end_jet(a, true), end_jet(b, false));
     let gap = pa.distance(pb);
-    let (da_local, db_local) = (a.eval_derivative(1.0), b.eval_derivative(0.0));
     let (da, db) = (da_local / ha, db_local / hb);
-    let (aa, ab) = (
-        a.eval_second_derivative(1.0) / (ha * ha),
-        b.eval_second_derivative(0.0) / (hb * hb),
-    );
-    let angle = match (
-        a.tangent_direction(true, 0.0),
-        b.tangent_direction(false, 0.0),
-    ) {
+    let (aa, ab) = (a2 / (ha * ha), b2 / (hb * hb));
+    // The derivative is the direction where it does not vanish: scaled only where its
+    // products with the other side could overflow or underflow.
+    let direction = |s: &Segment, d: DVec3, at_end: bool| match d.length_squared() {
+        l2 if (1e-150..=1e150).contains(&l2) => Some(d),
+        l2 if l2 > 0.0 => Some(d.normalize()),
+        _ => s.tangent_direction(at_end, 0.0),
+    };
+    let angle = match (direction(a, da_local, true), direction(b, db_local, false)) {
         (Some(u), Some(v)) => angle_between(u, v),
         _ => f64::NAN,
     };
     let c0 = gap <= tol.linear;
     let g1 = c0 && angle <= tol.angular;
-    let (sa, sb) = (da.length(), db.length());
-    let c1 = c0 && (da - db).length() <= tol.angular * sa.max(sb);
+    // Squared sizes where only a comparison or a ratio needs them (fewer square roots).
+    let (sa2, sb2) = (da.length_squared(), db.length_squared());
+    let c1 = c0 && (da - db).length_squared() <= tol.angular * tol.angular * sa2.max(sb2);
     let (ka, kb) = (curvature_vector(da, aa), curvature_vector(db, ab));
     let kdiff = (ka - kb).length();
     // Absolute floor: a curvature difference whose sagitta over the local segment length is
     // within the linear tolerance.
-    let local = da_local.length().min(db_local.length());
-    let k_floor = if local > 0.0 {
-        8.0 * tol.linear / (local * local)
+    let local2 = da_local.length_squared().min(db_local.length_squared());
+    let k_floor = if local2 > 0.0 {
+        8.0 * tol.linear / local2
     } else {
         0.0
     };
-    let g2 = g1 && kdiff <= tol.angular * ka.length().max(kb.length()) + k_floor;
+    let largest = |x: DVec3, y: DVec3| x.length_squared().max(y.length_squared()).sqrt();
+    let g2 = g1 && kdiff <= tol.angular * largest(ka, kb) + k_floor;
     let h = ha.min(hb);
     let a_floor = 2.0 * tol.linear / (h * h);
-    let c2 = c1 && (aa - ab).length() <= tol.angular * aa.length().max(ab.length()) + a_floor;
+    let c2 = c1 && (aa - ab).length() <= tol.angular * largest(aa, ab) + a_floor;
     let continuity = if g1 && c1 && g2 && c2 {
         Continuity::C2
     } else if g1 && c1 && g2 {
@@ -195,7 +198,7 @@ pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) ->
         position: (pa + pb) * 0.5,
         gap,
         angle_deg: angle.to_degrees(),
-        speed_ratio: sb / sa,
+        speed_ratio: (sb2 / sa2).sqrt(),
         curvature_difference: kdiff,
         continuity,
         c1,
@@ -204,27 +207,61 @@ pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) ->
     }
 }
 
+/// The point, first and second derivative of a segment at an end, in closed form for lines
+/// and Bezier curves (`n (P1 - P0)` and `n (n - 1) (P2 - 2 P1 + P0)` at the start, mirrored
+/// at the end), without the allocations of general evaluation; other segments evaluate.
+fn end_jet(s: &Segment, at_end: bool) -> (DVec3, DVec3, DVec3) {
+    let bezier = |p: &[DVec3]| {
+        let n = p.len() - 1;
+        let q = |i: usize| if at_end { p[n - i] } else { p[i] };
+        let nf = n as f64;
+        let d1 = (q(1) - q(0)) * if at_end { -nf } else { nf };
+        let d2 = if n >= 2 {
+            (q(2) - q(1) * 2.0 + q(0)) * (nf * (nf - 1.0))
+        } else {
+            DVec3::ZERO
+        };
+        (q(0), d1, d2)
+    };
+    match s {
+        Segment::Line(p) => bezier(p),
+        Segment::Bezier(b) if b.points().len() >= 2 => bezier(b.points()),
+        _ => {
+            let t = if at_end { 1.0 } else { 0.0 };
+            let p = if at_end { s.end() } else { s.start() };
+            (p, s.eval_derivative(t), s.eval_second_derivative(t))
+        }
+    }
+}
+
 /// Classifies every joint of a subpath, the closing joint of a closed one included, with
 /// derivatives taken with respect to the global parameter (the knots).
 pub fn analyze(sub: &Subpath, tol: &Tolerances) -> Vec<JointReport> {
-    sub.joints()
-        .enumerate()
-        .map(|(index, (i, j))| {
-            let r = classify(
-                &sub.segments[i],
-                sub.knot_interval(i),
-                &sub.segments[j],
-                sub.knot_interval(j),
-                tol,
-            );
-            JointReport {
-                index,
-                incoming: i,
-                outgoing: j,
-                ..r
-            }
-        })
-        .collect()
+    joint_reports(sub, tol).collect()
+}
+
+/// The reports of [`analyze`] one at a time, as they are computed: for callers that
+/// summarize or write them out and need not hold them all (a subpath of 10^6 joints has
+/// 88 MB of reports).
+pub fn joint_reports<'a>(
+    sub: &'a Subpath,
+    tol: &'a Tolerances,
+) -> impl Iterator<Item = JointReport> + 'a {
+    sub.joints().enumerate().map(move |(index, (i, j))| {
+        let r = classify(
+            &sub.segments[i],
+            sub.knot_interval(i),
+            &sub.segments[j],
+            sub.knot_interval(j),
+            tol,
+        );
+        JointReport {
+            index,
+            incoming: i,
+            outgoing: j,
+            ..r
+        }
+    })
 }
 
 /// Classifies the joints inside a B-spline: one report per interior breakpoint, between the

@@ -250,17 +250,6 @@ fn fail_after() -> Option<usize> {
     std::env::var("BATTEN_FAIL_WRITE_AFTER").ok()?.parse().ok()
 }
 
-/// Prints to standard output; a closed pipe (`batten inspect x | head`) ends quietly.
-pub fn print_stdout(text: &str) -> Result<(), CliError> {
-    let mut so = std::io::stdout().lock();
-    match so.write_all(text.as_bytes()).and_then(|_| so.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError::input("-", e.to_string()))
-        }
-        _ => Ok(()),
-    }
-}
-
 /// A pause between writing the temporary file and renaming it, for the interrupt test:
 /// `BATTEN_PAUSE_BEFORE_RENAME_MS=N`. Debug builds only, as [`fail_after`].
 fn pause_point() {
