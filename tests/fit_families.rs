@@ -14,9 +14,9 @@
 mod common;
 
 use batten::DVec3;
-use batten::fit::{End, FitOptions, fit, fit_cubic};
+use batten::fit::{End, FitOptions, fit, fit_cubic, noise};
 use common::deviations;
-use common::scan::{Scan, Shape, scan};
+use common::scan::{SIZE, Scan, Shape, scan};
 
 /// Noise standard deviations, as fractions of the shape's size.
 const SIGMAS: [f64; 3] = [0.0005, 0.002, 0.01];
@@ -36,7 +36,8 @@ struct Row {
     corners_true: usize,
     corners_ok: bool,
     worst: f64,
-    tolerance: f64,
+    /// The noise sigma `batten::fit::noise` measured, over the true one.
+    noise_ratio: f64,
 }
 
 fn options(sc: &Scan) -> FitOptions {
@@ -71,21 +72,24 @@ fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {
         corners_true: truth.len(),
         corners_ok,
         worst,
-        tolerance: sc.tolerance,
+        noise_ratio: noise(&sc.points, shape.closed()).map_or(f64::NAN, |n| n.sigma) / sc.sigma,
     }
 }
 
 /// Why a case may miss the floor, and how far: `None` when it must meet it.
-/// - Corners are a property of a shape at a tolerance: an ellipse whose ends curve with a
-///   radius under 1.5 tolerances, or a polygon whose sides are under 4 tolerances (the
-///   corner windows are three each side), is at that tolerance as much a shape with
-///   corners as one without; its corners are printed, not checked.
+/// - Corners are a property of a shape at its noise: an ellipse whose ends curve with a
+///   radius under four sigmas of the noise (the 20 x 5 ellipse at 1 %: radius 0.625,
+///   sigma 0.2, points strewn 0.8 about it) turns there as sharply as a corner over any
+///   window the noise allows; its corners are printed, not checked. Polygons are always
+///   checked: their corners must be found at every tolerance of the grid.
 /// - The S-curve at the tightest tolerance (1.3 x the noise of 0.05 %) takes 3 cubics
-///   where 2 can do: the greedy search ends the first piece where its joint tangent suits
-///   it, not where it suits the second. A weakness to fix, held at 3.
-fn shortfall(r: &Row, tol: f64) -> Shortfall {
+///   where 2 can do: the two arcs meet with a jump in curvature, where a joint window
+///   across it bends the joint's tangent, so the first piece ends short of the
+///   inflection (or past it) and the second cannot take in the rest. A weakness to fix,
+///   held at 3.
+fn shortfall(r: &Row) -> Shortfall {
     Shortfall {
-        corners: r.shape.min_radius() < 1.5 * tol || r.shape.min_side() < 4.0 * tol,
+        corners: r.shape.min_radius() < 4.0 * r.sigma * SIZE,
         count: (r.shape == Shape::SCurve && r.sigma == 0.0005 && r.factor == 1.3).then_some(3),
     }
 }
@@ -166,7 +170,7 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
             r.density,
             r.factor
         );
-        let allowed = shortfall(r, r.tolerance);
+        let allowed = shortfall(r);
         let over = r.count as f64 > 1.25 * min as f64;
         if over && allowed.count.is_none_or(|c| r.count > c) {
             failures.push(format!("{what}: {} segments, minimum {min}", r.count));
@@ -188,6 +192,17 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
                 r.corners_found, r.corners_true
             ));
         }
+        // The noise measured off the points is the generator's, within three standard
+        // errors of the estimate (the median of n exponential draws has a relative error
+        // of 2.9 / sqrt(n), its square root half that) and a tenth for the bias of
+        // neighbouring differences sharing points.
+        let bound = 0.1 + 3.0 * 1.44 / (r.points as f64).sqrt();
+        if (r.noise_ratio - 1.0).abs() > bound {
+            failures.push(format!(
+                "{what}: noise measured at {} of the true",
+                r.noise_ratio
+            ));
+        }
         // nearest() is accurate to about 1e-12 of the drawing.
         if r.worst > 1.0 + 1e-9 {
             failures.push(format!("{what}: a point at {} tolerances", r.worst));
@@ -197,17 +212,22 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
     println!();
     println!("{} cases, {shortfalls} listed shortfalls", rows.len());
     println!(
-        "| shape | known min | segments (worst) | segments (mean) | corners right | worst distance / tol |"
+        "| shape | known min | segments (worst) | segments (mean) | corners right | worst distance / tol | noise measured / true |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     for shape in Shape::ALL {
         let mine: Vec<&Row> = rows.iter().filter(|r| r.shape == shape).collect();
         let worst = mine.iter().map(|r| r.count).max().unwrap_or(0);
         let mean = mine.iter().map(|r| r.count as f64).sum::<f64>() / mine.len() as f64;
         let right = mine.iter().filter(|r| r.corners_ok).count();
         let dev = mine.iter().map(|r| r.worst).fold(0.0, f64::max);
+        let lo = mine
+            .iter()
+            .map(|r| r.noise_ratio)
+            .fold(f64::INFINITY, f64::min);
+        let hi = mine.iter().map(|r| r.noise_ratio).fold(0.0, f64::max);
         println!(
-            "| {} | {} | {} | {:.2} | {}/{} | {:.3} |",
+            "| {} | {} | {} | {:.2} | {}/{} | {:.3} | {lo:.2} to {hi:.2} |",
             shape.name(),
             shape.known_min(),
             worst,
@@ -313,6 +333,48 @@ fn counts_within_a_tenth_of_the_dynamic_programming_oracle() {
                     ));
                 }
             }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `FitOptions::noise_factor` (the CLI's `--fit auto`) on every family at 0.2 % noise and
+/// five points per sigma: the tolerance it sets lies in the grid's range (1.3 to 3 times
+/// the largest noise drawn), the count meets the floor, the corners are the shape's and
+/// every point is within the tolerance set.
+#[test]
+fn a_tolerance_from_the_measured_noise_fits_every_family() {
+    let mut failures = Vec::new();
+    for (k, shape) in Shape::ALL.into_iter().enumerate() {
+        let sc = scan(shape, 0.002, 5.0, 2.0, 500 + k as u64);
+        let opts = FitOptions::default()
+            .with_tolerance(0.0)
+            .with_noise_factor(Some(2.0))
+            .with_free_ends(true);
+        let f = fit(&sc.points, shape.closed(), &opts).unwrap();
+        let segs = &f.subpath().segments;
+        let worst = deviations(&sc.points, segs).into_iter().fold(0.0, f64::max);
+        let factor = f.tolerance / sc.max_noise;
+        println!(
+            "{}: tolerance {:.4} ({factor:.2} x the largest noise), {} segments (min {}), {} corners, worst {:.3} tol",
+            shape.name(),
+            f.tolerance,
+            segs.len(),
+            shape.known_min(),
+            f.corners.len(),
+            worst / f.tolerance
+        );
+        if !(1.3..=3.0).contains(&factor) {
+            failures.push(format!("{}: tolerance {factor} x the noise", shape.name()));
+        }
+        if segs.len() as f64 > 1.25 * shape.known_min() as f64 {
+            failures.push(format!("{}: {} segments", shape.name(), segs.len()));
+        }
+        if f.corners.len() != shape.corners().len() {
+            failures.push(format!("{}: {} corners", shape.name(), f.corners.len()));
+        }
+        if worst > f.tolerance * (1.0 + 1e-9) {
+            failures.push(format!("{}: a point at {worst}", shape.name()));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

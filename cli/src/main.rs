@@ -134,6 +134,25 @@ pub enum BasisArg {
 }
 
 /// A continuity level to enforce or require.
+/// `--fit`'s value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FitTol {
+    /// This tolerance.
+    Tol(f64),
+    /// Twice the largest noise measured off each polyline (`batten::fit::noise`).
+    Auto,
+}
+
+/// Reads `--fit`'s value: a number or `auto`.
+fn parse_fit(s: &str) -> Result<FitTol, String> {
+    if s.eq_ignore_ascii_case("auto") {
+        return Ok(FitTol::Auto);
+    }
+    s.parse::<f64>()
+        .map(FitTol::Tol)
+        .map_err(|e| format!("{e}: give a tolerance or `auto`"))
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum LevelArg {
     /// The ends meet.
@@ -178,9 +197,11 @@ pub struct ConvertArgs {
     /// Joints bending more than this (degrees) are intentional corners and kept.
     #[arg(long, default_value_t = 10.0, value_name = "DEG")]
     pub corner_angle: f64,
-    /// Fit polylines with smooth cubic Bezier splines within TOL.
-    #[arg(long, value_name = "TOL")]
-    pub fit: Option<f64>,
+    /// Fit polylines with smooth cubic Bezier splines within TOL, or with `auto` within
+    /// twice the largest noise measured off each polyline's points (for scans; a clean
+    /// polyline is fitted to the sagitta of its sampling).
+    #[arg(long, value_name = "TOL|auto", value_parser = parse_fit)]
+    pub fit: Option<FitTol>,
     /// For --fit: a polyline turning by more than this (degrees) has a corner there.
     #[arg(long, default_value_t = 45.0, value_name = "DEG")]
     pub fit_corner_angle: f64,

@@ -530,6 +530,61 @@ fn inspect_json_follows_its_schema() {
     assert_eq!(v["paths"][0]["kind"], "catmull-rom");
 }
 
+/// The distance from `q` to the subpath (its nearest point over all segments).
+fn distance_to(sub: &batten::path::Subpath, q: batten::DVec3) -> f64 {
+    sub.segments
+        .iter()
+        .map(|s| batten::measure::nearest(s, q).1)
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn fit_auto_sets_the_tolerance_from_the_noise() {
+    let d = scratch("fit-auto");
+    let out = d.join("auto.svg");
+    let o = ok(&[
+        "convert",
+        "formats/obj/noisy.obj",
+        "-o",
+        s(&out),
+        "--fit",
+        "auto",
+    ]);
+    // The report names the tolerance; noisy.obj carries noise of +-0.02 in each
+    // coordinate (formats/obj/README.md), so the largest is 0.028 and the tolerance lies
+    // above it and well under the quick start's 0.05 x 3.
+    let err = stderr(&o);
+    let tol: f64 = err
+        .split("(tolerance ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no tolerance in {err}"));
+    assert!((0.028..0.15).contains(&tol), "{tol}");
+    let input = sample("obj/noisy.obj");
+    let sub = read(&out).paths[0].subpaths[0].clone();
+    assert!(sub.segments.len() <= 5, "{} segments", sub.segments.len());
+    for q in input.paths[0].subpaths[0]
+        .segments
+        .iter()
+        .map(Segment::start)
+    {
+        let d = distance_to(&sub, q);
+        assert!(d <= tol * (1.0 + 1e-9), "{q}: {d}");
+    }
+    // Anything else than a number or `auto` is a usage error naming both.
+    let o = run(&[
+        "convert",
+        "formats/obj/noisy.obj",
+        "-o",
+        s(&out),
+        "--fit",
+        "autumn",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("`auto`"), "{}", stderr(&o));
+}
+
 #[test]
 fn fit_turns_a_noisy_polyline_into_a_smooth_spline() {
     let d = scratch("fit");
@@ -558,11 +613,7 @@ fn fit_turns_a_noisy_polyline_into_a_smooth_spline() {
         .iter()
         .map(Segment::start)
     {
-        let d = sub
-            .segments
-            .iter()
-            .map(|s| batten::measure::nearest(s, q).1)
-            .fold(f64::INFINITY, f64::min);
+        let d = distance_to(sub, q);
         assert!(d <= 0.05 + 1e-9, "{q}: {d}");
     }
     // G1: the fitted file passes the lint.

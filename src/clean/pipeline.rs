@@ -113,6 +113,9 @@ pub struct PipelineReport {
     pub simplify: Option<[usize; 2]>,
     /// The fit: polylines fitted, and the cubic segments they became.
     pub fit: Option<[usize; 2]>,
+    /// The smallest and largest tolerance the fits met, when they were set from the noise
+    /// ([`FitOptions::noise_factor`]).
+    pub fit_tolerance: Option<[f64; 2]>,
     /// The enforcement.
     pub enforce: Option<EnforceSummary>,
     /// The flattening: subpaths flattened.
@@ -175,6 +178,7 @@ impl Pipeline {
         }
         if let Some(opts) = &self.fit {
             let (mut fitted, mut segs) = (0, 0);
+            let mut tols = [f64::INFINITY, 0.0f64];
             for p in &mut doc.paths {
                 let mut changed = false;
                 for s in &mut p.subpaths {
@@ -182,6 +186,7 @@ impl Pipeline {
                         if let Ok(f) = fit(&pts, s.closed, opts) {
                             let sub = f.subpath();
                             segs += sub.segments.len();
+                            tols = [tols[0].min(f.tolerance), tols[1].max(f.tolerance)];
                             *s = sub;
                             fitted += 1;
                             changed = true;
@@ -193,6 +198,9 @@ impl Pipeline {
                 }
             }
             report.fit = Some([fitted, segs]);
+            if opts.noise_factor.is_some() && fitted > 0 {
+                report.fit_tolerance = Some(tols);
+            }
         }
         if let Some(step) = &self.enforce {
             report.enforce = Some(enforce_document(doc, step)?);
@@ -299,7 +307,15 @@ impl PipelineReport {
             out.push(format!("simplify: {before} -> {after} segments"));
         }
         if let Some([fitted, segs]) = self.fit {
-            out.push(format!("fit: {fitted} polylines -> {segs} cubic segments"));
+            let mut line = format!("fit: {fitted} polylines -> {segs} cubic segments");
+            if let Some([lo, hi]) = self.fit_tolerance {
+                if lo == hi {
+                    line += &format!(" (tolerance {lo:.3e} from the noise)");
+                } else {
+                    line += &format!(" (tolerances {lo:.3e} to {hi:.3e} from the noise)");
+                }
+            }
+            out.push(line);
         }
         if let Some(e) = &self.enforce {
             let (worst, at) =

@@ -5,14 +5,18 @@
 //! - **Arc length that ignores noise** (`shape`): the parameter of every point is its
 //!   position along the polyline of the centroids of groups of points a tolerance long,
 //!   not along the polyline itself, whose length on a dense scan is mostly noise.
-//! - **Corners at the scale of the tolerance** (`shape`): directions are compared over
-//!   windows of three tolerances either side of a point, each the difference of two
-//!   centroids, so no single noisy point decides; a corner must turn by more than
+//! - **Corners at the scale of the tolerance, or of the noise where that is finer**
+//!   (`shape`): directions are compared over windows either side of a point, each the
+//!   difference of two centroids, so no single noisy point decides. The window is three
+//!   tolerances, or sixteen sigmas of the noise where that is shorter (never under one
+//!   tolerance); the noise is measured off the points' second differences. A tolerance set
+//!   well above the noise thus keeps the corners that the noise leaves sharp (a hexagon
+//!   whose sides are under four tolerances). A corner must turn by more than
 //!   [`FitOptions::corner_angle_deg`] over one window and over two, and the turn must be
 //!   concentrated at the point (the turn over one window at least 3/4 of the turn over
 //!   two), which a bend of a radius above the windows is not. A bend whose radius is below
-//!   about 1.5 tolerances is, at that tolerance, as much a corner as a bend (the families
-//!   test lists where that shows).
+//!   the noise (a few sigmas) turns as sharply as a corner over every window the noise
+//!   allows, and is one (the families test lists where that shows).
 //! - **One cubic per piece** ([`fit_cubic`]): least squares for the free control points,
 //!   Newton reparameterization of every point, and acceptance by each point's distance to
 //!   its nearest point on the curve, not to the curve at its first parameter.
@@ -56,20 +60,28 @@ pub struct FitOptions {
     /// The largest distance allowed between an input point and the output curve.
     pub tolerance: f64,
     /// A point where the polyline turns by more than this many degrees, measured over
-    /// windows of three tolerances either side (see the module docs), is a corner: the
-    /// curve turns there without tangent continuity. Default 45.
+    /// windows of three tolerances either side (or sixteen sigmas of the noise, where
+    /// that is shorter: see the module docs), is a corner: the curve turns there without
+    /// tangent continuity. Default 45.
     pub corner_angle_deg: f64,
     /// Fit the end points of an open input and the positions of its corners instead of
     /// keeping them at input points. Default `false`: the output starts, ends and turns at
     /// input points, so a drawing stays connected. Set it for scans, where each point
     /// carries noise: a curve pinned at one noisy point deviates by that noise beside it.
     pub free_ends: bool,
+    /// Set the tolerance of each polyline from its noise: `factor` times the largest noise
+    /// [`noise`] measures off its points, or `tolerance` where that is larger (a floor for
+    /// clean input, whose measured noise is the sagitta of its sampling). 2 suits scans
+    /// (the CLI's `--fit auto`); the tolerance used is [`Fit::tolerance`]. Default `None`:
+    /// `tolerance` as given.
+    pub noise_factor: Option<f64>,
 }
 
 crate::options::setters!(FitOptions {
     with_tolerance => tolerance: f64,
     with_corner_angle_deg => corner_angle_deg: f64,
     with_free_ends => free_ends: bool,
+    with_noise_factor => noise_factor: Option<f64>,
 });
 
 impl Default for FitOptions {
@@ -78,6 +90,7 @@ impl Default for FitOptions {
             tolerance: 1e-3,
             corner_angle_deg: 45.0,
             free_ends: false,
+            noise_factor: None,
         }
     }
 }
@@ -96,6 +109,9 @@ pub struct Fit<V = DVec3> {
     pub max_error: f64,
     /// Indices (into the input) of the points kept as corners.
     pub corners: Vec<usize>,
+    /// The tolerance the fit met: [`FitOptions::tolerance`], or the one set from the
+    /// noise with [`FitOptions::noise_factor`].
+    pub tolerance: f64,
 }
 
 impl<V: Vector> Fit<V> {
@@ -144,6 +160,11 @@ pub enum FitError {
     BadTolerance(f64),
     /// The points have more than three coordinates.
     TooManyDimensions(usize),
+    /// [`FitOptions::noise_factor`] is not positive and finite.
+    BadNoiseFactor(f64),
+    /// A tolerance was to be set from the noise, but the points show none (fewer than
+    /// five, or points on a line at equal steps) and no tolerance was given.
+    NoNoise,
 }
 
 impl core::fmt::Display for FitError {
@@ -155,6 +176,14 @@ impl core::fmt::Display for FitError {
             FitError::TooManyDimensions(d) => {
                 write!(f, "fitting takes points of 1 to 3 coordinates, not {d}")
             }
+            FitError::BadNoiseFactor(k) => {
+                write!(f, "noise factor {k} is not positive and finite")
+            }
+            FitError::NoNoise => write!(
+                f,
+                "the points show no noise to set a tolerance from (fewer than five, or \
+                 exactly on a line): give a tolerance"
+            ),
         }
     }
 }
@@ -165,15 +194,25 @@ impl std::error::Error for FitError {}
 /// `closed`, the chain returns to the first point, smoothly unless it is a corner. The
 /// points have one to three coordinates (`f64`, `DVec2`, `DVec3`).
 pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<Fit<V>, FitError> {
-    let tol = opts.tolerance;
-    if !(tol > 0.0 && tol.is_finite()) {
-        return Err(FitError::BadTolerance(tol));
-    }
     if V::DIM > 3 {
         return Err(FitError::TooManyDimensions(V::DIM));
     }
     if let Some(index) = points.iter().position(|p| !p.is_finite_vec()) {
         return Err(FitError::NonFinite { index });
+    }
+    let mut tol = opts.tolerance;
+    if let Some(factor) = opts.noise_factor {
+        if !(factor > 0.0 && factor.is_finite()) {
+            return Err(FitError::BadNoiseFactor(factor));
+        }
+        let measured = noise(points, closed).map_or(0.0, |n| factor * n.largest);
+        if !(measured > 0.0 || tol > 0.0) {
+            return Err(FitError::NoNoise);
+        }
+        tol = tol.max(measured);
+    }
+    if !(tol > 0.0 && tol.is_finite()) {
+        return Err(FitError::BadTolerance(tol));
     }
     // Drop exactly repeated points, remembering where each kept point came from.
     let mut pts: Vec<V> = Vec::with_capacity(points.len() + 1);
@@ -206,8 +245,14 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
     }
     let s = shape::robust_arclength(&ring, tol);
     let total = s[s.len() - 1];
-    // Corners need windows above the noise: none on a loop too short to hold four of them.
-    let window = CORNER_WINDOW * tol;
+    // Corners need windows above the noise: three tolerances, or sixteen sigmas of the noise
+    // measured off the points where that is less (a tolerance set well above the noise
+    // would otherwise blur corners the noise leaves sharp), never under one tolerance.
+    // None on a loop too short to hold four windows.
+    let sigma = shape::noise_sigma(&pts, closed);
+    let window = sigma.map_or(CORNER_WINDOW * tol, |sigma| {
+        (NOISE_WINDOW * sigma).clamp(tol, CORNER_WINDOW * tol)
+    });
     let corners = if closed && 4.0 * window > total {
         Vec::new()
     } else {
@@ -308,6 +353,48 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
         closed,
         max_error,
         corners,
+        tolerance: tol,
+    })
+}
+
+/// The noise of a scan, measured off its points: what [`noise`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Noise {
+    /// The standard deviation of each coordinate's noise (for noise in a plane).
+    pub sigma: f64,
+    /// The largest distance by which noise of that deviation moves one of this many points,
+    /// as expected: `sigma * sqrt(2 ln n)` (the mode of the largest of `n` draws of a
+    /// Rayleigh distribution), the quantity a tolerance must exceed.
+    pub largest: f64,
+}
+
+/// Estimates the noise of the points from their second differences (see the module docs
+/// of `fit` for what it assumes): independent noise in each point, on a curve sampled
+/// densely enough that its own bending between neighbouring points is below the noise.
+/// On a clean polyline the result is its sagitta, on a sparse one the size of its turns:
+/// it is a scale of noise only on scans. `None` for fewer than five points, or points
+/// that are not finite.
+///
+/// `2.0 * largest` is a tolerance [`fit`] meets with the fewest segments on such scans
+/// (the CLI's `--fit auto`). The estimate's relative error is about `1.4 / sqrt(n)`; the
+/// families test holds it within three times that, plus a tenth, on every generated
+/// family, noise and density (it measured 0.82 to 1.29 of the true sigma, the extremes on
+/// the shortest scans). Noise that is not Gaussian is read as if it were: uniform noise
+/// of half-width `a` has `sigma = a / sqrt(3)`, and its largest is overestimated.
+pub fn noise<V: Vector>(points: &[V], closed: bool) -> Option<Noise> {
+    if points.iter().any(|p| !p.is_finite_vec()) {
+        return None;
+    }
+    let mut pts: Vec<V> = points.to_vec();
+    pts.dedup();
+    if closed && pts.len() > 1 && pts[0] == pts[pts.len() - 1] {
+        pts.pop();
+    }
+    let sigma = shape::noise_sigma(&pts, closed)?;
+    let n = pts.len() as f64;
+    Some(Noise {
+        sigma,
+        largest: sigma * (2.0 * n.ln()).sqrt(),
     })
 }
 
@@ -332,6 +419,13 @@ fn straight<V: Vector>(c: &[V; 4]) -> bool {
 /// The corner window, in tolerances: directions are measured over this length either side
 /// of a point (and twice it, to tell a corner from a bend).
 const CORNER_WINDOW: f64 = 3.0;
+/// The corner window, in sigmas of the noise, where that is under [`CORNER_WINDOW`]
+/// tolerances. Each half window spans eight sigmas (eight points on the sparsest scans,
+/// one point per sigma), so its direction wavers by a few degrees, far below the default
+/// corner angle; a bend must have a radius of a few windows to turn less than a corner
+/// over both windows (the families test: twelve sigmas let the 20 x 5 ellipse's ends,
+/// of radius sixteen sigmas at 0.2 % noise, pass for corners).
+const NOISE_WINDOW: f64 = 16.0;
 
 /// The points of a run between corners, `a..=b`, and the points its joint windows may
 /// use, `wa..=wb` (beyond the run only around the seam of a closed curve).

@@ -179,6 +179,13 @@ pub(super) fn corners<V: Vector>(
                 }
             }
         }
+        if std::env::var("BATTEN_DBG").is_ok() && turn[0] > angle {
+            eprintln!(
+                "cand {i} w {w} turn {:?} arc {}",
+                turn.map(f64::to_degrees),
+                arc(i)
+            );
+        }
         if ok && turn[0] > angle && turn[1] > angle && turn[0] >= 0.75 * turn[1] {
             cands.push((i, turn[0], joint));
         }
@@ -231,4 +238,32 @@ fn meet<V: Vector>(p: V, a: V, q: V, b: V) -> Option<V> {
     let s = (r.dot(a) - c * r.dot(b)) / den;
     let t = (c * r.dot(a) - r.dot(b)) / den;
     Some((p + a * s).lerp_to(q + b * t, 0.5))
+}
+
+/// The standard deviation of the noise of each coordinate of the points, estimated from
+/// their second differences `d = p[i-1] - 2 p[i] + p[i+1]`.
+///
+/// Independent noise of deviation `sigma` in each coordinate gives each coordinate of `d`
+/// a variance of `6 sigma^2`, while a smooth curve sampled with spacing `h` adds only about
+/// `h^2 / r` (radius `r`), which on a scan dense enough to fit is far below the noise. For
+/// noise in a plane, `|d|^2 / (6 sigma^2)` is chi-squared with two degrees of freedom,
+/// whose median is `2 ln 2`; the median (not the mean) of `|d|^2` makes the estimate blind
+/// to the few points at corners. On a clean polyline the estimate is its sagitta, and on a
+/// sparse polygon the size of its turns: both large, so they leave the corner windows at
+/// their tolerance-based width. Fewer than five points give `None`.
+pub(super) fn noise_sigma<V: Vector>(pts: &[V], closed: bool) -> Option<f64> {
+    let n = pts.len();
+    if n < 5 {
+        return None;
+    }
+    let second = |a: V, b: V, c: V| (a + c - b * 2.0).length_squared();
+    let mut d: Vec<f64> = pts.windows(3).map(|w| second(w[0], w[1], w[2])).collect();
+    if closed {
+        d.push(second(pts[n - 2], pts[n - 1], pts[0]));
+        d.push(second(pts[n - 1], pts[0], pts[1]));
+    }
+    let mid = d.len() / 2;
+    let (_, median, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
+    let sigma = (*median / (6.0 * 2.0 * core::f64::consts::LN_2)).sqrt();
+    sigma.is_finite().then_some(sigma)
 }

@@ -1,7 +1,7 @@
 //! `batten convert`: read, clean up (snap, simplify, fit, enforce, flatten, fill), write.
 
 use super::{CliError, display, format_of, level_of, progress, read_input, write_output};
-use crate::{BasisArg, ConvertArgs, DxfVersionArg};
+use crate::{BasisArg, ConvertArgs, DxfVersionArg, FitTol};
 use batten::clean::{EnforceStep, Pipeline};
 use batten::continuity::EnforceOptions;
 use batten::fit::FitOptions;
@@ -12,7 +12,13 @@ use std::process::ExitCode;
 
 pub fn run(a: &ConvertArgs) -> Result<ExitCode, CliError> {
     for (name, v) in [
-        ("--fit", a.fit),
+        (
+            "--fit",
+            a.fit.and_then(|f| match f {
+                FitTol::Tol(t) => Some(t),
+                FitTol::Auto => None,
+            }),
+        ),
         ("--simplify", a.simplify),
         ("--flatten", a.flatten),
         ("--snap", a.snap),
@@ -217,15 +223,22 @@ struct Converted {
     unenforced: Vec<String>,
 }
 
+/// `--fit auto`: the tolerance in multiples of the largest noise measured.
+const AUTO_NOISE_FACTOR: f64 = 2.0;
+
 /// The clean-up steps of the arguments as the library's pipeline.
 fn pipeline(a: &ConvertArgs) -> Pipeline {
     Pipeline::default()
         .with_snap(a.snap)
         .with_simplify(a.simplify)
-        .with_fit(a.fit.map(|tolerance| {
-            FitOptions::default()
-                .with_tolerance(tolerance)
-                .with_corner_angle_deg(a.fit_corner_angle)
+        .with_fit(a.fit.map(|f| {
+            let o = match f {
+                FitTol::Tol(t) => FitOptions::default().with_tolerance(t),
+                FitTol::Auto => FitOptions::default()
+                    .with_tolerance(0.0)
+                    .with_noise_factor(Some(AUTO_NOISE_FACTOR)),
+            };
+            o.with_corner_angle_deg(a.fit_corner_angle)
                 .with_free_ends(a.fit_free_ends)
         }))
         .with_enforce(a.enforce.map(|level| {
