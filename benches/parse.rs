@@ -1,5 +1,6 @@
 //! Parsing throughput: OBJ `v` and `curv` lines beside tobj, SVG path data beside svgtypes
-//! and kurbo, and DXF beside the `dxf` crate, on the same input.
+//! and kurbo (every parser storing its segments in a `Vec`), and DXF beside the `dxf` crate,
+//! on the same input.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -139,16 +140,19 @@ fn svg(c: &mut Criterion) {
     });
     group.bench_function("svgtypes PathParser", |b| {
         b.iter(|| {
+            // Stored, as batten's and kurbo's are.
             svgtypes::PathParser::from(black_box(d.as_str()))
-                .filter(|s| s.is_ok())
-                .count()
+                .filter_map(Result::ok)
+                .collect::<Vec<_>>()
+                .len()
         })
     });
     group.bench_function("svgtypes SimplifyingPathParser", |b| {
         b.iter(|| {
             svgtypes::SimplifyingPathParser::from(black_box(d.as_str()))
-                .filter(|s| s.is_ok())
-                .count()
+                .filter_map(Result::ok)
+                .collect::<Vec<_>>()
+                .len()
         })
     });
     group.bench_function("kurbo BezPath::from_svg", |b| {
