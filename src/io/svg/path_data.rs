@@ -192,10 +192,12 @@ impl<'a> Scanner<'a> {
     }
 
     /// A number by the grammar, built while scanning and without allocation. The result is
-    /// the correctly rounded f64: where the decimal mantissa has at most 15 digits and the
-    /// power of ten is at most 22 in size, one multiplication or division of two exact
-    /// doubles gives it (Clinger's fast path, "How to read floating point numbers
-    /// accurately", PLDI 1990); otherwise the scanned text goes to `str::parse`.
+    /// the correctly rounded f64: where the decimal mantissa has at most 19 digits (leading
+    /// zeros included) and is below 2^53, and the power of ten is at most 22 in size, one
+    /// multiplication or division of two exact doubles gives it (Clinger's fast path, "How
+    /// to read floating point numbers accurately", PLDI 1990); otherwise the scanned text
+    /// goes to `str::parse`. The digit loops do one multiply-add per digit and nothing
+    /// else: a mantissa of more than 19 digits may wrap, and is then never used.
     pub(crate) fn number(&mut self) -> Result<f64, PathError> {
         const POW10: [f64; 23] = [
             1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
@@ -207,53 +209,41 @@ impl<'a> Scanner<'a> {
             kind,
         };
         let s = self.s;
-        let mut i = self.pos;
-        let negative = s.get(i) == Some(&b'-');
-        if matches!(s.get(i), Some(b'+' | b'-')) {
+        let mut i = start;
+        let sign = s.get(i).copied();
+        let negative = sign == Some(b'-');
+        if matches!(sign, Some(b'+' | b'-')) {
             i += 1;
         }
-        let mut mantissa: u64 = 0;
-        let mut sig = 0u32; // significant digits taken into the mantissa
-        let mut exp10: i32 = 0;
-        let mut exact = true;
-        let int_start = i;
-        while let Some(&c @ b'0'..=b'9') = s.get(i) {
-            if mantissa == 0 && c == b'0' {
-                // leading zeros carry nothing
-            } else if sig < 19 {
-                mantissa = mantissa * 10 + (c - b'0') as u64;
-                sig += 1;
-            } else {
-                exp10 += 1;
-                exact = false;
-            }
-            i += 1;
-        }
-        let mut digits = i - int_start;
-        if s.get(i) == Some(&b'.') {
-            let frac = i + 1;
-            let mut j = frac;
-            while let Some(&c @ b'0'..=b'9') = s.get(j) {
-                if mantissa == 0 && c == b'0' {
-                    exp10 -= 1;
-                } else if sig < 19 {
-                    mantissa = mantissa * 10 + (c - b'0') as u64;
-                    sig += 1;
-                    exp10 -= 1;
-                } else {
-                    exact = false;
+        // The digits from `i` into the mantissa `m`: where they end.
+        let digits = |mut i: usize, m: &mut u64| {
+            while let Some(&c) = s.get(i) {
+                let d = c.wrapping_sub(b'0');
+                if d > 9 {
+                    break;
                 }
-                j += 1;
+                *m = m.wrapping_mul(10).wrapping_add(d as u64);
+                i += 1;
             }
+            i
+        };
+        let mut m: u64 = 0;
+        let int_end = digits(i, &mut m);
+        let int_digits = int_end - i;
+        i = int_end;
+        let mut frac_digits = 0;
+        if s.get(i) == Some(&b'.') {
+            let frac_end = digits(i + 1, &mut m);
+            frac_digits = frac_end - (i + 1);
             // "1." is a number; "." alone is not.
-            if digits > 0 || j > frac {
-                digits += j - frac;
-                i = j;
+            if int_digits > 0 || frac_digits > 0 {
+                i = frac_end;
             }
         }
-        if digits == 0 {
+        if int_digits + frac_digits == 0 {
             return Err(err(PathErrorKind::ExpectedNumber));
         }
+        let mut exp10 = -(frac_digits.min(i32::MAX as usize) as i32);
         if matches!(s.get(i), Some(b'e' | b'E')) {
             let mut j = i + 1;
             let neg_exp = s.get(j) == Some(&b'-');
@@ -272,16 +262,15 @@ impl<'a> Scanner<'a> {
                 i = j;
             }
         }
-        let x = if exact && mantissa < (1u64 << 53) && sig <= 15 && exp10.unsigned_abs() <= 22 {
-            let m = mantissa as f64;
+        let x = if int_digits + frac_digits <= 19 && m < (1u64 << 53) && exp10.unsigned_abs() <= 22
+        {
+            let m = m as f64;
             let v = if exp10 >= 0 {
                 m * POW10[exp10 as usize]
             } else {
                 m / POW10[(-exp10) as usize]
             };
             if negative { -v } else { v }
-        } else if mantissa == 0 && exact {
-            if negative { -0.0 } else { 0.0 }
         } else {
             self.text[start..i]
                 .parse()
@@ -356,7 +345,10 @@ fn parse_into(d: &str, out: &mut Vec<RawSegment>) -> Result<(), PathError> {
             return Ok(());
         };
         if b.is_ascii_alphabetic() {
-            if !b"MmLlHhVvCcSsQqTtAaZz".contains(&b) {
+            if !matches!(
+                b.to_ascii_uppercase(),
+                b'M' | b'L' | b'H' | b'V' | b'C' | b'S' | b'Q' | b'T' | b'A' | b'Z'
+            ) {
                 return Err(PathError {
                     offset: sc.pos,
                     kind: PathErrorKind::UnexpectedChar(b as char),
