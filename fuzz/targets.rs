@@ -187,6 +187,25 @@ fn dxf_back(paths: &[Path], frame: &batten::io::Frame) {
     }
 }
 
+/// Writes the paths as GLB; what is written must read back strictly, with the same
+/// segments' ends up to f32 where nothing was approximated (lines and Beziers up to cubic).
+fn gltf_back(paths: &[Path], frame: &batten::io::Frame) {
+    let opts = gltf::WriteOptions::default().with_tolerance((scale(paths) * 1e-6).max(1e-3));
+    let Ok(out) = gltf::write(paths, frame, &opts) else {
+        return;
+    };
+    let back = gltf::read(&out.main, &gltf::ReadOptions::default().with_strict(true))
+        .unwrap_or_else(|e| panic!("batten cannot read its own GLB: {e}"));
+    let exact = paths.iter().flat_map(|p| p.segments()).all(|s| match s {
+        Segment::Line(_) => true,
+        Segment::Bezier(b) => b.degree() <= 3,
+        _ => false,
+    });
+    if exact && frame.is_model() {
+        same_shape(paths, &back.paths, 1e-6, "glb");
+    }
+}
+
 pub fn roundtrip(data: &[u8]) {
     let d = String::from_utf8_lossy(data);
     let (raw, _) = svg::path_data::parse_raw(&d);
@@ -205,6 +224,7 @@ pub fn roundtrip(data: &[u8]) {
             same_shape(&paths, &back.paths, 1e-9, "svg");
         }
         dxf_back(&paths, &svg::user_space());
+        gltf_back(&paths, &batten::io::Frame::default());
     }
     if let Ok(doc) = obj::read_bytes(data) {
         let opts = obj::WriteOptions::default().with_curve_type(obj::CurveType::Source);
@@ -212,6 +232,7 @@ pub fn roundtrip(data: &[u8]) {
             let back = obj::read(&text)
                 .unwrap_or_else(|e| panic!("batten cannot read its own OBJ: {e}\n{text}"));
             same_shape(&doc.paths, &back.paths, 1e-6, "obj");
+            gltf_back(&doc.paths, &doc.frame);
             // B-splines come back as they were read: degree, knots, weights, points.
             for (a, b) in doc
                 .paths

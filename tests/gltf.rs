@@ -864,3 +864,45 @@ fn a_kernel_error_keeps_its_source() {
         "{err}"
     );
 }
+
+/// Subpaths keep their order when a curve (an animated node) comes before a polyline (a
+/// line primitive, written in the path's mesh after the path's nodes): both record their
+/// subpath index. Found by the roundtrip fuzzer (fuzz/regressions/roundtrip).
+#[test]
+fn a_curve_then_a_polyline_come_back_in_order() {
+    let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+    let curve = Subpath::new(
+        vec![Segment::Bezier(
+            Bezier::new(vec![p(0.0, 0.0), p(1.0, 1.0), p(2.0, 0.0)]).unwrap(),
+        )],
+        false,
+    );
+    let lines = Subpath::new(
+        vec![
+            Segment::Line([p(5.0, 0.0), p(6.0, 1.0)]),
+            Segment::Line([p(6.0, 1.0), p(7.0, 0.0)]),
+        ],
+        false,
+    );
+    let path = Path::new(vec![curve.clone(), lines.clone(), curve.clone()]);
+    for layout in [Layout::Binary, Layout::Embedded] {
+        let out = gltf::write(
+            std::slice::from_ref(&path),
+            &batten::io::Frame::default(),
+            &WriteOptions::default().with_layout(layout.clone()),
+        )
+        .unwrap();
+        let back = gltf::read(&out.main, &ReadOptions::default().with_strict(true)).unwrap();
+        assert_eq!(back.paths.len(), 1, "{layout:?}");
+        let subs = &back.paths[0].subpaths;
+        assert_eq!(subs.len(), 3, "{layout:?}");
+        assert_eq!(subs[1].segments, lines.segments, "{layout:?}");
+        for k in [0, 2] {
+            let (a, b) = (&subs[k].segments[0], &curve.segments[0]);
+            assert!(
+                (a.start() - b.start()).length() < 1e-6 && (a.end() - b.end()).length() < 1e-6,
+                "{layout:?}: subpath {k}"
+            );
+        }
+    }
+}

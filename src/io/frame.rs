@@ -257,6 +257,18 @@ impl Frame {
         }
     }
 
+    /// The map from the paths' coordinates to the model frame scaled to `unit` (z scaled
+    /// too), or `None` when it is the identity: what [`Frame::paths_in`] applies, for a
+    /// writer that maps one path at a time.
+    pub(crate) fn map_to(&self, unit: Unit) -> Option<DAffine3> {
+        let k = self.unit.factor_to(unit);
+        if k == 1.0 && self.to_model == DAffine2::IDENTITY {
+            return None;
+        }
+        let m = DAffine2::from_scale(DVec2::splat(k)) * self.to_model;
+        Some(to_3d_scaled(m, k))
+    }
+
     /// The paths in the model frame scaled to `unit` (borrowed when nothing changes), and
     /// the page in that unit.
     pub fn paths_in<'a>(

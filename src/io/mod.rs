@@ -414,29 +414,47 @@ crate::options::setters!(WriteOptions {
 /// writer gave. Each writer maps the paths from the document's frame to its format's: SVG
 /// y down (the file's own coordinates when the document came from SVG), OBJ the model
 /// frame, glTF the model frame in metres.
-#[allow(unreachable_code)] // built without any format, every arm returns an error
 pub fn write_bytes(
     doc: &Document,
     format: Format,
     opts: &WriteOptions,
 ) -> Result<(Vec<u8>, Vec<Warning>), Error> {
+    let (parts, warnings) = write_parts(doc, format, opts)?;
+    let bytes = if parts.len() == 1 {
+        parts.into_iter().next().unwrap_or_default()
+    } else {
+        parts.concat()
+    };
+    Ok((bytes, warnings))
+}
+
+/// [`write_bytes`] as consecutive parts: concatenated, they are its bytes. glTF's writer
+/// gives its JSON arrays and binary data in the blocks it wrote them in, so that a caller
+/// that writes them one after another to a file or a stream never holds a second copy of a
+/// large file; the other formats give one part.
+#[allow(unreachable_code)] // built without any format, every arm returns an error
+pub fn write_parts(
+    doc: &Document,
+    format: Format,
+    opts: &WriteOptions,
+) -> Result<(Vec<Vec<u8>>, Vec<Warning>), Error> {
     let (paths, frame) = (&doc.paths[..], &doc.frame);
     #[allow(unreachable_patterns)]
     Ok(match format {
         #[cfg(feature = "svg")]
         Format::Svg => {
             let (text, warnings) = svg::to_string(paths, frame, &opts.svg)?;
-            (text.into_bytes(), warnings)
+            (vec![text.into_bytes()], warnings)
         }
         #[cfg(feature = "obj")]
         Format::Obj => (
-            obj::to_string(paths, frame, &opts.obj)?.into_bytes(),
+            vec![obj::to_string(paths, frame, &opts.obj)?.into_bytes()],
             Vec::new(),
         ),
         #[cfg(feature = "dxf")]
         Format::Dxf => {
             let (text, warnings) = dxf::to_string(paths, frame, &opts.dxf)?;
-            (text.into_bytes(), warnings)
+            (vec![text.into_bytes()], warnings)
         }
         #[cfg(feature = "gltf")]
         Format::Gltf | Format::Glb => {
@@ -446,10 +464,8 @@ pub fn write_bytes(
             } else {
                 gltf::Layout::Embedded
             };
-            {
-                let out = gltf::write(paths, frame, &o)?;
-                (out.main, out.warnings)
-            }
+            let out = gltf::write_parts(paths, frame, &o)?;
+            (out.parts, out.warnings)
         }
         _ => {
             let _ = (paths, frame, opts);
@@ -474,8 +490,12 @@ pub fn write_file(
             path.display()
         ),
     })?;
-    let (bytes, warnings) = write_bytes(doc, format, opts)?;
-    write_atomic(path, |f, _| std::io::Write::write_all(f, &bytes))?;
+    let (parts, warnings) = write_parts(doc, format, opts)?;
+    write_atomic(path, |f, _| {
+        parts
+            .iter()
+            .try_for_each(|p| std::io::Write::write_all(f, p))
+    })?;
     Ok(warnings)
 }
 

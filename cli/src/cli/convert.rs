@@ -188,9 +188,9 @@ fn convert_one(
         DxfVersionArg::R2000 => io::dxf::Version::R2000,
     };
     opts.dxf.tolerance = a.tolerance;
-    let (bytes, warnings) =
-        io::write_bytes(&doc, to, &opts).map_err(|e| CliError::from_io(&display(out), &e))?;
-    write_output(out, &bytes, &a.inputs, a.force)?;
+    let (parts, warnings) =
+        io::write_parts(&doc, to, &opts).map_err(|e| CliError::from_io(&display(out), &e))?;
+    write_output(out, &parts, &a.inputs, a.force)?;
     for w in doc.warnings.iter().chain(&warnings) {
         notes.push(format!("warning: {w}"));
     }

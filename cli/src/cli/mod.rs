@@ -191,21 +191,22 @@ fn pending(add: Option<&Path>, remove: Option<&Path>) {
     }
 }
 
-/// Writes `bytes` to `out` atomically: into a temporary file beside it, flushed to disk,
+/// Writes `parts`, one after another, to `out` atomically: into a temporary file beside it, flushed to disk,
 /// then renamed over `out`. An existing `out` is replaced only once the new file is
 /// complete; on failure the temporary file is removed and `out` is left as it was. `-`
 /// writes to standard output. Refuses to write over an input unless `force`.
 pub fn write_output(
     out: &Path,
-    bytes: &[u8],
+    parts: &[Vec<u8>],
     inputs: &[PathBuf],
     force: bool,
 ) -> Result<(), CliError> {
     let name = display(out);
     if out == Path::new("-") {
         let mut so = std::io::stdout().lock();
-        return so
-            .write_all(bytes)
+        return parts
+            .iter()
+            .try_for_each(|p| so.write_all(p))
             .and_then(|_| so.flush())
             .map_err(|e| CliError::input("-", e.to_string()));
     }
@@ -225,12 +226,21 @@ pub fn write_output(
         registered = Some(tmp.to_path_buf());
         match fail_after() {
             Some(n) => {
-                f.write_all(&bytes[..n.min(bytes.len())])?;
+                let mut left = n;
+                for p in parts {
+                    let k = left.min(p.len());
+                    f.write_all(&p[..k])?;
+                    left -= k;
+                }
                 return Err(std::io::Error::other(format!(
                     "injected failure after {n} bytes"
                 )));
             }
-            None => f.write_all(bytes)?,
+            None => {
+                for p in parts {
+                    f.write_all(p)?;
+                }
+            }
         }
         pause_point();
         Ok(())

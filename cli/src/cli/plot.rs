@@ -30,7 +30,7 @@ pub fn run(a: &PlotArgs) -> Result<ExitCode, CliError> {
     };
     let mut inputs = vec![a.input.clone()];
     inputs.extend(a.compare.clone());
-    write_output(&a.output, &bytes, &inputs, a.force)?;
+    write_output(&a.output, &[bytes], &inputs, a.force)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -10,7 +10,7 @@ use crate::io::Error;
 
 const MAGIC: &[u8; 4] = b"glTF";
 const JSON: &[u8; 4] = b"JSON";
-const BIN: &[u8; 4] = b"BIN\0";
+pub(crate) const BIN: &[u8; 4] = b"BIN\0";
 
 fn invalid(message: String) -> Error {
     Error::Invalid {
@@ -96,31 +96,32 @@ pub(crate) fn split(data: &[u8]) -> Result<(&[u8], Option<&[u8]>), Error> {
     Ok((json, bin))
 }
 
-/// Frames JSON text and a binary buffer as GLB: the JSON padded with spaces and the
-/// buffer with zeros to 4-byte boundaries.
-pub(crate) fn join(json: &[u8], bin: Option<&[u8]>) -> Result<Vec<u8>, Error> {
-    let pad = |n: usize| (4 - n % 4) % 4;
-    let json_len = json.len() + pad(json.len());
-    let bin_len = bin.map(|b| b.len() + pad(b.len()));
-    let total = 12 + 8 + json_len + bin_len.map_or(0, |l| 8 + l);
+/// The 4-byte boundaries of GLB: how many bytes of padding follow `n` bytes.
+pub(crate) fn pad(n: usize) -> usize {
+    (4 - n % 4) % 4
+}
+
+/// The GLB header and the JSON chunk's header: a file of `total` bytes whose JSON chunk
+/// (padded) is `json_len` bytes long.
+pub(crate) fn header(total: usize, json_len: usize) -> Result<[u8; 20], Error> {
     let total32 = u32::try_from(total).map_err(|_| {
         invalid(format!(
             "a GLB file holds at most 4 GiB; this one needs {total} bytes"
         ))
     })?;
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&total32.to_le_bytes());
-    out.extend_from_slice(&(json_len as u32).to_le_bytes());
-    out.extend_from_slice(JSON);
-    out.extend_from_slice(json);
-    out.resize(out.len() + pad(json.len()), b' ');
-    if let (Some(b), Some(l)) = (bin, bin_len) {
-        out.extend_from_slice(&(l as u32).to_le_bytes());
-        out.extend_from_slice(BIN);
-        out.extend_from_slice(b);
-        out.resize(out.len() + pad(b.len()), 0);
-    }
-    Ok(out)
+    let mut h = [0u8; 20];
+    h[..4].copy_from_slice(MAGIC);
+    h[4..8].copy_from_slice(&2u32.to_le_bytes());
+    h[8..12].copy_from_slice(&total32.to_le_bytes());
+    h[12..20].copy_from_slice(&chunk_header(json_len, JSON));
+    Ok(h)
+}
+
+/// A chunk's header: its length (below 4 GiB, as [`header`] checks for the whole file)
+/// and its type.
+pub(crate) fn chunk_header(len: usize, kind: &[u8; 4]) -> [u8; 8] {
+    let mut h = [0u8; 8];
+    h[..4].copy_from_slice(&(len as u32).to_le_bytes());
+    h[4..].copy_from_slice(kind);
+    h
 }

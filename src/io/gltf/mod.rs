@@ -12,6 +12,7 @@ mod read;
 mod write;
 
 pub use read::{MAX_FILE_BYTES, MAX_ZERO_FILLED, ReadOptions, read, read_file, read_file_with};
+pub(crate) use write::write_parts;
 pub use write::{Layout, Output, WriteOptions, write, write_file};
 
 /// The key under which batten keeps its own data in glTF `extras`.

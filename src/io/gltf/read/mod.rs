@@ -384,7 +384,7 @@ fn apply_metadata(path: &mut Path, e: &Value) {
     }
 }
 
-/// The curve type batten recorded, as written by `write::source_to_json`.
+/// The curve type batten recorded, as written by `write::source_json`.
 pub(crate) fn source_from_json(v: &Value) -> CurveSource {
     let degree = v.get("degree").and_then(Value::as_u64).unwrap_or(3) as usize;
     let rational = v.get("rational").and_then(Value::as_bool).unwrap_or(false);
