@@ -9,6 +9,8 @@ if [ -z "${REPORT_ONLY:-}" ]; then  # REPORT_ONLY=1 rewrites the report from the
   cargo bench --bench conversion --bench curves --bench parse --bench fit -- "$@" 2>&1 | tee target/bench-run.log >/dev/null
 fi
 counts=$(cargo run -q --release --example flatten_counts)
+# The command line on generated big files: time and peak memory (benches/scale.py).
+scale=$(python3 benches/scale.py)
 # The fitting families' summary, as tests/fit_families.rs prints it.
 families=$(cargo test -q --release --test fit_families -- --include-ignored --nocapture families 2>/dev/null \
     | sed -n '/listed shortfalls/,/^$/p' | grep -E '^(\||[0-9])')
@@ -18,12 +20,13 @@ pybench=""
 if [ -n "${BATTEN_PY:-}" ]; then
     pybench=$("$BATTEN_PY" python/benches/bench.py)
 fi
-python3 - "$counts" "$families" "$pybench" <<'PY'
+python3 - "$counts" "$families" "$pybench" "$scale" <<'PY'
 import json, os, sys, glob, subprocess, datetime, platform
 
 counts = sys.argv[1]
 families = sys.argv[2]
 pybench = sys.argv[3]
+scale = sys.argv[4]
 rows = {}
 for bench in glob.glob("target/criterion/**/new/benchmark.json", recursive=True):
     d = os.path.dirname(bench)
@@ -114,6 +117,8 @@ out.append("against the known minimum, corners against the shape's, and the larg
 out.append("point to the output by exact nearest points. The test prints every case.\n")
 for line in families.strip().splitlines():
     out.append(line if line.startswith("|") else f"{line}\n")
+out.append("")
+out.extend(scale.strip().splitlines())
 out.append("")
 if pybench.strip():
     out.append("## Python bindings\n")

@@ -252,9 +252,14 @@ pub struct InspectArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Exit 1 and name every joint below this level that is not a corner.
+    /// Exit 1 and name every joint below this level that is not a corner (with
+    /// --summary: count them and name the first ten).
     #[arg(long)]
     pub require: Option<LevelArg>,
+    /// For big files: instead of every subpath and joint, the counts of joints by class
+    /// and of corners, the ten largest angles and gaps at joints that are not corners.
+    #[arg(long)]
+    pub summary: bool,
     /// Joints bending more than this (degrees) are intentional corners.
     #[arg(long, default_value_t = 10.0, value_name = "DEG")]
     pub corner_angle: f64,

@@ -475,16 +475,15 @@ fn check_schema(v: &Value, schema: &Value, at: &str) {
     }
 }
 
+/// A JSON schema of `schema/`.
+fn load_schema(name: &str) -> Value {
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("schema");
+    serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
+}
+
 #[test]
 fn inspect_json_follows_its_schema() {
-    let schema: Value = serde_json::from_str(
-        &std::fs::read_to_string(
-            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-                .join("schema/inspect.schema.json"),
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let schema: Value = load_schema("inspect.schema.json");
     // The checker bites: a wrong type fails.
     let bad = serde_json::json!({"file": 1, "format": "svg", "paths": []});
     assert!(std::panic::catch_unwind(|| check_schema(&bad, &schema, "$")).is_err());
@@ -1445,4 +1444,88 @@ fn planted_symlinks_are_not_followed() {
             .file_type()
             .is_symlink()
     );
+}
+
+/// `inspect --summary` counts what the full report lists: subpaths, segments, joints by
+/// class, corners; its largest angle and gap are the full report's largest among joints
+/// that are not corners; under `--require` it counts the joints the full run names.
+#[test]
+fn inspect_summary_counts_what_the_full_report_lists() {
+    let schema: Value = load_schema("inspect-summary.schema.json");
+    let mut listed_some = false;
+    for f in [
+        "formats/svg/kinks.svg",
+        "formats/svg/arcs.svg",
+        "formats/obj/wave.obj",
+        "formats/obj/noisy.obj",
+        "formats/obj/circle.obj",
+        "formats/dxf/plate.dxf",
+        "formats/svg/corners.svg",
+        "formats/svg/drawing-mm.svg",
+        "formats/obj/nurbs.obj",
+    ] {
+        let full = inspect_json(f, &[]);
+        let sum = inspect_json(f, &["--summary", "--require", "g1"]);
+        check_schema(&sum, &schema, "$");
+        let entries = full["paths"].as_array().unwrap();
+        assert_eq!(sum["subpaths"], entries.len(), "{f}");
+        let segments: u64 = entries
+            .iter()
+            .map(|e| e["segments"].as_u64().unwrap())
+            .sum();
+        assert_eq!(sum["segments"], segments, "{f}");
+        let joints: Vec<&Value> = entries
+            .iter()
+            .flat_map(|e| e["joints"].as_array().unwrap())
+            .collect();
+        assert_eq!(sum["joints"], joints.len(), "{f}");
+        for class in ["none", "C0", "G1", "C1", "G2", "C2"] {
+            let n = joints.iter().filter(|j| j["continuity"] == class).count();
+            assert_eq!(sum["classes"][class], n, "{f} {class}");
+        }
+        let smooth: Vec<&&Value> = joints.iter().filter(|j| j["corner"] == false).collect();
+        assert_eq!(sum["corners"], joints.len() - smooth.len(), "{f}");
+        let max_angle = smooth
+            .iter()
+            .map(|j| j["angle_deg"].as_f64().unwrap())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let angles = sum["largest_angles"].as_array().unwrap();
+        assert_eq!(angles.len(), smooth.len().min(10), "{f}");
+        if let Some(top) = angles.first() {
+            assert_eq!(top["angle_deg"].as_f64().unwrap(), max_angle, "{f}");
+            let e = &entries
+                .iter()
+                .find(|e| e["path"] == top["path"] && e["subpath"] == top["subpath"])
+                .unwrap();
+            let mut top = top.clone();
+            let o = top.as_object_mut().unwrap();
+            o.remove("path");
+            o.remove("subpath");
+            assert!(e["joints"].as_array().unwrap().contains(&top), "{f}: {top}");
+            listed_some = true;
+        }
+        let max_gap = smooth
+            .iter()
+            .map(|j| j["gap"].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        match sum["largest_gaps"].as_array().unwrap().first() {
+            Some(g) => assert_eq!(g["gap"].as_f64().unwrap(), max_gap, "{f}"),
+            None => assert_eq!(max_gap, 0.0, "{f}"),
+        }
+        // The full run names each joint below G1 on a line of its own.
+        let o = run(&["inspect", f, "--require", "g1"]);
+        let named = String::from_utf8_lossy(&o.stderr)
+            .lines()
+            .filter(|l| l.contains(", below G1 ("))
+            .count();
+        assert_eq!(sum["below"]["count"], named, "{f}");
+        assert_eq!(
+            sum["below"]["first"].as_array().unwrap().len(),
+            named.min(10),
+            "{f}"
+        );
+        let s = run(&["inspect", f, "--summary", "--require", "g1"]);
+        assert_eq!(s.status.code(), o.status.code(), "{f}");
+    }
+    assert!(listed_some);
 }

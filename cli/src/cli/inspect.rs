@@ -8,6 +8,7 @@ use batten::continuity::{Continuity, JointReport, Tolerances, is_corner, joint_r
 use batten::io::{Document, Format};
 use batten::{CurveKind, DVec3, Path, Segment, Subpath};
 use serde_json::{Value, json};
+use std::fmt::Write as _;
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -26,9 +27,17 @@ pub fn run(a: &InspectArgs) -> Result<ExitCode, CliError> {
     let mut err = std::io::BufWriter::new(std::io::stderr().lock());
     let head = header(&doc, format, &name);
     let mut below = 0usize;
-    let mut written = write_start(&mut out, &head, a.json);
+    let mut written = if a.summary {
+        Ok(())
+    } else {
+        write_start(&mut out, &head, a.json)
+    };
     let size = doc.size();
     let tol = Tolerances::for_size(size);
+    if a.summary {
+        drop(out);
+        return summary(&doc, &head, &name, level, a, &tol);
+    }
     let mut first = true;
     for (pi, p) in doc.paths.iter().enumerate() {
         for (si, s) in p.subpaths.iter().enumerate() {
@@ -79,6 +88,192 @@ pub fn run(a: &InspectArgs) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// How many joints the summary lists in each of its rankings, and how many of the joints
+/// below `--require`'s level it names.
+const SUMMARY_LIST: usize = 10;
+
+/// The `n` joints with the largest key, largest first (the earlier of equal keys first).
+struct Top {
+    n: usize,
+    items: Vec<(f64, usize, usize, JointReport)>,
+}
+
+impl Top {
+    fn new(n: usize) -> Top {
+        Top {
+            n,
+            items: Vec::with_capacity(n + 1),
+        }
+    }
+
+    fn offer(&mut self, key: f64, path: usize, subpath: usize, j: &JointReport) {
+        if key.is_nan() || (self.items.len() == self.n && key <= self.items[self.n - 1].0) {
+            return;
+        }
+        let at = self.items.partition_point(|e| e.0 >= key);
+        self.items.insert(at, (key, path, subpath, *j));
+        self.items.truncate(self.n);
+    }
+}
+
+/// `inspect --summary`: counts of the joints by class and of the corners, the joints that
+/// bend most without being corners, the largest gaps, and under `--require` the number
+/// below the level with the first few named; in O(1) memory beyond the document.
+fn summary(
+    doc: &Document,
+    head: &Value,
+    name: &str,
+    level: Option<Continuity>,
+    a: &InspectArgs,
+    tol: &Tolerances,
+) -> Result<ExitCode, CliError> {
+    const CLASSES: [Continuity; 6] = [
+        Continuity::None,
+        Continuity::C0,
+        Continuity::G1,
+        Continuity::C1,
+        Continuity::G2,
+        Continuity::C2,
+    ];
+    let mut counts = [0usize; 6];
+    let (mut subpaths, mut segments, mut corners) = (0usize, 0usize, 0usize);
+    let mut angles = Top::new(SUMMARY_LIST);
+    let mut gaps = Top::new(SUMMARY_LIST);
+    let mut below = 0usize;
+    let mut first_below = Vec::new();
+    for (pi, p) in doc.paths.iter().enumerate() {
+        for (si, s) in p.subpaths.iter().enumerate() {
+            subpaths += 1;
+            segments += s.segments.len();
+            for j in joint_reports(s, tol) {
+                let k = CLASSES.iter().position(|c| *c == j.continuity).unwrap_or(0);
+                counts[k] += 1;
+                if is_corner(&j, a.corner_angle) {
+                    corners += 1;
+                    continue;
+                }
+                angles.offer(j.angle_deg, pi, si, &j);
+                if j.gap > 0.0 {
+                    gaps.offer(j.gap, pi, si, &j);
+                }
+                if level.is_some_and(|l| j.continuity < l) {
+                    below += 1;
+                    if first_below.len() < SUMMARY_LIST {
+                        first_below.push((pi, si, j));
+                    }
+                }
+            }
+        }
+    }
+    let listed = |items: &[(f64, usize, usize, JointReport)]| -> Vec<Value> {
+        items
+            .iter()
+            .map(|(_, pi, si, j)| located(*pi, *si, j, a.corner_angle))
+            .collect()
+    };
+    let joints: usize = counts.iter().sum();
+    let text = if a.json {
+        let mut v = json!({
+            "file": head["file"],
+            "format": head["format"],
+            "unit": head["unit"],
+            "page": head["page"],
+            "paths": doc.paths.len(),
+            "subpaths": subpaths,
+            "segments": segments,
+            "joints": joints,
+            "corners": corners,
+            "classes": CLASSES.iter().zip(counts).map(|(c, n)| (c.name().to_string(), json!(n))).collect::<serde_json::Map<_, _>>(),
+            "largest_angles": listed(&angles.items),
+            "largest_gaps": listed(&gaps.items),
+        });
+        if let Some(l) = level {
+            v["below"] = json!({
+                "level": l.name(),
+                "count": below,
+                "first": first_below.iter().map(|(pi, si, j)| located(*pi, *si, j, a.corner_angle)).collect::<Vec<_>>(),
+            });
+        }
+        let mut t = serde_json::to_string_pretty(&v).unwrap_or_default();
+        t.push('\n');
+        t
+    } else {
+        let mut t = table_header(head);
+        let _ = writeln!(
+            t,
+            "  {} paths, {subpaths} subpaths, {segments} segments, {joints} joints, {corners} corners (bending more than {} deg)",
+            doc.paths.len(),
+            a.corner_angle
+        );
+        let _ = writeln!(t, "  {:<6} {:>12}", "class", "joints");
+        for (c, n) in CLASSES.iter().zip(counts) {
+            let _ = writeln!(t, "  {:<6} {n:>12}", c.name());
+        }
+        for (title, top) in [
+            ("largest angles at joints that are not corners", &angles),
+            ("largest gaps at joints that are not corners", &gaps),
+        ] {
+            if !top.items.is_empty() {
+                let _ = writeln!(t, "  {title}:");
+            }
+            for (_, pi, si, j) in &top.items {
+                let _ = writeln!(t, "    {}", describe_joint(*pi, *si, j));
+            }
+        }
+        t
+    };
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            return Err(CliError::input("-", e.to_string()));
+        }
+        _ => {}
+    }
+    let mut err = std::io::stderr().lock();
+    for w in &doc.warnings {
+        let _ = writeln!(err, "{name}: warning: {w}");
+    }
+    let Some(level) = level else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    for (pi, si, j) in &first_below {
+        let _ = writeln!(
+            err,
+            "{name}: {}, below {}",
+            describe_joint(*pi, *si, j),
+            level.name()
+        );
+    }
+    if below > first_below.len() {
+        let _ = writeln!(err, "{name}: ... and {} more", below - first_below.len());
+    }
+    if below > 0 {
+        let _ = writeln!(err, "{name}: {below} joint(s) below {}", level.name());
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A joint as `path P subpath S joint J at [x,y,z]: CLASS (angle A deg, gap G)`.
+fn describe_joint(pi: usize, si: usize, j: &JointReport) -> String {
+    let mut t = format!("path {pi} subpath {si} joint {} at ", j.index);
+    position_into(&mut t, j.position);
+    let _ = write!(t, ": {} (angle ", j.continuity.name());
+    fixed(&mut t, j.angle_deg, 4);
+    t.push_str(" deg, gap ");
+    sci3(&mut t, j.gap);
+    t.push(')');
+    t
+}
+
+/// A joint's JSON record with the path and subpath it is in.
+fn located(pi: usize, si: usize, j: &JointReport, corner_angle: f64) -> Value {
+    let mut v = joint(j, corner_angle);
+    v["path"] = json!(pi);
+    v["subpath"] = json!(si);
+    v
+}
+
 /// Where one subpath's joints go as they are classified: its entry (JSON or table rows) to
 /// `out`, and under `--require` each joint below the level that is not a corner to `err`.
 struct Joints<'a, O: Write, E: Write> {
@@ -109,19 +304,24 @@ impl<O: Write, E: Write> Joints<'_, O, E> {
         };
         if j.continuity < level && !is_corner(j, self.corner_angle) {
             self.below += 1;
-            let _ = writeln!(
-                self.err,
-                "{}: path {} subpath {} joint {} at {}: {}, below {} (angle {:.4} deg, gap {:.3e})",
-                self.name,
-                self.entry["path"],
-                self.entry["subpath"],
-                j.index,
-                position(j),
-                j.continuity.name(),
-                level.name(),
-                j.angle_deg,
-                j.gap,
+            let mut line = String::with_capacity(160);
+            let _ = write!(
+                line,
+                "{}: path {} subpath {} joint {} at ",
+                self.name, self.entry["path"], self.entry["subpath"], j.index,
             );
+            position_into(&mut line, j.position);
+            let _ = write!(
+                line,
+                ": {}, below {} (angle ",
+                j.continuity.name(),
+                level.name()
+            );
+            fixed(&mut line, j.angle_deg, 4);
+            line.push_str(" deg, gap ");
+            sci3(&mut line, j.gap);
+            line.push_str(")\n");
+            let _ = self.err.write_all(line.as_bytes());
         }
     }
 
@@ -129,32 +329,45 @@ impl<O: Write, E: Write> Joints<'_, O, E> {
     fn table_entry(&mut self, joints: impl Iterator<Item = JointReport>) {
         let text = table_entry(self.entry);
         self.write(|o| o.write_all(text.as_bytes()));
+        let mut row = String::with_capacity(128);
+        let mut cell = String::with_capacity(64);
         for (k, j) in joints.enumerate() {
             self.check(&j);
-            let corner = if is_corner(&j, self.corner_angle) {
-                " corner"
-            } else {
-                ""
-            };
-            self.write(|o| {
-                if k == 0 {
-                    writeln!(
-                        o,
-                        "  {:>5}  {:<36} {:>10} {:>10} {:>10}  class",
-                        "joint", "position", "gap", "angle", "speed"
-                    )?;
+            row.clear();
+            if k == 0 {
+                let _ = writeln!(
+                    row,
+                    "  {:>5}  {:<36} {:>10} {:>10} {:>10}  class",
+                    "joint", "position", "gap", "angle", "speed"
+                );
+            }
+            // "  {:>5}  {:<36} {:>10.3e} {:>10.4} {:>10.4}  {class}{corner}", without
+            // the formatter's slow exact paths.
+            cell.clear();
+            let _ = write!(cell, "{}", j.index);
+            row.push_str("  ");
+            pad(&mut row, &cell, 5, true);
+            row.push_str("  ");
+            cell.clear();
+            position_into(&mut cell, j.position);
+            pad(&mut row, &cell, 36, false);
+            for (x, exp) in [(j.gap, true), (j.angle_deg, false), (j.speed_ratio, false)] {
+                cell.clear();
+                if exp {
+                    sci3(&mut cell, x);
+                } else {
+                    fixed(&mut cell, x, 4);
                 }
-                writeln!(
-                    o,
-                    "  {:>5}  {:<36} {:>10.3e} {:>10.4} {:>10.4}  {}{corner}",
-                    j.index.to_string(),
-                    position(&j),
-                    j.gap,
-                    j.angle_deg,
-                    j.speed_ratio,
-                    j.continuity.name(),
-                )
-            });
+                row.push(' ');
+                pad(&mut row, &cell, 10, true);
+            }
+            row.push_str("  ");
+            row.push_str(j.continuity.name());
+            if is_corner(&j, self.corner_angle) {
+                row.push_str(" corner");
+            }
+            row.push('\n');
+            self.write(|o| o.write_all(row.as_bytes()));
         }
     }
 
@@ -197,9 +410,68 @@ impl<O: Write, E: Write> Joints<'_, O, E> {
     }
 }
 
-/// A joint's position as JSON (`[x,y,z]`, `null` for what is not finite).
-fn position(j: &JointReport) -> String {
-    serde_json::to_string(&v3(j.position)).unwrap_or_default()
+/// A joint's position as JSON (`[x,y,z]`, `null` for what is not finite), as serde_json
+/// writes it.
+fn position_into(out: &mut String, p: DVec3) {
+    out.push('[');
+    for (k, x) in p.to_array().into_iter().enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        out.push_str(&json_number(x));
+    }
+    out.push(']');
+}
+
+/// A number as serde_json writes it (`null` when it is not finite).
+fn json_number(x: f64) -> String {
+    serde_json::to_string(&x).unwrap_or_default()
+}
+
+/// `text` padded with spaces to `width`, on the left (`right`-aligned) or on the right.
+fn pad(out: &mut String, text: &str, width: usize, right: bool) {
+    let fill = width.saturating_sub(text.chars().count());
+    if !right {
+        out.push_str(text);
+    }
+    out.extend(std::iter::repeat_n(' ', fill));
+    if right {
+        out.push_str(text);
+    }
+}
+
+/// `x` with `decimals` digits after the point, exactly as `{:.N}` writes it. Most values
+/// take a fast path: where `|x| 10^N` is below 2^40 and its fraction is more than 2^-13 from
+/// one half, rounding the computed product (error at most 2^-13) gives the integer that
+/// rounding the exact value gives; the rest go to the formatter (whose exact path, Dragon4,
+/// was most of the time of `--require` on big files).
+fn fixed(out: &mut String, x: f64, decimals: u32) {
+    let scale = 10f64.powi(decimals as i32);
+    let y = x.abs() * scale;
+    let near_tie = (y - y.floor() - 0.5).abs() <= 1.0 / 8192.0;
+    if !(y < (1u64 << 40) as f64) || near_tie {
+        let _ = write!(out, "{x:.*}", decimals as usize);
+        return;
+    }
+    let r = y.round() as u64;
+    let k = 10u64.pow(decimals);
+    if x.is_sign_negative() {
+        out.push('-');
+    }
+    let _ = write!(out, "{}", r / k);
+    if decimals > 0 {
+        let _ = write!(out, ".{:0width$}", r % k, width = decimals as usize);
+    }
+}
+
+/// `x` as `{:.3e}` writes it, with a fast path for zero (the gap of every joint that
+/// meets).
+fn sci3(out: &mut String, x: f64) {
+    if x == 0.0 && x.is_sign_positive() {
+        out.push_str("0.000e0");
+    } else {
+        let _ = write!(out, "{x:.3e}");
+    }
 }
 
 /// One joint as serde_json's pretty form of [`joint`] at its depth (the keys sorted),
