@@ -564,29 +564,29 @@ fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut 
         p: cb.points[0],
         s: pw.s[0],
     };
-    // Piece i ends where the cumulative density reaches i * step: in bin j, the number of
-    // sums below the target (counted without branches), linearly within the bin.
+    // Piece i ends where the cumulative density reaches i * step, linearly within its bin:
+    // bin j takes the targets in (cum[j], cum[j + 1]] (the last bin all the rest), so one
+    // pass over the bins places every piece.
     let inv = 1.0 / n as f64;
-    let mut rate = [0.0f64; PLAN_SAMPLES];
-    for (r, w) in rate[..n].iter_mut().zip(cum.windows(2)) {
-        *r = if w[1] > w[0] {
-            inv / (w[1] - w[0])
-        } else {
-            0.0
-        };
-    }
-    let inner = &cum[1..n];
-    for i in 1..pieces {
-        let target = i as f64 * step;
-        let j = inner.iter().map(|&c| (c < target) as usize).sum::<usize>();
-        let t = (j as f64 * inv + (target - cum[j]) * rate[j]).max(prev.t);
-        let next = pw.node(t);
-        if chord_within(&prev, &next, tolerance) {
-            out.push(next.p);
-        } else {
-            refine(&pw, prev, next, tolerance, 0, out);
+    let mut i = 1;
+    let mut target = step;
+    for j in 0..n {
+        let (lo, hi) = (cum[j], cum[j + 1]);
+        let rate = if hi > lo { inv / (hi - lo) } else { 0.0 };
+        let t0 = j as f64 * inv;
+        let end = if j + 1 == n { f64::INFINITY } else { hi };
+        while i < pieces && target <= end {
+            let t = (t0 + (target - lo) * rate).max(prev.t);
+            let next = pw.node(t);
+            if chord_within(&prev, &next, tolerance) {
+                out.push(next.p);
+            } else {
+                refine(&pw, prev, next, tolerance, 0, out);
+            }
+            prev = next;
+            i += 1;
+            target = i as f64 * step;
         }
-        prev = next;
     }
     let last = Node {
         t: 1.0,
