@@ -1,10 +1,14 @@
 //! Fixed workloads for instruction-count profiles (`valgrind --tool=callgrind`), one per
 //! argument: split-batten, split-lyon, split-kurbo (1e6 cubic splits), svg-batten,
 //! svg-svgtypes (1 MB of path data), flatten (1000 cubics of [0, 100]^2, 20 times, tolerance
-//! 0.001). Counts are repeatable where timings are not.
+//! 0.001), flatten-mix (the arcs and conics of the flatten mix bench, 5 times, tolerance 0.001). Counts are repeatable where timings are not.
 
 use batten::{CubicBez, DVec2};
 use std::hint::black_box;
+
+#[path = "../benches/inputs/flatten.rs"]
+#[allow(dead_code)]
+mod inputs;
 
 fn main() {
     let mut s: u64 = 0x2545_F491_4F6C_DD1D;
@@ -81,6 +85,22 @@ fn main() {
                 acc += out.len() as f64;
             }
         }
+        "flatten-mix" => {
+            let mix = inputs::mix();
+            let mut out = Vec::with_capacity(1 << 20);
+            let mut out3 = Vec::with_capacity(1 << 20);
+            for _ in 0..5 {
+                out.clear();
+                out3.clear();
+                for a in &mix.batten_arcs {
+                    batten::measure::flatten(a, 0.001, &mut out3);
+                }
+                for q in &mix.conics {
+                    batten::measure::flatten(q, 0.001, &mut out);
+                }
+                acc += (out.len() + out3.len()) as f64;
+            }
+        }
         "svg-batten" => acc += batten::io::svg::path_data::parse_raw(black_box(&d)).0.len() as f64,
         "svg-svgtypes" => {
             acc += svgtypes::PathParser::from(black_box(d.as_str()))
@@ -88,7 +108,7 @@ fn main() {
                 .count() as f64
         }
         _ => eprintln!(
-            "usage: profile_kernels split-batten|split-lyon|split-kurbo|svg-batten|svg-svgtypes|flatten"
+            "usage: profile_kernels split-batten|split-lyon|split-kurbo|svg-batten|svg-svgtypes|flatten|flatten-mix"
         ),
     }
     println!("{acc}");

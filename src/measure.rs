@@ -763,41 +763,61 @@ pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
 }
 
 /// The greedy chords of [`flatten_arc`] on a non-circular ellipse (`k = |u x v| > 0`).
+///
+/// Each chord takes one `sin_cos` of its start angle and of each trial half-angle; the
+/// tangents and the end point at `theta + h` and `theta + 2h` follow by the angle-addition
+/// and double-angle formulas, and `1 - cos h = 2 sin^2(h / 2)` keeps small angles free of
+/// cancellation.
 fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, out: &mut Vec<DVec3>) {
     let dir = a.sweep.signum();
+    // The tangent (derivative in theta) and the point at an angle given by its sine and
+    // cosine.
+    let tangent_sc = |s: f64, c: f64| a.v * c - a.u * s;
     let tangent = |theta: f64| {
         let (s, c) = theta.sin_cos();
-        a.v * c - a.u * s
+        tangent_sc(s, c)
     };
-    // 1 - cos h = 2 sin^2(h / 2), without cancellation for small h.
     let deviation =
         |theta: f64, h: f64| 2.0 * (0.5 * h).sin().powi(2) * k / tangent(theta + dir * h).length();
     let forward = |theta: f64, h: f64| {
         let m = tangent(theta + dir * h);
         tangent(theta).dot(m) >= 0.0 && tangent(theta + 2.0 * dir * h).dot(m) >= 0.0
     };
+    // 1 - cos h = r: h = 2 asin(sqrt(r / 2)), at most pi / 4.
+    let half_for = |t_len: f64| {
+        let r = (aim_of(tolerance) * t_len / k).min(1.0);
+        (2.0 * (0.5 * r).sqrt().asin()).min(std::f64::consts::FRAC_PI_4)
+    };
     let end = a.start + a.sweep;
-    // Aim a little under the tolerance, so that the exact check passes at once.
-    let aim = tolerance * (1.0 - 1e-4);
     let mut theta = a.start;
     let mut left = a.sweep.abs();
     let limit = (1usize << 20) as f64;
     let mut count = 0.0;
     loop {
-        let half = |theta: f64, h: f64| {
-            // 1 - cos h = r: h = 2 asin(sqrt(r / 2)).
-            let r = (aim * tangent(theta + dir * h).length() / k).min(1.0);
-            (2.0 * (0.5 * r).sqrt().asin()).min(std::f64::consts::FRAC_PI_4)
+        let (st, ct) = theta.sin_cos();
+        let t0 = tangent_sc(st, ct);
+        // The tangent at theta + dir * phi, from the sine and cosine of phi.
+        let at = |sp: f64, cp: f64| {
+            let sp = dir * sp;
+            tangent_sc(st * cp + ct * sp, ct * cp - st * sp)
         };
-        let mut h = half(theta, 0.0);
+        let mut h = half_for(t0.length());
         for _ in 0..2 {
-            h = half(theta, h);
+            let (sh, ch) = h.sin_cos();
+            h = half_for(at(sh, ch).length());
         }
         // Shrink until both conditions hold: by the square root of the excess (the error
         // grows with h^2), or by a tenth where only the direction fails.
+        let mut next = None;
         for _ in 0..64 {
-            let d = deviation(theta, h);
-            if d <= tolerance && forward(theta, h) {
+            let (sq, cq) = (0.5 * h).sin_cos();
+            let (sh, ch) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
+            let (s2, c2) = (2.0 * sh * ch, 1.0 - 2.0 * sh * sh);
+            let (tm, t2) = (at(sh, ch), at(s2, c2));
+            let d = 2.0 * sq * sq * k / tm.length();
+            if d <= tolerance && t0.dot(tm) >= 0.0 && t2.dot(tm) >= 0.0 {
+                let s2 = dir * s2;
+                next = Some((st * c2 + ct * s2, ct * c2 - st * s2));
                 break;
             }
             h *= if d > tolerance {
@@ -807,7 +827,7 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, out: &mut Vec<DVec3>) {
             };
         }
         count += 1.0;
-        if 2.0 * h >= left || !(h > 0.0) || count >= limit {
+        if 2.0 * h >= left || !(h > 0.0) || count >= limit || next.is_none() {
             // The rest in the fewest equal chords that pass both conditions.
             let fits = |m: f64| {
                 let h = left / (2.0 * m);
@@ -827,10 +847,17 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, out: &mut Vec<DVec3>) {
             out.push(a.eval(1.0));
             return;
         }
+        let (s, c) = next.unwrap_or((0.0, 1.0));
         theta += dir * 2.0 * h;
         left = (end - theta) * dir;
-        out.push(a.eval((theta - a.start) / a.sweep));
+        out.push(a.center + a.u * c + a.v * s);
     }
+}
+
+/// Where [`flatten_ellipse`] aims: a little under the tolerance, so that the exact check
+/// passes at once.
+fn aim_of(tolerance: f64) -> f64 {
+    tolerance * (1.0 - 1e-4)
 }
 
 /// The elliptic arc a rational quadratic traces (see [`Arc::from_rational`]), for points of
