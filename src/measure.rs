@@ -722,7 +722,7 @@ pub fn flatten<C: ParamCurveFlatten>(c: &C, tolerance: f64, out: &mut Vec<C::Poi
 }
 
 /// Flattens an elliptic arc within `tolerance`, with the fewest chords for circles and
-/// (greedily, each chord as long as the bound allows) for ellipses.
+/// within a few per cent of the fewest for ellipses.
 ///
 /// A circle of radius `r` takes equal angle steps, the largest with `r (1 - cos(step / 2))
 /// <= tolerance`. For an ellipse `E(theta) = C + u cos(theta) + v sin(theta)`, the chord
@@ -732,9 +732,9 @@ pub fn flatten<C: ParamCurveFlatten>(c: &C, tolerance: f64, out: &mut Vec<C::Poi
 /// `(1 - cos h) |u x v| / |T(theta_m)|` (`T = -u sin + v cos`, the tangent, parallel to the
 /// chord). Where both end tangents point forward along the chord, the arc (convex, turning
 /// by less than pi) projects onto the chord inside it, so that distance is the Hausdorff
-/// distance both ways. Each chord is the largest half-angle `h <= pi/4` found by
-/// fixed-point steps on `1 - cos h = tolerance |T(theta + h)| / |u x v|`, then shrunk until
-/// both conditions hold exactly.
+/// distance both ways. The chords are planned from the half-angle `h <= pi/4` with
+/// `1 - cos h = tolerance |T| / |u x v|` and each is checked against both conditions
+/// (`flatten_ellipse`).
 pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
     let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
     let tr = uu + vv;
@@ -744,7 +744,7 @@ pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
     let circle = sigma - k / sigma <= 1e-9 * sigma;
     let usable = tolerance > 0.0 && sigma > tolerance && a.sweep.is_finite() && k.is_finite();
     if usable && !circle && k > 0.0 {
-        return flatten_ellipse(a, tolerance, k, out);
+        return flatten_ellipse(a, tolerance, k, sigma, out);
     }
     let n = if usable {
         // Largest step with sigma (1 - cos(step / 2)) <= tolerance.
@@ -762,95 +762,124 @@ pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
     }
 }
 
-/// The greedy chords of [`flatten_arc`] on a non-circular ellipse (`k = |u x v| > 0`).
+/// The chords of [`flatten_arc`] on a non-circular ellipse (`k = |u x v| > 0`, `sigma` the
+/// largest stretch), planned and then proven, as for cubics.
 ///
-/// Each chord takes one `sin_cos` of its start angle and of each trial half-angle; the
-/// tangents and the end point at `theta + h` and `theta + 2h` follow by the angle-addition
-/// and double-angle formulas, and `1 - cos h = 2 sin^2(h / 2)` keeps small angles free of
-/// cancellation.
-fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, out: &mut Vec<DVec3>) {
+/// **Plan.** The half-angle the tolerance allows at `theta` is `h` with
+/// `1 - cos h = tol |T| / k`; the chords per radian, `1 / (2h)`, are summed over bins of
+/// `pi / 64` (`|T|^2` is a sinusoid in `2 theta`, stepped by rotation, so the bins take no
+/// trigonometric call), and 1 % more chords than the sum are spread evenly in it.
+///
+/// **Proof.** Each chord is emitted only when the exact conditions hold (the distance
+/// `(1 - cos h) k / |T(theta_m)|` within the tolerance, both end tangents forward along the
+/// chord); otherwise it is halved, up to 8 times, and then cut into equal steps proven by
+/// the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend on each
+/// other, so their checks overlap in the processor.
+fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DVec3>) {
+    use std::f64::consts::{FRAC_PI_4, PI};
+    const BINS_PER_PI: f64 = 64.0;
     let dir = a.sweep.signum();
-    // The tangent (derivative in theta) and the point at an angle given by its sine and
-    // cosine.
-    let tangent_sc = |s: f64, c: f64| a.v * c - a.u * s;
-    let tangent = |theta: f64| {
-        let (s, c) = theta.sin_cos();
-        tangent_sc(s, c)
-    };
-    let deviation =
-        |theta: f64, h: f64| 2.0 * (0.5 * h).sin().powi(2) * k / tangent(theta + dir * h).length();
-    let forward = |theta: f64, h: f64| {
-        let m = tangent(theta + dir * h);
-        tangent(theta).dot(m) >= 0.0 && tangent(theta + 2.0 * dir * h).dot(m) >= 0.0
-    };
-    // 1 - cos h = r: h = 2 asin(sqrt(r / 2)), at most pi / 4.
-    let half_for = |t_len: f64| {
-        let r = (aim_of(tolerance) * t_len / k).min(1.0);
-        (2.0 * (0.5 * r).sqrt().asin()).min(std::f64::consts::FRAC_PI_4)
-    };
-    let end = a.start + a.sweep;
-    let mut theta = a.start;
-    let mut left = a.sweep.abs();
-    let limit = (1usize << 20) as f64;
-    let mut count = 0.0;
-    loop {
-        let (st, ct) = theta.sin_cos();
-        let t0 = tangent_sc(st, ct);
-        // The tangent at theta + dir * phi, from the sine and cosine of phi.
-        let at = |sp: f64, cp: f64| {
-            let sp = dir * sp;
-            tangent_sc(st * cp + ct * sp, ct * cp - st * sp)
+    let sweep = a.sweep.abs();
+    let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
+    let aim = aim_of(tolerance);
+    // The half-angle allowed where the tangent has squared length l2: 2 asin(sqrt(r / 2)),
+    // by its series sqrt(2 r) (1 + r / 12 + 3 r^2 / 160) where r is small (a plan needs no
+    // more), at most pi / 4.
+    let half = |l2: f64| {
+        let r = (aim * l2.max(0.0).sqrt() / k).min(1.0);
+        let h = if r < 0.01 {
+            (2.0 * r).sqrt() * (1.0 + r * (1.0 / 12.0 + r * (3.0 / 160.0)))
+        } else {
+            2.0 * (0.5 * r).sqrt().asin()
         };
-        let mut h = half_for(t0.length());
-        for _ in 0..2 {
-            let (sh, ch) = h.sin_cos();
-            h = half_for(at(sh, ch).length());
+        h.min(FRAC_PI_4)
+    };
+    let bins = ((sweep / PI * BINS_PER_PI).ceil() as usize).clamp(4, 1 << 12);
+    let w = sweep / bins as f64;
+    // |T(theta)|^2 = (uu + vv) / 2 + (vv - uu) / 2 cos 2 theta - uv sin 2 theta, with
+    // (cos, sin) of 2 theta at the bins' midpoints stepped by a rotation of 2 w.
+    let (mean, amp_c) = ((uu + vv) * 0.5, (vv - uu) * 0.5);
+    let (mut s2, mut c2) = (2.0 * (a.start + dir * 0.5 * w)).sin_cos();
+    let (sr, cr) = (2.0 * dir * w).sin_cos();
+    let mut cum = Vec::with_capacity(bins + 1);
+    cum.push(0.0);
+    for j in 0..bins {
+        let l2 = mean + amp_c * c2 - uv * s2;
+        cum.push(cum[j] + w / (2.0 * half(l2)));
+        (s2, c2) = (s2 * cr + c2 * sr, c2 * cr - s2 * sr);
+    }
+    let total = cum[bins];
+    let chords = (total * 1.01).ceil();
+    let chords = if chords.is_finite() {
+        chords.clamp(1.0, (1u64 << 20) as f64) as usize
+    } else {
+        1
+    };
+    let step = total / chords as f64;
+    let tangent = |s: f64, c: f64| a.v * c - a.u * s;
+    let mut prev = a.start;
+    let mut i = 1;
+    let mut target = step;
+    let emit = |ta: f64, tb: f64, last: bool, out: &mut Vec<DVec3>| {
+        ellipse_chord(a, ta, tb, tolerance, k, sigma, &tangent, 0, out);
+        if last {
+            *out.last_mut().expect("a chord pushes its end") = a.eval(1.0);
         }
-        // Shrink until both conditions hold: by the square root of the excess (the error
-        // grows with h^2), or by a tenth where only the direction fails.
-        let mut next = None;
-        for _ in 0..64 {
-            let (sq, cq) = (0.5 * h).sin_cos();
-            let (sh, ch) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
-            let (s2, c2) = (2.0 * sh * ch, 1.0 - 2.0 * sh * sh);
-            let (tm, t2) = (at(sh, ch), at(s2, c2));
-            let d = 2.0 * sq * sq * k / tm.length();
-            if d <= tolerance && t0.dot(tm) >= 0.0 && t2.dot(tm) >= 0.0 {
-                let s2 = dir * s2;
-                next = Some((st * c2 + ct * s2, ct * c2 - st * s2));
-                break;
-            }
-            h *= if d > tolerance {
-                (0.999 * (tolerance / d).sqrt()).min(0.999)
-            } else {
-                0.9
-            };
+    };
+    for j in 0..bins {
+        let (lo, hi) = (cum[j], cum[j + 1]);
+        let rate = if hi > lo { w / (hi - lo) } else { 0.0 };
+        let end = if j + 1 == bins { f64::INFINITY } else { hi };
+        while i < chords && target <= end {
+            let t = a.start + dir * (j as f64 * w + (target - lo) * rate);
+            let t = if dir > 0.0 { t.max(prev) } else { t.min(prev) };
+            emit(prev, t, false, out);
+            prev = t;
+            i += 1;
+            target = i as f64 * step;
         }
-        count += 1.0;
-        if 2.0 * h >= left || !(h > 0.0) || count >= limit || next.is_none() {
-            // The rest in the fewest equal chords that pass both conditions.
-            let fits = |m: f64| {
-                let h = left / (2.0 * m);
-                (0..m as usize).all(|i| {
-                    let t = theta + dir * 2.0 * h * i as f64;
-                    deviation(t, h) <= tolerance && forward(t, h)
-                })
-            };
-            let mut m = 1.0;
-            while m < 64.0 && !fits(m) {
-                m += 1.0;
-            }
-            for i in 1..m as usize {
-                let t = theta + dir * left * i as f64 / m;
-                out.push(a.eval((t - a.start) / a.sweep));
-            }
-            out.push(a.eval(1.0));
-            return;
-        }
-        let (s, c) = next.unwrap_or((0.0, 1.0));
-        theta += dir * 2.0 * h;
-        left = (end - theta) * dir;
-        out.push(a.center + a.u * c + a.v * s);
+    }
+    emit(prev, a.start + a.sweep, true, out);
+}
+
+/// Emits the ellipse chord from angle `ta` to `tb` (its end point) if it is proven within
+/// the tolerance (see [`flatten_ellipse`]), else its halves, else equal steps.
+#[allow(clippy::too_many_arguments)]
+fn ellipse_chord(
+    a: &Arc,
+    ta: f64,
+    tb: f64,
+    tolerance: f64,
+    k: f64,
+    sigma: f64,
+    tangent: &impl Fn(f64, f64) -> DVec3,
+    depth: u32,
+    out: &mut Vec<DVec3>,
+) {
+    let h = 0.5 * (tb - ta);
+    let (sm, cm) = (ta + h).sin_cos();
+    let (sq, cq) = (0.5 * h).sin_cos();
+    // sin h, cos h; the angle sum and difference give theta_m + h and theta_m - h.
+    let (sh, ch) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
+    let (sb, cb) = (sm * ch + cm * sh, cm * ch - sm * sh);
+    let (sa, ca) = (sm * ch - cm * sh, cm * ch + sm * sh);
+    let tm = tangent(sm, cm);
+    let d = 2.0 * sq * sq * k / tm.length();
+    if d <= tolerance && tangent(sa, ca).dot(tm) >= 0.0 && tangent(sb, cb).dot(tm) >= 0.0 {
+        out.push(a.center + a.u * cb + a.v * sb);
+        return;
+    }
+    if depth < 8 && h.abs() > 0.0 {
+        ellipse_chord(a, ta, ta + h, tolerance, k, sigma, tangent, depth + 1, out);
+        ellipse_chord(a, ta + h, tb, tolerance, k, sigma, tangent, depth + 1, out);
+        return;
+    }
+    // The circle bound: sigma (1 - cos(step / 2)) <= tolerance.
+    let step = 2.0 * (1.0 - tolerance / sigma).acos();
+    let n = ((2.0 * h.abs() / step).ceil() as usize).clamp(1, 1 << 20);
+    for s in 1..=n {
+        let (st, ct) = (ta + (tb - ta) * s as f64 / n as f64).sin_cos();
+        out.push(a.center + a.u * ct + a.v * st);
     }
 }
 
