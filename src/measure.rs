@@ -766,9 +766,10 @@ pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
 /// largest stretch), planned and then proven, as for cubics.
 ///
 /// **Plan.** The half-angle the tolerance allows at `theta` is `h` with
-/// `1 - cos h = tol |T| / k`; the chords per radian, `1 / (2h)`, are summed over bins of
-/// `pi / 64` (`|T|^2` is a sinusoid in `2 theta`, stepped by rotation, so the bins take no
-/// trigonometric call), and 1 % more chords than the sum are spread evenly in it.
+/// `1 - cos h = tol |T| / k`; the chords per radian, `1 / (2h)`, are summed over bins (twice
+/// as many as chords at the mean tangent length, at least 4 and at most 64 per pi; `|T|^2` is a
+/// sinusoid in `2 theta`, stepped by rotation, so the bins take no trigonometric call), and
+/// 1 % more chords than the sum are spread evenly in it.
 ///
 /// **Proof.** Each chord is emitted only when the exact conditions hold (the distance
 /// `(1 - cos h) k / |T(theta_m)|` within the tolerance, both end tangents forward along the
@@ -794,7 +795,9 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DV
         };
         h.min(FRAC_PI_4)
     };
-    let bins = ((sweep / PI * BINS_PER_PI).ceil() as usize).clamp(4, 1 << 12);
+    // Twice as many bins as chords at the mean tangent, at least 4 and at most 64 per pi.
+    let guess = sweep / (2.0 * half((uu + vv) * 0.5));
+    let bins = ((guess * 2.0).min(sweep / PI * BINS_PER_PI).ceil() as usize).clamp(4, 1 << 12);
     let w = sweep / bins as f64;
     // |T(theta)|^2 = (uu + vv) / 2 + (vv - uu) / 2 cos 2 theta - uv sin 2 theta, with
     // (cos, sin) of 2 theta at the bins' midpoints stepped by a rotation of 2 w.
