@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 import warnings as _warnings
-from typing import Optional, Union
+from typing import Optional, Tuple, Union
 
 import numpy as np
 
@@ -37,6 +37,7 @@ __all__ = [
     "catmull_rom",
     "natural_spline",
     "fit",
+    "noise",
     "simplify",
     "flatten",
     "BASES",
@@ -141,10 +142,26 @@ def natural_spline(points, alpha: float = 0.5, closed: bool = False) -> np.ndarr
     return _batten.natural_spline(_points(points), alpha, closed)
 
 
-def fit(points, tolerance: float, corner_angle_deg: float = 45.0, closed: bool = False, free_ends: bool = False):
+def fit(
+    points,
+    tolerance: float,
+    corner_angle_deg: float = 45.0,
+    closed: bool = False,
+    free_ends: bool = False,
+    noise_factor: Optional[float] = None,
+):
     """Fits a noisy polyline with G1 cubic Bezier segments, every point within
-    `tolerance`: returns (segments (k, 4, d), corner indices, largest error)."""
-    return _batten.fit(_points(points), tolerance, corner_angle_deg, closed, free_ends)
+    `tolerance` (raised to `noise_factor` times the largest noise :func:`noise` measures,
+    when given; 2 is what `batten convert --fit auto` uses): returns (segments (k, 4, d),
+    corner indices, largest error)."""
+    return _batten.fit(_points(points), tolerance, corner_angle_deg, closed, free_ends, noise_factor)
+
+
+def noise(points, closed: bool = False) -> Optional[Tuple[float, float]]:
+    """The noise of a polyline measured from its second differences (median, so corners do
+    not count): `(sigma, largest)`, sigma per coordinate and largest = sigma sqrt(2 ln n),
+    the distance a tolerance must exceed; None for fewer than 5 distinct points."""
+    return _batten.noise(_points(points), closed)
 
 
 def bezier_subdivide(ctrl, t: float):

@@ -377,10 +377,27 @@ fn natural_spline<'py>(
     Ok(cubics_array(py, &cubics, d))
 }
 
-/// Fits a noisy polyline `(n, d)` with G1 cubic Bezier segments within `tolerance`:
+/// The noise of a polyline `(n, d)` measured from its second differences (see
+/// `batten::fit::noise`): `(sigma, largest)`, or `None` for fewer than 5 distinct points.
+#[pyfunction]
+#[pyo3(signature = (points, closed = false))]
+fn noise<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    closed: bool,
+) -> PyResult<Option<(f64, f64)>> {
+    let (pts, _) = points_of(&points)?;
+    Ok(py
+        .detach(|| batten::fit::noise(&pts, closed))
+        .map(|n| (n.sigma, n.largest)))
+}
+
+/// Fits a noisy polyline `(n, d)` with G1 cubic Bezier segments within `tolerance` (raised
+/// to `noise_factor` times the largest measured noise when that is given):
 /// `(segments (k, 4, d), indices of the corners, largest error)`.
 #[pyfunction]
-#[pyo3(signature = (points, tolerance, corner_angle_deg = 45.0, closed = false, free_ends = false))]
+#[pyo3(signature = (points, tolerance, corner_angle_deg = 45.0, closed = false, free_ends = false, noise_factor = None))]
+#[allow(clippy::too_many_arguments)]
 fn fit<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
@@ -388,12 +405,14 @@ fn fit<'py>(
     corner_angle_deg: f64,
     closed: bool,
     free_ends: bool,
+    noise_factor: Option<f64>,
 ) -> PyResult<(Bound<'py, PyArray3<f64>>, Vec<usize>, f64)> {
     let (pts, d) = points_of(&points)?;
     let opts = FitOptions::default()
         .with_tolerance(tolerance)
         .with_corner_angle_deg(corner_angle_deg)
-        .with_free_ends(free_ends);
+        .with_free_ends(free_ends)
+        .with_noise_factor(noise_factor);
     let f = py
         .detach(|| fit_points(&pts, closed, &opts))
         .map_err(|e| BattenError::new_err(e.to_string()))?;
@@ -817,6 +836,7 @@ fn _batten(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(catmull_rom, m)?,
         wrap_pyfunction!(natural_spline, m)?,
         wrap_pyfunction!(fit, m)?,
+        wrap_pyfunction!(noise, m)?,
         wrap_pyfunction!(simplify, m)?,
         wrap_pyfunction!(flatten, m)?,
         wrap_pyfunction!(read_file, m)?,

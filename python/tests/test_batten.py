@@ -139,6 +139,30 @@ def test_fit_and_simplify():
     assert 2 <= len(kept) < len(pts)
 
 
+def test_noise_measures_the_generated_noise_and_sets_the_fit_tolerance():
+    # A circle of radius 10, 2000 points, Gaussian noise of sigma 0.01 in each coordinate.
+    rng = np.random.default_rng(7)
+    a = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
+    sigma = 0.01
+    pts = np.stack([10 * np.cos(a), 10 * np.sin(a)], axis=1) + rng.normal(0, sigma, (a.size, 2))
+    s, largest = batten.noise(pts, closed=True)
+    assert abs(s / sigma - 1) < 0.15, s
+    assert largest == pytest.approx(s * np.sqrt(2 * np.log(a.size)))
+    assert batten.noise(pts[:4]) is None
+    # With the noise factor the tolerance is twice the largest noise: a tolerance of 0 is
+    # raised, and every point lies within it (dense samples of the pieces, scipy's tree).
+    segs, corners, err = batten.fit(pts, 0.0, closed=True, noise_factor=2.0)
+    assert corners == [] and len(segs) <= 5, (len(segs), corners)
+    t = np.linspace(0, 1, 2000)
+    curve = np.concatenate([bezier_at(q, t) for q in segs])
+    from scipy.spatial import cKDTree
+
+    assert np.max(cKDTree(curve).query(pts)[0]) <= 2 * largest * 1.001
+    assert err <= 2 * largest * (1 + 1e-9)
+    with pytest.raises(batten.BattenError):
+        batten.fit(pts, 0.0, noise_factor=-1.0)
+
+
 def inspect_report(path):
     exe = ROOT / "target" / "debug" / "batten"
     if not exe.exists():
