@@ -557,37 +557,21 @@ fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut 
         n = PLAN_SAMPLES;
         pieces = plan(&pw, &mut cum, tolerance);
     }
-    let step = cum[n] / pieces as f64;
     out.reserve(pieces);
     let mut prev = Node {
         t: 0.0,
         p: cb.points[0],
         s: pw.s[0],
     };
-    // Piece i ends where the cumulative density reaches i * step, linearly within its bin:
-    // bin j takes the targets in (cum[j], cum[j + 1]] (the last bin all the rest), so one
-    // pass over the bins places every piece.
-    let inv = 1.0 / n as f64;
-    let mut i = 1;
-    let mut target = step;
-    for j in 0..n {
-        let (lo, hi) = (cum[j], cum[j + 1]);
-        let rate = if hi > lo { inv / (hi - lo) } else { 0.0 };
-        let t0 = j as f64 * inv;
-        let end = if j + 1 == n { f64::INFINITY } else { hi };
-        while i < pieces && target <= end {
-            let t = (t0 + (target - lo) * rate).max(prev.t);
-            let next = pw.node(t);
-            if chord_within(&prev, &next, tolerance) {
-                out.push(next.p);
-            } else {
-                refine(&pw, prev, next, tolerance, 0, out);
-            }
-            prev = next;
-            i += 1;
-            target = i as f64 * step;
+    spread(&cum[..=n], pieces, 1.0 / n as f64, |t| {
+        let next = pw.node(t.max(prev.t));
+        if chord_within(&prev, &next, tolerance) {
+            out.push(next.p);
+        } else {
+            refine(&pw, prev, next, tolerance, 0, out);
         }
-    }
+        prev = next;
+    });
     let last = Node {
         t: 1.0,
         p: cb.points[3],
@@ -747,9 +731,7 @@ pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
         return flatten_ellipse(a, tolerance, k, sigma, out);
     }
     let n = if usable {
-        // Largest step with sigma (1 - cos(step / 2)) <= tolerance.
-        let step = 2.0 * (1.0 - tolerance / sigma).acos();
-        ((a.sweep.abs() / step).ceil() as usize).clamp(1, 1 << 20)
+        ((a.sweep.abs() / circle_step(tolerance, sigma)).ceil() as usize).clamp(1, 1 << 20)
     } else {
         1
     };
@@ -782,7 +764,8 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DV
     let dir = a.sweep.signum();
     let sweep = a.sweep.abs();
     let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
-    let aim = aim_of(tolerance);
+    // A little under the tolerance, so that the exact checks pass at once.
+    let aim = tolerance * (1.0 - 1e-4);
     // The half-angle allowed where the tangent has squared length l2: 2 asin(sqrt(r / 2)),
     // by its series sqrt(2 r) (1 + r / 12 + 3 r^2 / 160) where r is small (a plan needs no
     // more), at most pi / 4.
@@ -818,31 +801,49 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DV
     } else {
         1
     };
-    let step = total / chords as f64;
     let tangent = |s: f64, c: f64| a.v * c - a.u * s;
     let mut prev = a.start;
+    spread(&cum, chords, w, |x| {
+        let t = a.start + dir * x;
+        let t = if dir > 0.0 { t.max(prev) } else { t.min(prev) };
+        ellipse_chord(a, prev, t, tolerance, k, sigma, &tangent, 0, out);
+        prev = t;
+    });
+    ellipse_chord(
+        a,
+        prev,
+        a.start + a.sweep,
+        tolerance,
+        k,
+        sigma,
+        &tangent,
+        0,
+        out,
+    );
+    *out.last_mut().expect("a chord pushes its end") = a.eval(1.0);
+}
+
+/// The cuts of a plan: `cum` holds the cumulative density at the ends of bins of width
+/// `width` (in the plan's parameter), and `pieces` pieces take equal shares of its total.
+/// Cut `i` (for `i` in `1..pieces`, in order) lies where the density reaches `i / pieces` of
+/// the total, linearly within its bin; `cut` gets its position from the plan's start. Bin
+/// `j` takes the targets in `(cum[j], cum[j + 1]]` (the last bin all the rest), so one pass
+/// over the bins places every cut.
+fn spread(cum: &[f64], pieces: usize, width: f64, mut cut: impl FnMut(f64)) {
+    let bins = cum.len() - 1;
+    let step = cum[bins] / pieces as f64;
     let mut i = 1;
     let mut target = step;
-    let emit = |ta: f64, tb: f64, last: bool, out: &mut Vec<DVec3>| {
-        ellipse_chord(a, ta, tb, tolerance, k, sigma, &tangent, 0, out);
-        if last {
-            *out.last_mut().expect("a chord pushes its end") = a.eval(1.0);
-        }
-    };
     for j in 0..bins {
         let (lo, hi) = (cum[j], cum[j + 1]);
-        let rate = if hi > lo { w / (hi - lo) } else { 0.0 };
+        let rate = if hi > lo { width / (hi - lo) } else { 0.0 };
         let end = if j + 1 == bins { f64::INFINITY } else { hi };
-        while i < chords && target <= end {
-            let t = a.start + dir * (j as f64 * w + (target - lo) * rate);
-            let t = if dir > 0.0 { t.max(prev) } else { t.min(prev) };
-            emit(prev, t, false, out);
-            prev = t;
+        while i < pieces && target <= end {
+            cut(j as f64 * width + (target - lo) * rate);
             i += 1;
             target = i as f64 * step;
         }
     }
-    emit(prev, a.start + a.sweep, true, out);
 }
 
 /// Emits the ellipse chord from angle `ta` to `tb` (its end point) if it is proven within
@@ -877,19 +878,17 @@ fn ellipse_chord(
         ellipse_chord(a, ta + h, tb, tolerance, k, sigma, tangent, depth + 1, out);
         return;
     }
-    // The circle bound: sigma (1 - cos(step / 2)) <= tolerance.
-    let step = 2.0 * (1.0 - tolerance / sigma).acos();
-    let n = ((2.0 * h.abs() / step).ceil() as usize).clamp(1, 1 << 20);
+    let n = ((2.0 * h.abs() / circle_step(tolerance, sigma)).ceil() as usize).clamp(1, 1 << 20);
     for s in 1..=n {
         let (st, ct) = (ta + (tb - ta) * s as f64 / n as f64).sin_cos();
         out.push(a.center + a.u * ct + a.v * st);
     }
 }
 
-/// Where [`flatten_ellipse`] aims: a little under the tolerance, so that the exact check
-/// passes at once.
-fn aim_of(tolerance: f64) -> f64 {
-    tolerance * (1.0 - 1e-4)
+/// The largest angle step whose chord stays within `tolerance` of an ellipse of largest
+/// stretch `sigma`: `sigma (1 - cos(step / 2)) <= tolerance`.
+fn circle_step(tolerance: f64, sigma: f64) -> f64 {
+    2.0 * (1.0 - tolerance / sigma).acos()
 }
 
 /// The elliptic arc a rational quadratic traces (see [`Arc::from_rational`]), for points of

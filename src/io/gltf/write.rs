@@ -429,7 +429,6 @@ struct Writer {
     bins: [Chunks; 3],
     /// The buffer view of each kind, numbered in the order of first use.
     views: [Option<u32>; 3],
-    view_count: u32,
     /// The bytes of one accessor, before they join their kind's data.
     scratch: Vec<u8>,
     accessors: Array,
@@ -475,10 +474,8 @@ impl Writer {
     /// that kind starts in it.
     fn view(&mut self, kind: Kind) -> (u32, usize) {
         let k = kind as usize;
-        let view = *self.views[k].get_or_insert_with(|| {
-            self.view_count += 1;
-            self.view_count - 1
-        });
+        let used = self.views.iter().flatten().count() as u32;
+        let view = *self.views[k].get_or_insert(used);
         (view, self.bins[k].len)
     }
 
