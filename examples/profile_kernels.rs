@@ -1,7 +1,8 @@
 //! Fixed workloads for instruction-count profiles (`valgrind --tool=callgrind`), one per
 //! argument: split-batten, split-lyon, split-kurbo (1e6 cubic splits), svg-batten,
 //! svg-svgtypes (1 MB of path data), flatten (1000 cubics of [0, 100]^2, 20 times, tolerance
-//! 0.001), flatten-mix (the arcs and conics of the flatten mix bench, 5 times, tolerance 0.001). Counts are repeatable where timings are not.
+//! 0.001, or the one given after it), flatten-mix (the arcs and conics of the flatten mix bench, 5 times, tolerance 0.001 or the
+//! one given after it). Counts are repeatable where timings are not.
 
 use batten::{CubicBez, DVec2};
 use std::hint::black_box;
@@ -19,6 +20,10 @@ fn main() {
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     let which = std::env::args().nth(1).unwrap_or_default();
+    let tolerance = std::env::args()
+        .nth(2)
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(0.001);
     let cubics: Vec<[DVec2; 4]> = (0..1000)
         .map(|_| core::array::from_fn(|_| DVec2::new(next(), next())))
         .collect();
@@ -80,25 +85,15 @@ fn main() {
             for _ in 0..20 {
                 out.clear();
                 for c in &big {
-                    batten::measure::flatten_bezier(c, 0.001, &mut out);
+                    batten::measure::flatten_bezier(c, tolerance, &mut out);
                 }
                 acc += out.len() as f64;
             }
         }
         "flatten-mix" => {
             let mix = inputs::mix();
-            let mut out = Vec::with_capacity(1 << 20);
-            let mut out3 = Vec::with_capacity(1 << 20);
             for _ in 0..5 {
-                out.clear();
-                out3.clear();
-                for a in &mix.batten_arcs {
-                    batten::measure::flatten(a, 0.001, &mut out3);
-                }
-                for q in &mix.conics {
-                    batten::measure::flatten(q, 0.001, &mut out);
-                }
-                acc += (out.len() + out3.len()) as f64;
+                acc += flatten_mix(&mix, tolerance) as f64;
             }
         }
         "svg-batten" => acc += batten::io::svg::path_data::parse_raw(black_box(&d)).0.len() as f64,
@@ -112,4 +107,19 @@ fn main() {
         ),
     }
     println!("{acc}");
+}
+
+/// The arcs and conics of the mix, flattened (a function of its own, so that a profile can
+/// count it alone: `--toggle-collect='*flatten_mix*'`).
+#[inline(never)]
+fn flatten_mix(mix: &inputs::Mix, tolerance: f64) -> usize {
+    let mut out = Vec::with_capacity(1 << 20);
+    let mut out3 = Vec::with_capacity(1 << 20);
+    for a in &mix.batten_arcs {
+        batten::measure::flatten(a, tolerance, &mut out3);
+    }
+    for q in &mix.conics {
+        batten::measure::flatten(q, tolerance, &mut out);
+    }
+    out.len() + out3.len()
 }

@@ -538,6 +538,9 @@ fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
 ///    same parameter (the interpolation error of a linear interpolant), which holds both ways
 ///    without conditions.
 ///
+/// The pieces are proven a [`Batch`] at a time: the cut points of the plan into an array,
+/// the nodes evaluated over it, the chords checked over it, each pass free of branches.
+///
 /// The tests check the result against exact measures, both ways, on random and on
 /// adversarial cubics (cusps, loops, curves that double back along their chord). Magnitudes
 /// beyond `[1e-100, 1e100]`, where the products overflow or underflow, go to the scaled
@@ -558,26 +561,129 @@ fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut 
         pieces = plan(&pw, &mut cum, tolerance);
     }
     out.reserve(pieces);
-    let mut prev = Node {
-        t: 0.0,
-        p: cb.points[0],
-        s: pw.s[0],
-    };
-    spread(&cum[..=n], pieces, 1.0 / n as f64, |t| {
-        let next = pw.node(t.max(prev.t));
-        if chord_within(&prev, &next, tolerance) {
-            out.push(next.p);
-        } else {
-            refine(&pw, prev, next, tolerance, 0, out);
+    let mut batch = Batch::new(cb.points[0]);
+    let mut cuts = Spread::new(&cum[..=n], pieces, 1.0 / n as f64);
+    loop {
+        batch.len = cuts.fill(&mut batch.t[1..]);
+        if batch.len == 0 {
+            break;
         }
-        prev = next;
-    });
+        batch.flush(&pw, tolerance, out);
+    }
     let last = Node {
         t: 1.0,
         p: cb.points[3],
         s: pw.s[0] + pw.s[1],
     };
-    refine(&pw, prev, last, tolerance, 0, out);
+    refine(&pw, batch.node(&pw, 0), last, tolerance, 0, out);
+}
+
+/// Planned pieces proven at a time (see [`Batch`]).
+const BATCH: usize = 16;
+
+/// The planned nodes of a cubic, a batch at a time, a coordinate per array: the points are
+/// evaluated in one pass over the parameters and the chords are checked in another (the
+/// second derivatives recomputed from the parameters there), both without branches, so
+/// that the compiler computes two pieces per vector instruction. Node 0 is the last node of
+/// the previous batch (or the start). Small, since it is filled anew for every cubic.
+struct Batch {
+    /// Nodes `1..=len` are waiting to be proven.
+    len: usize,
+    t: [f64; BATCH + 1],
+    p: [[f64; BATCH + 1]; 4],
+}
+
+impl Batch {
+    fn new<V: Vector>(start: V) -> Batch {
+        let mut b = Batch {
+            len: 0,
+            t: [0.0; BATCH + 1],
+            p: [[0.0; BATCH + 1]; 4],
+        };
+        for k in 0..V::DIM.min(4) {
+            b.p[k][0] = start.coord(k);
+        }
+        b
+    }
+
+    fn node<V: Vector>(&self, pw: &Power<V>, i: usize) -> Node<V> {
+        let t = self.t[i];
+        Node {
+            t,
+            p: V::from_fn(|k| self.p[k][i]),
+            s: pw.s[0] + pw.s[1] * t,
+        }
+    }
+
+    /// Evaluates the queued nodes, emits each chord that [`chord_within`] proves (and
+    /// [`refine`]s the others), and keeps the last node as node 0. Points of more than
+    /// four coordinates go node by node.
+    fn flush<V: Vector>(&mut self, pw: &Power<V>, tolerance: f64, out: &mut Vec<V>) {
+        let n = self.len;
+        if n == 0 {
+            return;
+        }
+        if V::DIM > 4 {
+            for i in 1..=n {
+                let (a, b) = (pw.node(self.t[i - 1]), pw.node(self.t[i]));
+                refine(pw, a, b, tolerance, 0, out);
+            }
+            self.t[0] = self.t[n];
+            self.len = 0;
+            return;
+        }
+        let ts = &self.t[1..=n];
+        for k in 0..V::DIM {
+            let [c0, c1, c2, c3] = pw.c.map(|c| c.coord(k));
+            for (p, &t) in self.p[k][1..=n].iter_mut().zip(ts) {
+                *p = c0 + (c1 + (c2 + c3 * t) * t) * t;
+            }
+        }
+        let mut ok = [false; BATCH];
+        if V::DIM == 2 {
+            // chord_within, a coordinate per array.
+            let [px, py, ..] = &self.p;
+            let (s0, s1) = (pw.s[0], pw.s[1]);
+            let (s0x, s0y, s1x, s1y) = (s0.coord(0), s0.coord(1), s1.coord(0), s1.coord(1));
+            let tol2 = tolerance * tolerance;
+            for (i, ok) in ok[..n].iter_mut().enumerate() {
+                let (ta, tb) = (self.t[i], self.t[i + 1]);
+                let (sax, say) = (s0x + s1x * ta, s0y + s1y * ta);
+                let (sbx, sby) = (s0x + s1x * tb, s0y + s1y * tb);
+                let (dx, dy) = (px[i + 1] - px[i], py[i + 1] - py[i]);
+                let dd = dx * dx + dy * dy;
+                let h2 = (tb - ta) * (tb - ta);
+                let xa = sax * dy - say * dx;
+                let xb = sbx * dy - sby * dx;
+                let across = h2 * ((xa + xb).abs() * 0.0625 + END_WEIGHT_SPREAD * (xa - xb).abs());
+                let la = (sax * dx + say * dy).abs();
+                let lb = (sbx * dx + sby * dy).abs();
+                let along = h2 * if la >= lb { la } else { lb };
+                *ok = (dd > 0.0) & (across * across <= tol2 * dd) & (along <= 2.0 * dd);
+            }
+        } else {
+            for (i, ok) in ok[..n].iter_mut().enumerate() {
+                *ok = chord_within(&self.node(pw, i), &self.node(pw, i + 1), tolerance);
+            }
+        }
+        if ok[..n].iter().all(|&x| x) {
+            out.extend((1..=n).map(|i| V::from_fn(|k| self.p[k][i])));
+        } else {
+            for (i, &ok) in ok[..n].iter().enumerate() {
+                let b = self.node(pw, i + 1);
+                if ok {
+                    out.push(b.p);
+                } else {
+                    refine(pw, self.node(pw, i), b, tolerance, 0, out);
+                }
+            }
+        }
+        self.t[0] = self.t[n];
+        for k in 0..V::DIM {
+            self.p[k][0] = self.p[k][n];
+        }
+        self.len = 0;
+    }
 }
 
 /// A point of a cubic with its parameter and derivative, so that neighbouring pieces share
@@ -719,7 +825,7 @@ pub fn flatten<C: ParamCurveFlatten>(c: &C, tolerance: f64, out: &mut Vec<C::Poi
 /// distance both ways. The chords are planned from the half-angle `h <= pi/4` with
 /// `1 - cos h = tolerance |T| / |u x v|` and each is checked against both conditions
 /// (`flatten_ellipse`).
-pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
+pub(crate) fn flatten_arc<V: Vector>(a: &Arc, tolerance: f64, out: &mut Vec<V>) {
     let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
     let tr = uu + vv;
     let det = (uu * vv - uv * uv).max(0.0);
@@ -736,12 +842,19 @@ pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
         1
     };
     for i in 1..=n {
-        out.push(if i == n {
+        out.push(lower(if i == n {
             a.eval(1.0)
         } else {
             a.eval(i as f64 / n as f64)
-        });
+        }));
     }
+}
+
+/// The first `V::DIM` coordinates of a point: an arc's points for a flattener's output of
+/// fewer dimensions (the arcs of rational curves of two coordinates lie in z = 0).
+#[inline(always)]
+fn lower<V: Vector>(p: DVec3) -> V {
+    V::from_fn(|k| p.coord(k))
 }
 
 /// The chords of [`flatten_arc`] on a non-circular ellipse (`k = |u x v| > 0`, `sigma` the
@@ -757,8 +870,9 @@ pub(crate) fn flatten_arc(a: &Arc, tolerance: f64, out: &mut Vec<DVec3>) {
 /// `(1 - cos h) k / |T(theta_m)|` within the tolerance, both end tangents forward along the
 /// chord); otherwise it is halved, up to 8 times, and then cut into equal steps proven by
 /// the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend on each
-/// other, so their checks overlap in the processor.
-fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DVec3>) {
+/// other, so their checks overlap in the processor; each takes one `sin_cos`, of its end
+/// angle (its start's is its neighbour's end), see [`Ellipse::chord_between`].
+fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<V>) {
     use std::f64::consts::{FRAC_PI_4, PI};
     const BINS_PER_PI: f64 = 64.0;
     let dir = a.sweep.signum();
@@ -766,17 +880,13 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DV
     let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
     // A little under the tolerance, so that the exact checks pass at once.
     let aim = tolerance * (1.0 - 1e-4);
-    // The half-angle allowed where the tangent has squared length l2: 2 asin(sqrt(r / 2)),
-    // by its series sqrt(2 r) (1 + r / 12 + 3 r^2 / 160) where r is small (a plan needs no
-    // more), at most pi / 4.
+    // The half-angle allowed where the tangent has squared length l2: 2 asin(sqrt(r / 2))
+    // with r = aim |T| / k, at most pi / 4, by its series sqrt(2 r) (1 + r / 12 + 3 r^2 / 160):
+    // below the exact value, by less than 2e-4 of it up to r = 0.293 where the exact one
+    // reaches pi / 4 (a plan needs no more), and without a branch.
     let half = |l2: f64| {
-        let r = (aim * l2.max(0.0).sqrt() / k).min(1.0);
-        let h = if r < 0.01 {
-            (2.0 * r).sqrt() * (1.0 + r * (1.0 / 12.0 + r * (3.0 / 160.0)))
-        } else {
-            2.0 * (0.5 * r).sqrt().asin()
-        };
-        h.min(FRAC_PI_4)
+        let r = aim * l2.max(0.0).sqrt() / k;
+        ((2.0 * r).sqrt() * (1.0 + r * (1.0 / 12.0 + r * (3.0 / 160.0)))).min(FRAC_PI_4)
     };
     // Twice as many bins as chords at the mean tangent, at least 4 and at most 64 per pi.
     let guess = sweep / (2.0 * half((uu + vv) * 0.5));
@@ -787,12 +897,26 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DV
     let (mean, amp_c) = ((uu + vv) * 0.5, (vv - uu) * 0.5);
     let (mut s2, mut c2) = (2.0 * (a.start + dir * 0.5 * w)).sin_cos();
     let (sr, cr) = (2.0 * dir * w).sin_cos();
-    let mut cum = Vec::with_capacity(bins + 1);
-    cum.push(0.0);
-    for j in 0..bins {
-        let l2 = mean + amp_c * c2 - uv * s2;
-        cum.push(cum[j] + w / (2.0 * half(l2)));
+    // On the stack for up to a full turn at the most bins per pi.
+    let mut stack = [0.0; 2 * BINS_PER_PI as usize + 1];
+    let mut heap = Vec::new();
+    let cum: &mut [f64] = if bins < stack.len() {
+        &mut stack[..=bins]
+    } else {
+        heap.resize(bins + 1, 0.0);
+        &mut heap
+    };
+    // The squared tangent lengths first (a chain of rotations), then the chords per bin
+    // (independent: their square roots and divisions overlap), then their sums.
+    for l2 in &mut cum[1..] {
+        *l2 = mean + amp_c * c2 - uv * s2;
         (s2, c2) = (s2 * cr + c2 * sr, c2 * cr - s2 * sr);
+    }
+    for x in &mut cum[1..] {
+        *x = w / (2.0 * half(*x));
+    }
+    for j in 1..=bins {
+        cum[j] += cum[j - 1];
     }
     let total = cum[bins];
     let chords = (total * 1.01).ceil();
@@ -801,26 +925,27 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DV
     } else {
         1
     };
-    let tangent = |s: f64, c: f64| a.v * c - a.u * s;
-    let mut prev = a.start;
-    spread(&cum, chords, w, |x| {
-        let t = a.start + dir * x;
-        let t = if dir > 0.0 { t.max(prev) } else { t.min(prev) };
-        ellipse_chord(a, prev, t, tolerance, k, sigma, &tangent, 0, out);
-        prev = t;
-    });
-    ellipse_chord(
+    let e = Ellipse {
         a,
-        prev,
-        a.start + a.sweep,
         tolerance,
         k,
         sigma,
-        &tangent,
-        0,
-        out,
-    );
-    *out.last_mut().expect("a chord pushes its end") = a.eval(1.0);
+    };
+    let mut prev = (a.start, a.start.sin_cos());
+    spread(cum, chords, w, |x| {
+        let t = a.start + dir * x;
+        let t = if dir > 0.0 {
+            t.max(prev.0)
+        } else {
+            t.min(prev.0)
+        };
+        let next = (t, t.sin_cos());
+        e.chord_between(prev, next, out);
+        prev = next;
+    });
+    let end = a.start + a.sweep;
+    e.chord_between(prev, (end, end.sin_cos()), out);
+    *out.last_mut().expect("a chord pushes its end") = lower(a.eval(1.0));
 }
 
 /// The cuts of a plan: `cum` holds the cumulative density at the ends of bins of width
@@ -830,58 +955,167 @@ fn flatten_ellipse(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<DV
 /// `j` takes the targets in `(cum[j], cum[j + 1]]` (the last bin all the rest), so one pass
 /// over the bins places every cut.
 fn spread(cum: &[f64], pieces: usize, width: f64, mut cut: impl FnMut(f64)) {
-    let bins = cum.len() - 1;
-    let step = cum[bins] / pieces as f64;
-    let mut i = 1;
-    let mut target = step;
-    for j in 0..bins {
-        let (lo, hi) = (cum[j], cum[j + 1]);
-        let rate = if hi > lo { width / (hi - lo) } else { 0.0 };
-        let end = if j + 1 == bins { f64::INFINITY } else { hi };
-        while i < pieces && target <= end {
-            cut(j as f64 * width + (target - lo) * rate);
-            i += 1;
-            target = i as f64 * step;
+    let mut cuts = Spread::new(cum, pieces, width);
+    let mut buf = [0.0; 32];
+    loop {
+        let n = cuts.fill(&mut buf);
+        if n == 0 {
+            break;
         }
+        buf[..n].iter().for_each(|&x| cut(x));
     }
 }
 
-/// Emits the ellipse chord from angle `ta` to `tb` (its end point) if it is proven within
-/// the tolerance (see [`flatten_ellipse`]), else its halves, else equal steps.
-#[allow(clippy::too_many_arguments)]
-fn ellipse_chord(
-    a: &Arc,
-    ta: f64,
-    tb: f64,
+/// The cuts of [`spread`], a buffer at a time. A cut is clamped to its bin's end, computed
+/// as the next bin's start is, so that the cuts never decrease: within a bin each rounded
+/// step is monotonic, and a bin's cuts are at most its end, the next bin's at least it.
+struct Spread<'a> {
+    cum: &'a [f64],
+    pieces: usize,
+    width: f64,
+    step: f64,
+    /// The next cut.
+    i: usize,
+    /// The bin it is looked for in.
+    j: usize,
+}
+
+impl<'a> Spread<'a> {
+    fn new(cum: &'a [f64], pieces: usize, width: f64) -> Spread<'a> {
+        Spread {
+            cum,
+            pieces,
+            width,
+            step: cum[cum.len() - 1] / pieces as f64,
+            i: 1,
+            j: 0,
+        }
+    }
+
+    /// Writes the next cuts to `buf` and returns how many (0 when all are out).
+    #[inline(always)]
+    fn fill(&mut self, buf: &mut [f64]) -> usize {
+        let bins = self.cum.len() - 1;
+        let mut n = 0;
+        while self.j < bins && self.i < self.pieces {
+            let j = self.j;
+            let (lo, hi) = (self.cum[j], self.cum[j + 1]);
+            let rate = if hi > lo { self.width / (hi - lo) } else { 0.0 };
+            let last = j + 1 == bins;
+            let end = if last { f64::INFINITY } else { hi };
+            let (start, stop) = (j as f64 * self.width, (j + 1) as f64 * self.width);
+            let room = (buf.len() - n).min(self.pieces - self.i);
+            // The cut's index as a float, counted exactly (below 2^53).
+            let mut index = self.i as f64;
+            let mut k = 0;
+            for slot in &mut buf[n..n + room] {
+                let target = index * self.step;
+                if target > end {
+                    break;
+                }
+                let x = start + (target - lo) * rate;
+                *slot = if x < stop { x } else { stop };
+                index += 1.0;
+                k += 1;
+            }
+            n += k;
+            self.i += k;
+            if n == buf.len() {
+                break;
+            }
+            self.j += 1;
+        }
+        n
+    }
+}
+
+/// An ellipse being flattened by [`flatten_ellipse`]: the arc, the tolerance, `k = |u x v|`
+/// and the largest stretch `sigma`.
+struct Ellipse<'a> {
+    a: &'a Arc,
     tolerance: f64,
     k: f64,
     sigma: f64,
-    tangent: &impl Fn(f64, f64) -> DVec3,
-    depth: u32,
-    out: &mut Vec<DVec3>,
-) {
-    let h = 0.5 * (tb - ta);
-    let (sm, cm) = (ta + h).sin_cos();
-    let (sq, cq) = (0.5 * h).sin_cos();
-    // sin h, cos h; the angle sum and difference give theta_m + h and theta_m - h.
-    let (sh, ch) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
-    let (sb, cb) = (sm * ch + cm * sh, cm * ch - sm * sh);
-    let (sa, ca) = (sm * ch - cm * sh, cm * ch + sm * sh);
-    let tm = tangent(sm, cm);
-    let d = 2.0 * sq * sq * k / tm.length();
-    if d <= tolerance && tangent(sa, ca).dot(tm) >= 0.0 && tangent(sb, cb).dot(tm) >= 0.0 {
-        out.push(a.center + a.u * cb + a.v * sb);
-        return;
+}
+
+impl Ellipse<'_> {
+    /// The tangent `dP/dtheta` where the angle has sine `s` and cosine `c`.
+    #[inline(always)]
+    fn tangent(&self, s: f64, c: f64) -> DVec3 {
+        self.a.v * c - self.a.u * s
     }
-    if depth < 8 && h.abs() > 0.0 {
-        ellipse_chord(a, ta, ta + h, tolerance, k, sigma, tangent, depth + 1, out);
-        ellipse_chord(a, ta + h, tb, tolerance, k, sigma, tangent, depth + 1, out);
-        return;
+
+    /// Whether the chord between the angles with sines and cosines `(sa, ca)` and
+    /// `(sb, cb)` (a half-angle `h` apart), of midpoint angle `(sm, cm)` and
+    /// `sin^2(h / 2) = sq2`, is within the tolerance: the distance `2 sin^2(h / 2) k /
+    /// |T(theta_m)|` and both end tangents forward along the chord.
+    #[inline(always)]
+    fn proven(
+        &self,
+        (sm, cm): (f64, f64),
+        sq2: f64,
+        (sa, ca): (f64, f64),
+        (sb, cb): (f64, f64),
+    ) -> bool {
+        let tm = self.tangent(sm, cm);
+        2.0 * sq2 * self.k / tm.length() <= self.tolerance
+            && self.tangent(sa, ca).dot(tm) >= 0.0
+            && self.tangent(sb, cb).dot(tm) >= 0.0
     }
-    let n = ((2.0 * h.abs() / circle_step(tolerance, sigma)).ceil() as usize).clamp(1, 1 << 20);
-    for s in 1..=n {
-        let (st, ct) = (ta + (tb - ta) * s as f64 / n as f64).sin_cos();
-        out.push(a.center + a.u * ct + a.v * st);
+
+    /// Emits the chord between two angles given with their sines and cosines, its end
+    /// point from them, when it is proven; else [`Ellipse::chord`] halves it. The midpoint
+    /// direction is the normalized sum of the two unit vectors, and `sin^2(h / 2) =
+    /// sin^2 h / (2 (1 + cos h))` with `2 sin h` and `2 cos h` the lengths of their
+    /// difference and sum (no cancellation for small `h`), so the chord takes no
+    /// trigonometric call beyond its end's. Half-angles over 60 degrees go to
+    /// [`Ellipse::chord`] too.
+    fn chord_between<V: Vector>(
+        &self,
+        (ta, (sa, ca)): (f64, (f64, f64)),
+        (tb, (sb, cb)): (f64, (f64, f64)),
+        out: &mut Vec<V>,
+    ) {
+        let (ex, ey) = (ca + cb, sa + sb);
+        let (fx, fy) = (cb - ca, sb - sa);
+        let (cos2, sin2) = ((ex * ex + ey * ey).sqrt(), (fx * fx + fy * fy).sqrt());
+        if cos2 > 1.0 {
+            let (cos_h, sin_h) = (0.5 * cos2, 0.5 * sin2);
+            let sq2 = sin_h * sin_h / (2.0 * (1.0 + cos_h));
+            if self.proven((ey / cos2, ex / cos2), sq2, (sa, ca), (sb, cb)) {
+                let a = self.a;
+                return out.push(lower(a.center + a.u * cb + a.v * sb));
+            }
+        }
+        self.chord(ta, tb, 0, out);
+    }
+
+    /// Emits the chord from angle `ta` to `tb` (its end point) if it is proven within
+    /// the tolerance, else its halves (up to 8 times), else equal steps by the circle
+    /// bound.
+    fn chord<V: Vector>(&self, ta: f64, tb: f64, depth: u32, out: &mut Vec<V>) {
+        let a = self.a;
+        let h = 0.5 * (tb - ta);
+        let (sm, cm) = (ta + h).sin_cos();
+        let (sq, cq) = (0.5 * h).sin_cos();
+        // sin h, cos h; the angle sum and difference give theta_m + h and theta_m - h.
+        let (sh, ch) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
+        let (sb, cb) = (sm * ch + cm * sh, cm * ch - sm * sh);
+        let (sa, ca) = (sm * ch - cm * sh, cm * ch + sm * sh);
+        if self.proven((sm, cm), sq * sq, (sa, ca), (sb, cb)) {
+            return out.push(lower(a.center + a.u * cb + a.v * sb));
+        }
+        if depth < 8 && h.abs() > 0.0 {
+            self.chord(ta, ta + h, depth + 1, out);
+            self.chord(ta + h, tb, depth + 1, out);
+            return;
+        }
+        let step = circle_step(self.tolerance, self.sigma);
+        let n = ((2.0 * h.abs() / step).ceil() as usize).clamp(1, 1 << 20);
+        for s in 1..=n {
+            let (st, ct) = (ta + (tb - ta) * s as f64 / n as f64).sin_cos();
+            out.push(lower(a.center + a.u * ct + a.v * st));
+        }
     }
 }
 
@@ -897,9 +1131,13 @@ fn conic_arc<V: Homogeneous>(r: &RationalBezier<V>) -> Option<Arc> {
     if r.degree() != 2 || V::DIM > 3 {
         return None;
     }
-    let lift = |p: &V| DVec3::from_fn(|k| if k < V::DIM { p.coord(k) } else { 0.0 });
-    let points: Vec<DVec3> = r.points().iter().map(lift).collect();
-    Arc::from_rational(&RationalBezier::new(&points, &r.weights()).ok()?)
+    let h = r.homogeneous().points();
+    let lift = |i: usize| {
+        let p = V::project(h[i]);
+        DVec3::from_fn(|k| if k < V::DIM { p.coord(k) } else { 0.0 })
+    };
+    let w = [0, 1, 2].map(|i| V::weight_of(h[i]));
+    Arc::from_conic([lift(0), lift(1), lift(2)], w)
 }
 
 /// Flattens a chain of rational pieces (the pieces of a NURBS curve, in order), taking
@@ -912,7 +1150,6 @@ pub(crate) fn flatten_rational_chain<V: Homogeneous>(
     tolerance: f64,
     out: &mut Vec<V>,
 ) {
-    let drop = |p: DVec3| V::from_fn(|k| p.coord(k));
     let mut i = 0;
     while i < pieces.len() {
         let Some(mut arc) = conic_arc(&pieces[i]) else {
@@ -928,15 +1165,24 @@ pub(crate) fn flatten_rational_chain<V: Homogeneous>(
             arc.sweep += next.sweep;
             j += 1;
         }
-        let start = out.len();
-        let mut points = Vec::new();
-        flatten_arc(&arc, tolerance, &mut points);
-        out.extend(points.into_iter().map(drop));
-        if out.len() > start {
-            let end = pieces[j - 1].points();
-            *out.last_mut().expect("pushed above") = end[end.len() - 1];
-        }
+        flatten_arc_to(&arc, &pieces[j - 1], tolerance, out);
         i = j;
+    }
+}
+
+/// Flattens `arc`, the arc of a run of rational pieces whose last is `last`, ending
+/// exactly at `last`'s end point.
+fn flatten_arc_to<V: Homogeneous>(
+    arc: &Arc,
+    last: &RationalBezier<V>,
+    tolerance: f64,
+    out: &mut Vec<V>,
+) {
+    let start = out.len();
+    flatten_arc(arc, tolerance, out);
+    let end = last.homogeneous().points();
+    if let (true, Some(&end)) = (out.len() > start, end.last()) {
+        *out.last_mut().expect("pushed above") = V::project(end);
     }
 }
 
@@ -971,8 +1217,8 @@ pub(crate) fn flatten_rational<V: Homogeneous>(
     tolerance: f64,
     out: &mut Vec<V>,
 ) {
-    if conic_arc(r).is_some() {
-        return flatten_rational_chain(std::slice::from_ref(r), tolerance, out);
+    if let Some(arc) = conic_arc(r) {
+        return flatten_arc_to(&arc, r, tolerance, out);
     }
     let mut stack = vec![(r.clone(), 0u32)];
     while let Some((piece, depth)) = stack.pop() {

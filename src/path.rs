@@ -8,7 +8,7 @@
 use crate::bezier::{Bezier, RationalBezier};
 use crate::bspline::BSpline;
 use crate::error::{Error, Result, check_knots, check_points};
-use crate::vector::{DVec3, Vector};
+use crate::vector::{DVec3, Homogeneous, Vector};
 use glam::DAffine3;
 
 /// An elliptical arc in any plane, in centre parameterization:
@@ -30,6 +30,12 @@ pub struct Arc {
     pub start: f64,
     /// The signed sweep in radians (positive: from `u` towards `v`).
     pub sweep: f64,
+}
+
+/// The point at `t = 1/2` of the rational quadratic with control points `p` and weights
+/// `w`: `(w0 p0 + 2 w1 p1 + w2 p2) / (w0 + 2 w1 + w2)`.
+fn conic_middle(p: [DVec3; 3], w: [f64; 3]) -> DVec3 {
+    (p[0] * w[0] + p[1] * (2.0 * w[1]) + p[2] * w[2]) / (w[0] + 2.0 * w[1] + w[2])
 }
 
 impl Arc {
@@ -209,7 +215,14 @@ impl Arc {
         if r.degree() != 2 {
             return None;
         }
-        let (p, w) = (r.points(), r.weights());
+        let h = r.homogeneous().points();
+        let p = [0, 1, 2].map(|i| DVec3::project(h[i]));
+        Arc::from_conic(p, [0, 1, 2].map(|i| DVec3::weight_of(h[i])))
+    }
+
+    /// The arc of the rational quadratic with control points `p` and weights `w` (see
+    /// [`Arc::from_rational`]), without building the curve.
+    pub(crate) fn from_conic(p: [DVec3; 3], w: [f64; 3]) -> Option<Arc> {
         let wm = w[1] / (w[0] * w[2]).sqrt();
         if !(wm > 0.0 && wm < 1.0) {
             return None;
@@ -229,7 +242,7 @@ impl Arc {
         };
         let ok = [center, u, v].iter().all(|x| x.is_finite())
             && u.cross(v).length() > 0.0
-            && arc.eval(0.5).distance(r.eval(0.5))
+            && arc.eval(0.5).distance(conic_middle(p, w))
                 <= 1e-9 * (p[0].abs().max(p[1].abs()).max(p[2].abs()).max_element()).max(1e-300);
         ok.then_some(arc)
     }
