@@ -38,6 +38,43 @@ fn the_classes_are_ordered_by_strength() {
     );
 }
 
+/// Joints of lines (second derivatives zero, where `classify` skips the curvature
+/// computations) get the classes the definitions give: collinear lines of equal speed are
+/// C2, of unequal speed G1 (not C1, so not G2 either), a kink C0; a line of zero length has
+/// no curvature vector (NaN), so the joint after it is not G2; the same at coordinates
+/// whose squares overflow (where the fast path is not taken).
+#[test]
+fn line_joints_get_the_classes_of_the_definitions() {
+    let tol = Tolerances::default();
+    let line = |a: DVec3, b: DVec3| Segment::Line([a, b]);
+    let class = |segs: Vec<Segment>| {
+        let r = analyze(&Subpath::new(segs, false), &tol)[0];
+        (r.continuity, r.curvature_difference)
+    };
+    let (o, x, x3) = (v(0.0, 0.0), v(1.0, 0.0), v(3.0, 0.0));
+    assert_eq!(
+        class(vec![line(o, x), line(x, v(2.0, 0.0))]),
+        (Continuity::C2, 0.0)
+    );
+    assert_eq!(class(vec![line(o, x), line(x, x3)]).0, Continuity::G1);
+    assert_eq!(
+        class(vec![line(o, x), line(x, v(1.0, 1.0))]).0,
+        Continuity::C0
+    );
+    let (c, k) = class(vec![line(x, x), line(x, x3)]);
+    assert!(c < Continuity::G2 && k.is_nan(), "{c:?} {k}");
+    let big = 1e200;
+    let far = |segs: Vec<Segment>| class(segs).0;
+    assert_eq!(
+        far(vec![line(o, x * big), line(x * big, x * 2.0 * big)]),
+        Continuity::C2
+    );
+    assert_eq!(
+        far(vec![line(o, x * big), line(x * big, x3 * big)]),
+        Continuity::G1
+    );
+}
+
 #[test]
 fn joints_are_classified_from_derivatives_in_the_global_parameter() {
     let tol = Tolerances::default();

@@ -136,17 +136,36 @@ fn curvature_vector(d: DVec3, a: DVec3) -> DVec3 {
     if s2 == 0.0 {
         return DVec3::NAN;
     }
-    // (a - t (a . t)) / |d|^2 with t = d / |d|, without the square root.
-    (a - d * (a.dot(d) / s2)) / s2
+    // (a - t (a . t)) / |d|^2 with t = d / |d|, without the square root, and with one
+    // division.
+    let inv = 1.0 / s2;
+    (a - d * (a.dot(d) * inv)) * inv
 }
 
 /// Classifies the joint where segment `a` (knot interval `ha`) ends and `b` (interval `hb`)
 /// begins.
 pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) -> JointReport {
+    report(a, ha, b, hb, tol, [0, 0, 0])
+}
+
+/// [`classify`], with the report's `index`, `incoming` and `outgoing` (so that a stream of
+/// reports builds each once).
+#[inline(always)]
+fn report(
+    a: &Segment,
+    ha: f64,
+    b: &Segment,
+    hb: f64,
+    tol: &Tolerances,
+    [index, incoming, outgoing]: [usize; 3],
+) -> JointReport {
     let ((pa, da_local, a2), (pb, db_local, b2)) = (end_jet(a, true), end_jet(b, false));
     let gap = pa.distance(pb);
-    let (da, db) = (da_local / ha, db_local / hb);
-    let (aa, ab) = (a2 / (ha * ha), b2 / (hb * hb));
+    // Multiplied by the reciprocals: one division per interval instead of one per
+    // coordinate.
+    let (ia, ib) = (1.0 / ha, 1.0 / hb);
+    let (da, db) = (da_local * ia, db_local * ib);
+    let (aa, ab) = (a2 * (ia * ia), b2 * (ib * ib));
     // The derivative is the direction where it does not vanish: scaled only where its
     // products with the other side could overflow or underflow.
     let direction = |s: &Segment, d: DVec3, at_end: bool| match d.length_squared() {
@@ -154,17 +173,29 @@ pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) ->
         l2 if l2 > 0.0 => Some(d.normalize()),
         _ => s.tangent_direction(at_end, 0.0),
     };
-    let angle = match (direction(a, da_local, true), direction(b, db_local, false)) {
-        (Some(u), Some(v)) => angle_between(u, v),
-        _ => f64::NAN,
+    let fine = |d: DVec3| (1e-150..=1e150).contains(&d.length_squared());
+    let angle = if fine(da_local) && fine(db_local) {
+        angle_between(da_local, db_local)
+    } else {
+        match (direction(a, da_local, true), direction(b, db_local, false)) {
+            (Some(u), Some(v)) => angle_between(u, v),
+            _ => f64::NAN,
+        }
     };
     let c0 = gap <= tol.linear;
     let g1 = c0 && angle <= tol.angular;
-    // Squared sizes where only a comparison or a ratio needs them (fewer square roots).
+    // Squared sizes where only a comparison or a ratio needs them (fewer square roots), of
+    // the derivatives scaled down where their squares would overflow (else 10^200 and
+    // 2 * 10^200 compare as infinities, equal).
     let (sa2, sb2) = (da.length_squared(), db.length_squared());
-    let c1 = c0 && (da - db).length_squared() <= tol.angular * tol.angular * sa2.max(sb2);
-    let (ka, kb) = (curvature_vector(da, aa), curvature_vector(db, ab));
-    let kdiff = (ka - kb).length();
+    let big = da.abs().max_element().max(db.abs().max_element());
+    let (ua, ub) = if big > 1e150 {
+        (da / big, db / big)
+    } else {
+        (da, db)
+    };
+    let (qa2, qb2) = (ua.length_squared(), ub.length_squared());
+    let c1 = c0 && (ua - ub).length_squared() <= tol.angular * tol.angular * qa2.max(qb2);
     // Absolute floor: a curvature difference whose sagitta over the local segment length is
     // within the linear tolerance.
     let local2 = da_local.length_squared().min(db_local.length_squared());
@@ -173,11 +204,28 @@ pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) ->
     } else {
         0.0
     };
-    let largest = |x: DVec3, y: DVec3| x.length_squared().max(y.length_squared()).sqrt();
-    let g2 = g1 && kdiff <= tol.angular * largest(ka, kb) + k_floor;
     let h = ha.min(hb);
     let a_floor = 2.0 * tol.linear / (h * h);
-    let c2 = c1 && (aa - ab).length() <= tol.angular * largest(aa, ab) + a_floor;
+    let largest = |x: DVec3, y: DVec3| x.length_squared().max(y.length_squared()).sqrt();
+    let moderate = |x: f64| (1e-300..=1e300).contains(&x);
+    let (kdiff, g2, c2) =
+        if a2 == DVec3::ZERO && b2 == DVec3::ZERO && moderate(sa2) && moderate(sb2) {
+            // Both second derivatives vanish (lines) and the speeds are moderate: the curvature
+            // vectors and their difference are zero, and the tests below reduce to these (the
+            // same values).
+            let zero = tol.angular * 0.0;
+            (
+                0.0,
+                g1 && 0.0 <= zero + k_floor,
+                c1 && 0.0 <= zero + a_floor,
+            )
+        } else {
+            let (ka, kb) = (curvature_vector(da, aa), curvature_vector(db, ab));
+            let kdiff = (ka - kb).length();
+            let g2 = g1 && kdiff <= tol.angular * largest(ka, kb) + k_floor;
+            let c2 = c1 && (aa - ab).length() <= tol.angular * largest(aa, ab) + a_floor;
+            (kdiff, g2, c2)
+        };
     let continuity = if g1 && c1 && g2 && c2 {
         Continuity::C2
     } else if g1 && c1 && g2 {
@@ -192,13 +240,13 @@ pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) ->
         Continuity::None
     };
     JointReport {
-        index: 0,
-        incoming: 0,
-        outgoing: 0,
+        index,
+        incoming,
+        outgoing,
         position: (pa + pb) * 0.5,
         gap,
         angle_deg: angle.to_degrees(),
-        speed_ratio: (sb2 / sa2).sqrt(),
+        speed_ratio: (qb2 / qa2).sqrt(),
         curvature_difference: kdiff,
         continuity,
         c1,
@@ -210,6 +258,7 @@ pub fn classify(a: &Segment, ha: f64, b: &Segment, hb: f64, tol: &Tolerances) ->
 /// The point, first and second derivative of a segment at an end, in closed form for lines
 /// and Bezier curves (`n (P1 - P0)` and `n (n - 1) (P2 - 2 P1 + P0)` at the start, mirrored
 /// at the end), without the allocations of general evaluation; other segments evaluate.
+#[inline]
 fn end_jet(s: &Segment, at_end: bool) -> (DVec3, DVec3, DVec3) {
     let bezier = |p: &[DVec3]| {
         let n = p.len() - 1;
@@ -248,19 +297,14 @@ pub fn joint_reports<'a>(
     tol: &'a Tolerances,
 ) -> impl Iterator<Item = JointReport> + 'a {
     sub.joints().enumerate().map(move |(index, (i, j))| {
-        let r = classify(
+        report(
             &sub.segments[i],
             sub.knot_interval(i),
             &sub.segments[j],
             sub.knot_interval(j),
             tol,
-        );
-        JointReport {
-            index,
-            incoming: i,
-            outgoing: j,
-            ..r
-        }
+            [index, i, j],
+        )
     })
 }
 
