@@ -8,8 +8,10 @@
 //! The full grid runs in a release build (`.ci/run` does); a debug build runs the sparser
 //! half of it.
 //!
-//! Where the floor is not met, the case is a listed shortfall ([`shortfall`]): the tests
-//! print it, hold it to what it does today, and fail on any other case that misses.
+//! Every case must meet the segment floor. Where a shape's corners are not resolved at its
+//! noise ([`corners_unresolved`]) a miss of the true corners is a listed shortfall: printed,
+//! not failed; any other miss fails the test. The oracle test lists, the same way, the
+//! cases at a tolerance its shape does not resolve.
 
 mod common;
 
@@ -76,28 +78,14 @@ fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {
     }
 }
 
-/// Why a case may miss the floor, and how far: `None` when it must meet it.
-/// - Corners are a property of a shape at its noise: an ellipse whose ends curve with a
-///   radius under four sigmas of the noise (the 20 x 5 ellipse at 1 %: radius 0.625,
-///   sigma 0.2, points strewn 0.8 about it) turns there as sharply as a corner over any
-///   window the noise allows; its corners are printed, not checked. Polygons are always
-///   checked: their corners must be found at every tolerance of the grid.
-/// - The S-curve at the tightest tolerance (1.3 x the noise of 0.05 %) takes 3 cubics
-///   where 2 can do: the two arcs meet with a jump in curvature, where a joint window
-///   across it bends the joint's tangent, so the first piece ends short of the
-///   inflection (or past it) and the second cannot take in the rest. A weakness to fix,
-///   held at 3.
-fn shortfall(r: &Row) -> Shortfall {
-    Shortfall {
-        corners: r.shape.min_radius() < 4.0 * r.sigma * SIZE,
-        count: (r.shape == Shape::SCurve && r.sigma == 0.0005 && r.factor == 1.3).then_some(3),
-    }
-}
-
-/// What [`shortfall`] allows.
-struct Shortfall {
-    corners: bool,
-    count: Option<usize>,
+/// Whether a case may miss the true corners: every case must meet the segment floor.
+/// Corners are a property of a shape at its noise: an ellipse whose ends curve with a
+/// radius under four sigmas of the noise (the 20 x 5 ellipse at 1 %: radius 0.625, sigma
+/// 0.2, points strewn 0.8 about it) turns there as sharply as a corner over any window the
+/// noise allows; its corners are printed, not checked. Polygons are always checked: their
+/// corners must be found at every tolerance of the grid.
+fn corners_unresolved(r: &Row) -> bool {
+    r.shape.min_radius() < 4.0 * r.sigma * SIZE
 }
 
 /// Runs the cases on two threads, in order.
@@ -170,20 +158,10 @@ fn families_meet_the_fewest_segments_the_true_corners_and_the_tolerance() {
             r.density,
             r.factor
         );
-        let allowed = shortfall(r);
-        let over = r.count as f64 > 1.25 * min as f64;
-        if over && allowed.count.is_none_or(|c| r.count > c) {
+        if r.count as f64 > 1.25 * min as f64 {
             failures.push(format!("{what}: {} segments, minimum {min}", r.count));
         }
-        if over {
-            shortfalls += 1;
-            println!(
-                "  shortfall: {} segments (the floor is {})",
-                r.count,
-                (1.25 * min as f64).floor()
-            );
-        }
-        if !r.corners_ok && allowed.corners {
+        if !r.corners_ok && corners_unresolved(r) {
             shortfalls += 1;
             println!("  shortfall: corners at a tolerance the shape does not resolve");
         } else if !r.corners_ok {

@@ -24,8 +24,9 @@
 //!   where the last one ended, found by galloping and bisection over its end point; where
 //!   pieces that fit stay fitting when shortened, this greedy covering uses the fewest.
 //!   Every joint is held at a position and tangent read off the points around it (a cubic
-//!   fitted over a window as long as the piece, or an eighth of it where the curve changes
-//!   within that), both pieces share it, so the chain is G1 at every joint that is not a
+//!   fitted over a window as long as the piece, or an eighth or a thirty-second of it where
+//!   the curve changes within that: the shortest window is what finds an inflection's
+//!   tangent where two arcs meet with a jump in curvature), both pieces share it, so the chain is G1 at every joint that is not a
 //!   corner, and the next piece starts from a tangent of the data, not from the end of a
 //!   fit stretched to its limit. A closed curve without corners has such a joint at its
 //!   first point (no corner there).
@@ -501,13 +502,16 @@ fn fit_run<V: Vector>(
             longest(f, i, b - 1, guess, |f, j, verify| {
                 // The joint read off a window as long as the piece, or, where the curve
                 // changes within that (an inflection, a bend of another radius), off one
-                // an eighth as long.
+                // an eighth or a thirty-second as long (the families test: at 1.3 times the
+                // noise, an S-curve's two arcs took three pieces without the shortest).
                 let len = f.arc(j) - f.arc(i);
                 let least = CORNER_WINDOW * f.tolerance();
                 let wide = (len / 2.0).max(least);
                 let narrow = (len / 8.0).max(least);
-                let halves = [wide, narrow];
-                for &half in &halves[..if narrow < wide { 2 } else { 1 }] {
+                let narrower = (len / 32.0).max(least);
+                let halves = [wide, narrow, narrower];
+                let k = 1 + usize::from(narrow < wide) + usize::from(narrower < narrow);
+                for &half in &halves[..k] {
                     let Some((p, t)) = joint(f, j, half, wa, wb) else {
                         continue;
                     };
