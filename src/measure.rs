@@ -586,18 +586,16 @@ fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec
     let mut batch = Batch::new(cb.points[0]);
     let mut cuts = Spread::new(&cum[..=n], pieces, 1.0 / n as f64);
     loop {
-        batch.len = cuts.fill(&mut batch.t[1..]);
-        if batch.len == 0 {
-            break;
+        let n = cuts.fill(&mut batch.t[1..]);
+        if n < BATCH {
+            // The last batch, which the end joins.
+            batch.t[n + 1] = 1.0;
+            batch.len = n + 1;
+            return batch.flush(&pw, tolerance, Some(cb.points[3]), out);
         }
-        batch.flush(&pw, tolerance, out);
+        batch.len = n;
+        batch.flush(&pw, tolerance, None, out);
     }
-    let last = Node {
-        t: 1.0,
-        p: cb.points[3],
-        s: pw.s[0] + pw.s[1],
-    };
-    refine(&pw, batch.node(&pw, 0), last, tolerance, 0, out);
 }
 
 /// Planned pieces proven at a time (see [`Batch`]).
@@ -637,19 +635,31 @@ impl Batch {
         }
     }
 
-    /// Evaluates the queued nodes, emits each chord that [`chord_within`] proves (and
-    /// [`refine`]s the others), and keeps the last node as node 0. Points of more than
-    /// four coordinates go node by node.
+    /// Evaluates the queued nodes (the last one at `end` where that is given: the cubic's
+    /// end point, exactly), emits each chord that [`chord_within`] proves (and [`refine`]s
+    /// the others), and keeps the last node as node 0. Points of more than four
+    /// coordinates go node by node.
     #[inline(always)]
-    fn flush<V: Vector>(&mut self, pw: &Power<V>, tolerance: f64, out: &mut Vec<V>) {
+    fn flush<V: Vector>(
+        &mut self,
+        pw: &Power<V>,
+        tolerance: f64,
+        end: Option<V>,
+        out: &mut Vec<V>,
+    ) {
         let n = self.len;
         if n == 0 {
             return;
         }
         if V::DIM > 4 {
+            let mut a = pw.node(self.t[0]);
             for i in 1..=n {
-                let (a, b) = (pw.node(self.t[i - 1]), pw.node(self.t[i]));
+                let mut b = pw.node(self.t[i]);
+                if let (Some(e), true) = (end, i == n) {
+                    b.p = e;
+                }
                 refine(pw, a, b, tolerance, 0, out);
+                a = b;
             }
             self.t[0] = self.t[n];
             self.len = 0;
@@ -660,6 +670,9 @@ impl Batch {
             let [c0, c1, c2, c3] = pw.c.map(|c| c.coord(k));
             for (p, &t) in self.p[k][1..=n].iter_mut().zip(ts) {
                 *p = c0 + (c1 + (c2 + c3 * t) * t) * t;
+            }
+            if let Some(e) = end {
+                self.p[k][n] = e.coord(k);
             }
         }
         let mut ok = [false; BATCH];
