@@ -703,7 +703,10 @@ impl Batch {
             }
         }
         if ok[..n].iter().all(|&x| x) {
-            out.extend((1..=n).map(|i| V::from_fn(|k| self.p[k][i])));
+            // All the batch's points interleaved at once (a fixed count, which the compiler
+            // turns into shuffles), then the ones queued copied out.
+            let points: [V; BATCH] = core::array::from_fn(|i| V::from_fn(|k| self.p[k][i + 1]));
+            out.extend_from_slice(&points[..n]);
         } else {
             for (i, &ok) in ok[..n].iter().enumerate() {
                 let b = self.node(pw, i + 1);
