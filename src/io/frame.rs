@@ -259,7 +259,8 @@ impl Frame {
 
     /// The map from the paths' coordinates to the model frame scaled to `unit` (z scaled
     /// too), or `None` when it is the identity: what [`Frame::paths_in`] applies, for a
-    /// writer that maps one path at a time.
+    /// writer that maps one path at a time (the glTF writer's).
+    #[cfg(feature = "gltf")]
     pub(crate) fn map_to(&self, unit: Unit) -> Option<DAffine3> {
         let k = self.unit.factor_to(unit);
         if k == 1.0 && self.to_model == DAffine2::IDENTITY {
