@@ -20,13 +20,28 @@ pybench=""
 if [ -n "${BATTEN_PY:-}" ]; then
     pybench=$("$BATTEN_PY" python/benches/bench.py)
 fi
-python3 - "$counts" "$families" "$pybench" "$scale" <<'PY'
-import json, os, sys, glob, subprocess, datetime, platform
+# Where cubic flattening spends its instructions (callgrind, when valgrind is installed):
+# per tolerance, the segments the workload emits, then callgrind_annotate's top functions.
+profile=""
+if command -v valgrind >/dev/null && command -v callgrind_annotate >/dev/null; then
+    cargo build -q --release --example profile_kernels
+    for tol in 0.1 0.001; do
+        segs=$(target/release/examples/profile_kernels flatten "$tol")
+        valgrind --tool=callgrind --toggle-collect='*flatten_bezier*' \
+            --callgrind-out-file="target/callgrind.flatten.$tol" \
+            target/release/examples/profile_kernels flatten "$tol" >/dev/null 2>&1
+        profile+="tol $tol segments $segs"$'\n'
+        profile+=$(callgrind_annotate "target/callgrind.flatten.$tol" | grep -E '^ *[0-9,]+ \(' | head -7)$'\n'
+    done
+fi
+python3 - "$counts" "$families" "$pybench" "$scale" "$profile" <<'PY'
+import json, os, sys, glob, subprocess, datetime, platform, re
 
 counts = sys.argv[1]
 families = sys.argv[2]
 pybench = sys.argv[3]
 scale = sys.argv[4]
+profile = sys.argv[5]
 rows = {}
 for bench in glob.glob("target/criterion/**/new/benchmark.json", recursive=True):
     d = os.path.dirname(bench)
@@ -109,6 +124,28 @@ for line in counts.strip().splitlines():
     else:
         out.append("")
 out.append("")
+if profile.strip():
+    out.append("## Flattening: where the instructions go\n")
+    out.append("`valgrind --tool=callgrind --toggle-collect='*flatten_bezier*'` on `cargo run --release")
+    out.append("--example profile_kernels flatten TOL` (the flatten benches' 1000 cubics, 20 times):")
+    out.append("instructions per emitted segment, in all and in each of the costliest functions (the")
+    out.append("plan, the batches and the vector copy are inlined into the first). Instructions, not")
+    out.append("time: they do not show how many of them run at once.\n")
+    out.append("| tolerance | function | instructions per segment |")
+    out.append("|---|---|---|")
+    segs = None
+    for line in profile.strip().splitlines():
+        m = re.match(r"tol (\S+) segments (\d+)", line)
+        if m:
+            tol, segs = m.group(1), int(float(m.group(2)))
+            continue
+        m = re.match(r"\s*([\d,]+) \([^)]*\)\s+(.*)", line)
+        if m and segs:
+            n = int(m.group(1).replace(",", ""))
+            name = m.group(2).split(" [")[0].split(":", 1)[-1]
+            name = "all" if "PROGRAM TOTALS" in name else f"`{name}`"
+            out.append(f"| {tol} | {name} | {n / segs:.1f} |")
+    out.append("")
 out.append("## Fitting at the noise floor: generated scans\n")
 out.append("`cargo test --release --test fit_families -- --include-ignored --nocapture`: every family of")
 out.append("tests/common/scan.rs at noise 0.05 %, 0.2 % and 1 % of its size, 1, 5 and 20 points per")
