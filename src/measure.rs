@@ -982,9 +982,11 @@ fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: 
         e.chord_between(prev, next, out);
         prev = next;
     });
+    // The end as `a.eval(1.0)` gives it, also where its chord was cut into pieces.
     let end = a.start + a.sweep;
-    e.chord_between(prev, (end, end.sin_cos()), out);
-    *out.last_mut().expect("a chord pushes its end") = lower(a.eval(1.0));
+    let (se, ce) = end.sin_cos();
+    e.chord_between(prev, (end, (se, ce)), out);
+    *out.last_mut().expect("a chord pushes its end") = lower(a.center + a.u * ce + a.v * se);
 }
 
 /// The cuts of a plan: `cum` holds the cumulative density at the ends of bins of width

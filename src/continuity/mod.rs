@@ -168,12 +168,16 @@ fn report(
     let (aa, ab) = (a2 * (ia * ia), b2 * (ib * ib));
     // The derivative is the direction where it does not vanish: scaled only where its
     // products with the other side could overflow or underflow.
-    let direction = |s: &Segment, d: DVec3, at_end: bool| match d.length_squared() {
-        l2 if (1e-150..=1e150).contains(&l2) => Some(d),
-        l2 if l2 > 0.0 => Some(d.normalize()),
-        _ => s.tangent_direction(at_end, 0.0),
-    };
     let fine = |d: DVec3| (1e-150..=1e150).contains(&d.length_squared());
+    let direction = |s: &Segment, d: DVec3, at_end: bool| {
+        if fine(d) {
+            Some(d)
+        } else if d.length_squared() > 0.0 {
+            Some(d.normalize())
+        } else {
+            s.tangent_direction(at_end, 0.0)
+        }
+    };
     let angle = if fine(da_local) && fine(db_local) {
         angle_between(da_local, db_local)
     } else {

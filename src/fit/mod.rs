@@ -26,10 +26,10 @@
 //!   Every joint is held at a position and tangent read off the points around it (a cubic
 //!   fitted over a window as long as the piece, or an eighth or a thirty-second of it where
 //!   the curve changes within that: the shortest window is what finds an inflection's
-//!   tangent where two arcs meet with a jump in curvature), both pieces share it, so the chain is G1 at every joint that is not a
-//!   corner, and the next piece starts from a tangent of the data, not from the end of a
-//!   fit stretched to its limit. A closed curve without corners has such a joint at its
-//!   first point (no corner there).
+//!   tangent where two arcs meet with a jump in curvature), both pieces share it, so the
+//!   chain is G1 at every joint that is not a corner, and the next piece starts from a
+//!   tangent of the data, not from the end of a fit stretched to its limit. A closed curve
+//!   without corners has such a joint at its first point (no corner there).
 //! - **Ends and corners**: kept at the input's points by default (drawings stay
 //!   connected); with [`FitOptions::free_ends`] they are fitted too: an open end where its
 //!   points lie, a corner where the lines fitted to its two sides meet. On noisy scans a
