@@ -79,13 +79,14 @@ fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {
 }
 
 /// Whether a case may miss the true corners: every case must meet the segment floor.
-/// Corners are a property of a shape at its noise: an ellipse whose ends curve with a
-/// radius under four sigmas of the noise (the 20 x 5 ellipse at 1 %: radius 0.625, sigma
-/// 0.2, points strewn 0.8 about it) turns there as sharply as a corner over any window the
-/// noise allows; its corners are printed, not checked. Polygons are always checked: their
-/// corners must be found at every tolerance of the grid.
+/// An ellipse whose ends curve with a radius under four sigmas of the noise (the 20 x 5
+/// ellipse at 1 %: radius 0.625, sigma 0.2), scanned at one point per sigma of length,
+/// has a dozen points around each end, and the noise of the turns there (4 to 10 degrees)
+/// makes an end look as sharp as a corner in about one case in twenty (5 of 87 over 29
+/// seeds: `fit::shape`'s `MAX_SPREAD`); its corners are printed, not checked. Denser scans of it, and polygons
+/// at every density, are checked: no corner on the ellipse, every corner of a polygon.
 fn corners_unresolved(r: &Row) -> bool {
-    r.shape.min_radius() < 4.0 * r.sigma * SIZE
+    r.shape.min_radius() < 4.0 * r.sigma * SIZE && r.density < 2.0
 }
 
 /// Runs the cases on two threads, in order.
@@ -271,7 +272,13 @@ fn counts_within_a_tenth_of_the_dynamic_programming_oracle() {
                     if shape.closed() {
                         ring.push(pts[0]);
                     }
-                    fewest_free_pieces(&ring, sc.tolerance)
+                    let free = fewest_free_pieces(&ring, sc.tolerance);
+                    // A loop that is G1 at its seam too is two pieces at least: one cubic
+                    // whose end meets its start with the same tangent direction has
+                    // P1 - P0 and P3 - P2 pointing the same way from P0 = P3, so P1 and P2
+                    // lie on one line through P0 with P0 between them, and the curve
+                    // P0 + 3t(1-t)((1-t)(P1 - P0) + t(P2 - P0)) stays on that line.
+                    if shape.closed() { free.max(2) } else { free }
                 } else {
                     let m = pts.len();
                     let mut total = 0;

@@ -14,9 +14,12 @@
 //!   whose sides are under four tolerances). A corner must turn by more than
 //!   [`FitOptions::corner_angle_deg`] over one window and over two, and the turn must be
 //!   concentrated at the point (the turn over one window at least 3/4 of the turn over
-//!   two), which a bend of a radius above the windows is not. A bend whose radius is below
-//!   the noise (a few sigmas) turns as sharply as a corner over every window the noise
-//!   allows, and is one (the families test lists where that shows).
+//!   two, and less than 12 degrees under it), which a bend of a radius above the windows
+//!   is not, nor a round end of a radius of a few sigmas (the 20 x 5 ellipse at 1 % noise).
+//!   A bend whose radius is well below the windows and the noise turns as sharply as a
+//!   corner over every window the noise allows, and is one; on the sparsest scans (one
+//!   point per sigma of length) the noise of the turns decides a few ellipse ends and
+//!   polygon corners either way (the families test lists where that shows).
 //! - **One cubic per piece** ([`fit_cubic`]): least squares for the free control points,
 //!   Newton reparameterization of every point, and acceptance by each point's distance to
 //!   its nearest point on the curve, not to the curve at its first parameter.
@@ -28,8 +31,16 @@
 //!   the curve changes within that: the shortest window is what finds an inflection's
 //!   tangent where two arcs meet with a jump in curvature), both pieces share it, so the
 //!   chain is G1 at every joint that is not a corner, and the next piece starts from a
-//!   tangent of the data, not from the end of a fit stretched to its limit. A closed curve
-//!   without corners has such a joint at its first point (no corner there).
+//!   tangent of the data, not from the end of a fit stretched to its limit. Held joints
+//!   make the greedy covering short of the fewest where a piece stretched to its limit
+//!   leaves the next just short of a bend, so three repairs follow it: where the rest of a
+//!   run does not fit one piece but is shorter than the piece before, the two are placed
+//!   together (the last searched back from the run's end, the joint between the two
+//!   limits); neighbours are merged where one cubic between their outer joints fits; and a
+//!   closed curve without corners, which has such a joint at its first point (no corner
+//!   there), is tried from seams at eighths of its length too while it takes three to ten
+//!   pieces, keeping the fewest (a greedy covering of a loop is within one piece of the
+//!   fewest, depending on where it starts).
 //! - **Ends and corners**: kept at the input's points by default (drawings stay
 //!   connected); with [`FitOptions::free_ends`] they are fitted too: an open end where its
 //!   points lie, a corner where the lines fitted to its two sides meet. On noisy scans a
@@ -320,20 +331,48 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
     let mut max_error = 0.0f64;
     if closed && corners.is_empty() {
         // A closed curve without corners: three laps, the middle one fitted, so that the
-        // joint windows at its seam see both sides.
-        let ext: Vec<V> = (0..=3 * m).map(|k| work[k % m]).collect();
-        let es: Vec<f64> = (0..=3 * m)
-            .map(|k| ws[k % m] + (k / m) as f64 * total)
-            .collect();
-        let mut f = cubic::Fitter::new(&ext, &es, tol);
-        let pin = (!opts.free_ends).then_some(work[0]);
-        let run = Run {
-            a: m,
-            b: 2 * m,
-            wa: 0,
-            wb: 3 * m,
+        // joint windows at its seam see both sides. The seam is at the first point, or at
+        // one of the others tried where that takes fewer pieces: the greedy covering of a
+        // loop takes at most a piece more than the fewest (where pieces that fit still fit
+        // when shortened), depending on where it starts; from one end of an ellipse at a
+        // tolerance near its noise, each piece stops just short of the next end.
+        let lap = |r: usize, pieces: &mut Vec<[V; 4]>| {
+            let at = |k: usize| (k + r) % m;
+            let arc = |k: usize| {
+                let j = at(k);
+                ws[j] - ws[r] + if j < r { total } else { 0.0 }
+            };
+            let ext: Vec<V> = (0..=3 * m).map(|k| work[at(k)]).collect();
+            let es: Vec<f64> = (0..=3 * m)
+                .map(|k| arc(k % m) + (k / m) as f64 * total)
+                .collect();
+            let mut f = cubic::Fitter::new(&ext, &es, tol);
+            let pin = (!opts.free_ends).then_some(work[r]);
+            let run = Run {
+                a: m,
+                b: 2 * m,
+                wa: 0,
+                wb: 3 * m,
+            };
+            fit_run(&mut f, run, Start::Seam(pin), End::Free, pieces)
         };
-        max_error = fit_run(&mut f, run, Start::Seam(pin), End::Free, &mut pieces);
+        max_error = lap(0, &mut pieces);
+        // Other seams, at eighths of the length, while one might save a piece that counts:
+        // a loop that is G1 everywhere takes two pieces at least, and past ten one piece
+        // more is under a tenth.
+        for q in 1..SEAMS {
+            if pieces.len() <= 2 || pieces.len() > 10 {
+                break;
+            }
+            let r = ws
+                .partition_point(|&x| x < q as f64 * total / SEAMS as f64)
+                .min(m - 1);
+            let mut other = Vec::new();
+            let e = lap(r, &mut other);
+            if other.len() < pieces.len() {
+                (pieces, max_error) = (other, e);
+            }
+        }
     } else {
         let mut f = cubic::Fitter::new(&work, &ws, tol);
         for w in bounds.windows(2) {
@@ -417,6 +456,9 @@ fn straight<V: Vector>(c: &[V; 4]) -> bool {
         && a <= b
 }
 
+/// How many seams a closed curve without corners is tried at (see [`fit`]).
+const SEAMS: usize = 8;
+
 /// The corner window, in tolerances: directions are measured over this length either side
 /// of a point (and twice it, to tell a corner from a bend).
 const CORNER_WINDOW: f64 = 3.0;
@@ -452,7 +494,8 @@ enum Start<V> {
 /// meet. Each piece is the longest that fits from the last joint; its end is a joint held
 /// at a position and tangent read off the points around it ([`joint`]), so the next piece
 /// starts from a tangent of the data, not from the end of a fit stretched to its limit.
-/// Returns the largest error.
+/// Then neighbours are merged where one cubic between their outer joints fits (see
+/// [`merge`]). Returns the largest error.
 fn fit_run<V: Vector>(
     f: &mut cubic::Fitter<V>,
     run: Run,
@@ -460,6 +503,92 @@ fn fit_run<V: Vector>(
     end: End<V>,
     out: &mut Vec<[V; 4]>,
 ) -> f64 {
+    let seam = matches!(start, Start::Seam(_));
+    let mut pieces = Vec::new();
+    greedy(f, run, start, end, &mut pieces);
+    merge(f, &mut pieces, seam.then_some(run.b - run.a));
+    let mut worst = 0.0f64;
+    for p in &pieces {
+        worst = worst.max(p.error);
+        let free = |e: End<V>| e == End::Free;
+        out.push(f.trim(p.controls, p.lo, p.hi, p.origin, free(p.start), free(p.end)));
+    }
+    worst
+}
+
+/// A piece of a run as fitted: its points `lo..=hi`, the point its parameters count from,
+/// how it starts and ends, its cubic and that cubic's largest error.
+#[derive(Clone, Copy)]
+struct Piece<V> {
+    lo: usize,
+    hi: usize,
+    origin: usize,
+    start: End<V>,
+    end: End<V>,
+    controls: [V; 4],
+    error: f64,
+}
+
+/// Joins neighbouring pieces where one cubic from the first's start to the second's end,
+/// held as they are, fits all their points: the greedy covering ends each piece as far as
+/// it reaches, which can leave the next just short of a bend it would have taken whole (a
+/// seam at one end of an ellipse: the first piece stops before the other end, and the
+/// rest take two pieces where one suffices). With `lap` (the points of a closed curve's
+/// lap, the seam being a joint like every other), the last piece and the first are tried
+/// once across the seam too; the chain then starts where the last piece did.
+fn merge<V: Vector>(f: &mut cubic::Fitter<V>, pieces: &mut Vec<Piece<V>>, lap: Option<usize>) {
+    let join = |f: &mut cubic::Fitter<V>, p: &Piece<V>, q: &Piece<V>, shift: usize| {
+        let hi = q.hi + shift;
+        f.fit(p.lo, hi, p.origin, p.start, q.end, true)
+            .map(|c| Piece {
+                lo: p.lo,
+                hi,
+                origin: p.origin,
+                start: p.start,
+                end: q.end,
+                controls: c.controls,
+                error: c.max_error,
+            })
+    };
+    let pairs = |f: &mut cubic::Fitter<V>, pieces: &mut Vec<Piece<V>>| {
+        let mut k = 0;
+        while k + 1 < pieces.len() {
+            match join(f, &pieces[k], &pieces[k + 1], 0) {
+                Some(joined) => {
+                    pieces[k] = joined;
+                    pieces.remove(k + 1);
+                }
+                None => k += 1,
+            }
+        }
+    };
+    pairs(f, pieces);
+    if let Some(m) = lap {
+        if pieces.len() > 2 {
+            // The first piece's points, one lap on, follow the last piece's; the joined
+            // piece is moved back a lap (the points repeat), to lead the chain.
+            let (last, first) = (pieces[pieces.len() - 1], pieces[0]);
+            if let Some(mut joined) = join(f, &last, &first, m) {
+                joined.lo -= m;
+                joined.hi -= m;
+                joined.origin -= m;
+                pieces.pop();
+                pieces[0] = joined;
+                pairs(f, pieces);
+            }
+        }
+    }
+}
+
+/// The greedy covering of [`fit_run`]: each piece the longest that fits from the last
+/// joint, in order.
+fn greedy<V: Vector>(
+    f: &mut cubic::Fitter<V>,
+    run: Run,
+    start: Start<V>,
+    end: End<V>,
+    out: &mut Vec<Piece<V>>,
+) {
     let Run { a, b, wa, wb } = run;
     let (mut st, end) = match start {
         Start::Held(e) => (e, end),
@@ -488,14 +617,21 @@ fn fit_run<V: Vector>(
     };
     let mut i = a;
     let mut guess = b - a;
-    let mut worst = 0.0f64;
     loop {
         // The points of this piece: a..=j for the first, i+1..=j after (point i belongs to
         // the piece before, whose end it lies near).
         let lo = if i == a { a } else { i + 1 };
         if let Some(c) = f.fit(lo, b, i, st, end, true) {
-            out.push(f.trim(c.controls, lo, b, i, st == End::Free, end == End::Free));
-            return worst.max(c.max_error);
+            out.push(Piece {
+                lo,
+                hi: b,
+                origin: i,
+                start: st,
+                end,
+                controls: c.controls,
+                error: c.max_error,
+            });
+            return;
         }
         let from = st;
         let found = if b > i + 1 {
@@ -504,13 +640,7 @@ fn fit_run<V: Vector>(
                 // changes within that (an inflection, a bend of another radius), off one
                 // an eighth or a thirty-second as long (the families test: at 1.3 times the
                 // noise, an S-curve's two arcs took three pieces without the shortest).
-                let len = f.arc(j) - f.arc(i);
-                let least = CORNER_WINDOW * f.tolerance();
-                let wide = (len / 2.0).max(least);
-                let narrow = (len / 8.0).max(least);
-                let narrower = (len / 32.0).max(least);
-                let halves = [wide, narrow, narrower];
-                let k = 1 + usize::from(narrow < wide) + usize::from(narrower < narrow);
+                let (halves, k) = joint_windows(f.arc(j) - f.arc(i), f.tolerance());
                 for &half in &halves[..k] {
                     let Some((p, t)) = joint(f, j, half, wa, wb) else {
                         continue;
@@ -524,6 +654,21 @@ fn fit_run<V: Vector>(
         } else {
             None
         };
+        // Where this piece leaves less than itself to cover and the rest does not fit one
+        // piece, the run may still end in two: the last as long as fits back from the end,
+        // the one before up to it. The greedy piece, stretched to its limit, can leave the
+        // last a stub that cannot turn from its joint's tangent to the run's end.
+        if let Some((next, _, next_st)) = found {
+            if next < b
+                && b - next <= next - i
+                && f.fit(next + 1, b, next, next_st, end, false).is_none()
+            {
+                if let Some(two) = finish_in_two(f, run, i, lo, from, end, next) {
+                    out.extend(two);
+                    return;
+                }
+            }
+        }
         let (next, c, next_st) = match found {
             Some(x) => x,
             None => {
@@ -544,8 +689,16 @@ fn fit_run<V: Vector>(
                 };
                 let controls = [p, p.lerp_to(q, 1.0 / 3.0), p.lerp_to(q, 2.0 / 3.0), q];
                 if j == b {
-                    out.push(controls);
-                    return worst;
+                    out.push(Piece {
+                        lo,
+                        hi: b,
+                        origin: i,
+                        start: st,
+                        end: End::Point(q),
+                        controls,
+                        error: 0.0,
+                    });
+                    return;
                 }
                 let c = cubic::CubicFit {
                     controls,
@@ -554,12 +707,104 @@ fn fit_run<V: Vector>(
                 (j, c, End::Point(q))
             }
         };
-        worst = worst.max(c.max_error);
-        out.push(f.trim(c.controls, lo, next, i, st == End::Free, false));
+        out.push(Piece {
+            lo,
+            hi: next,
+            origin: i,
+            start: st,
+            // The end it was fitted to: the joint's tangent points back along it.
+            end: match next_st {
+                End::Tangent(p, t) => End::Tangent(p, -t),
+                other => other,
+            },
+            controls: c.controls,
+            error: c.max_error,
+        });
         guess = next - i;
         i = next;
         st = next_st;
     }
+}
+
+/// The half-lengths of the windows a joint at the end of a piece `len` long is read off, in
+/// the order tried, and how many of them differ: as long as the piece, an eighth and a
+/// thirty-second of it, none under [`CORNER_WINDOW`] tolerances.
+fn joint_windows(len: f64, tol: f64) -> ([f64; 3], usize) {
+    let least = CORNER_WINDOW * tol;
+    let wide = (len / 2.0).max(least);
+    let narrow = (len / 8.0).max(least);
+    let narrower = (len / 32.0).max(least);
+    let k = 1 + usize::from(narrow < wide) + usize::from(narrower < narrow);
+    ([wide, narrow, narrower], k)
+}
+
+/// The run's points from `i` (the piece's first being `lo`, its start `from`) to its end
+/// covered by two pieces, if they can be, where one from `i` reaches `reach` and the rest
+/// does not fit one. The last piece's start is searched down from the end as [`longest`]
+/// searches up, from half the greedy piece's length (a stub may not fit where a longer
+/// piece does: it cannot turn from its joint's tangent to the end's). Between the lowest
+/// start that fits and `reach`, both pieces fit where a piece fits when shortened; the
+/// joint goes halfway, so that neither piece is a stub at its limit, or at the lowest
+/// start where the halfway joint fails.
+fn finish_in_two<V: Vector>(
+    f: &mut cubic::Fitter<V>,
+    run: Run,
+    i: usize,
+    lo: usize,
+    from: End<V>,
+    end: End<V>,
+    reach: usize,
+) -> Option<[Piece<V>; 2]> {
+    let Run { b, wa, wb, .. } = run;
+    // The last piece from joint j, with the joint.
+    let last = |f: &mut cubic::Fitter<V>, j: usize, verify: bool| {
+        let (halves, k) = joint_windows(f.arc(b) - f.arc(j), f.tolerance());
+        for &half in &halves[..k] {
+            let Some((p, t)) = joint(f, j, half, wa, wb) else {
+                continue;
+            };
+            if let Some(c) = f.fit(j + 1, b, j, End::Tangent(p, t), end, verify) {
+                return Some((c, (p, t)));
+            }
+        }
+        None
+    };
+    let pair = |f: &mut cubic::Fitter<V>, j: usize, c: CubicFit<V>, (p, t): (V, V)| {
+        let first = f.fit(lo, j, i, from, End::Tangent(p, -t), true)?;
+        Some([
+            Piece {
+                lo,
+                hi: j,
+                origin: i,
+                start: from,
+                end: End::Tangent(p, -t),
+                controls: first.controls,
+                error: first.max_error,
+            },
+            Piece {
+                lo: j + 1,
+                hi: b,
+                origin: j,
+                start: End::Tangent(p, t),
+                end,
+                controls: c.controls,
+                error: c.max_error,
+            },
+        ])
+    };
+    // Distances back from the end: the joint at b - d.
+    let guess = ((reach - i) / 2).max(1);
+    let (d, c, at) = longest(f, 0, b - i - 1, guess, |f, d, verify| {
+        last(f, b - d, verify)
+    })?;
+    let lowest = b - d;
+    let mid = lowest + reach.saturating_sub(lowest) / 2;
+    if mid > lowest {
+        if let Some(two) = last(f, mid, true).and_then(|(c, at)| pair(f, mid, c, at)) {
+            return Some(two);
+        }
+    }
+    pair(f, lowest, c, at)
 }
 
 /// The largest `j` in `i + 1..=top` for which `trial` accepts the piece ending there,

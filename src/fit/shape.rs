@@ -72,6 +72,18 @@ pub(super) fn robust_arclength<V: Vector>(pts: &[V], tol: f64) -> Vec<f64> {
     s
 }
 
+/// How much more a corner may turn over two windows than over one, in radians (12
+/// degrees). On the generated scans (tests/common/scan.rs, 29 seeds of every case) the
+/// excess at polygon corners stays within 5.2 degrees at five points per sigma of length
+/// or more, and within 15.7 at one point per sigma, where the turn's own noise is 4 to 10
+/// degrees; at the 20 x 5 ellipse's ends at 1 % noise it is at least 17 degrees at five
+/// points per sigma or more and at least 9.6 at one. Twelve degrees keeps every polygon
+/// corner at five points per sigma and the ellipse's ends smooth there; at one point per
+/// sigma the two overlap, and the noise decides a few cases either way: over those seeds,
+/// 5 of 87 ellipse cases at 1 % find a corner at an end, 1 of 783 polygon cases misses one
+/// (the families test lists the first kind).
+pub(super) const MAX_SPREAD: f64 = 12.0 * core::f64::consts::PI / 180.0;
+
 /// A corner found by [`corners`].
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Corner<V> {
@@ -96,7 +108,13 @@ pub(super) struct Corner<V> {
 ///   `2w`. On a smooth curve of radius `r` the turn over `w` is about `w / r` and over `2w`
 ///   twice that (ratio 1/2); at a corner between straight sides both are the corner's angle
 ///   (ratio 1), and between sides of curvature `k` the ratio passes 3/4 when the angle
-///   exceeds `2 w k`.
+///   exceeds `2 w k`;
+/// - and the turn over `2w` exceeds the turn over `w` by at most [`MAX_SPREAD`]: at a
+///   corner between straight sides the two are equal, while a round end smaller than the
+///   windows but not below the noise (the 20 x 5 ellipse's ends, of radius three sigmas of
+///   its noise at 1 %) keeps turning: about 25 degrees more over `2w` than over `w`, a
+///   margin that the ratio above, relative to the turn, lets through at such large
+///   turns.
 ///
 /// Of a run of neighbouring corner points (closer than `w / 2` in arc length) the one that
 /// turns most is kept. Points whose windows reach past an open end are not corners. `s` is
@@ -179,18 +197,16 @@ pub(super) fn corners<V: Vector>(
                 }
             }
         }
-        if std::env::var("BATTEN_DBG").is_ok() && turn[0] > angle {
-            eprintln!(
-                "cand {i} w {w} turn {:?} arc {}",
-                turn.map(f64::to_degrees),
-                arc(i)
-            );
-        }
         if ok && turn[0] > angle && turn[1] > angle && turn[0] >= 0.75 * turn[1] {
-            cands.push((i, turn[0], joint));
+            // A candidate that turns too much more over two windows is kept in its run (so
+            // that a corner's run is not split where noise widens the gap) but cannot be
+            // the run's corner.
+            let sharp = turn[1] - turn[0] <= MAX_SPREAD;
+            cands.push((i, if sharp { turn[0] } else { -1.0 }, joint));
         }
     }
-    // Runs of neighbouring candidates: the one that turns most.
+    // Runs of neighbouring candidates: the sharp one that turns most; a run without a sharp
+    // candidate is no corner.
     let mut groups: Vec<(usize, f64, V, f64, f64)> = Vec::new(); // (i, turn, joint, first arc, last arc)
     for (i, t, j) in cands {
         let a = arc(i);
@@ -215,6 +231,7 @@ pub(super) fn corners<V: Vector>(
     }
     let mut out: Vec<Corner<V>> = groups
         .into_iter()
+        .filter(|g| g.1 >= 0.0)
         .map(|g| Corner {
             index: g.0 % m,
             joint: g.2,
