@@ -82,8 +82,9 @@ fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {
 /// An ellipse whose ends curve with a radius under four sigmas of the noise (the 20 x 5
 /// ellipse at 1 %: radius 0.625, sigma 0.2), scanned at one point per sigma of length,
 /// has a dozen points around each end, and the noise of the turns there (4 to 10 degrees)
-/// makes an end look as sharp as a corner in about one case in twenty (5 of 87 over 29
-/// seeds: `fit::shape`'s `MAX_SPREAD`); its corners are printed, not checked. Denser scans of it, and polygons
+/// can make an end look as sharp as a corner by every test of `fit::shape::corners` (no
+/// case of 87 over seeds 1 to 29, but the grid's own seed at 1.3 times the noise); its
+/// corners are printed, not checked. Denser scans of it, and polygons
 /// at every density, are checked: no corner on the ellipse, every corner of a polygon.
 fn corners_unresolved(r: &Row) -> bool {
     r.shape.min_radius() < 4.0 * r.sigma * SIZE && r.density < 2.0

@@ -15,11 +15,11 @@
 //!   [`FitOptions::corner_angle_deg`] over one window and over two, and the turn must be
 //!   concentrated at the point (the turn over one window at least 3/4 of the turn over
 //!   two, and less than 12 degrees under it), which a bend of a radius above the windows
-//!   is not, nor a round end of a radius of a few sigmas (the 20 x 5 ellipse at 1 % noise).
-//!   A bend whose radius is well below the windows and the noise turns as sharply as a
-//!   corner over every window the noise allows, and is one; on the sparsest scans (one
-//!   point per sigma of length) the noise of the turns decides a few ellipse ends and
-//!   polygon corners either way (the families test lists where that shows).
+//!   is not, nor a round end of a radius of a few sigmas (the 20 x 5 ellipse at 1 %
+//!   noise); and the lines of its two sides must meet at the points there (within four
+//!   sigmas of the noise, or a quarter of the tolerance), not beyond them as a round end's
+//!   do. A bend whose radius is well below the windows and the noise turns as sharply as
+//!   a corner over every window the noise allows, and is one.
 //! - **One cubic per piece** ([`fit_cubic`]): least squares for the free control points,
 //!   Newton reparameterization of every point, and acceptance by each point's distance to
 //!   its nearest point on the curve, not to the curve at its first parameter.
@@ -268,7 +268,16 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
     let corners = if closed && 4.0 * window > total {
         Vec::new()
     } else {
-        shape::corners(&pts, &s, closed, window, opts.corner_angle_deg.to_radians())
+        // How far a corner's sides' lines may pass from its points (see shape::corners).
+        let gap = sigma.map_or(0.0, |sigma| 4.0 * sigma).max(tol / 4.0);
+        shape::corners(
+            &pts,
+            &s,
+            closed,
+            window,
+            opts.corner_angle_deg.to_radians(),
+            gap,
+        )
     };
 
     // The polyline to fit, with its arc length: a closed one starts at its first corner

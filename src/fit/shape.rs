@@ -79,9 +79,9 @@ pub(super) fn robust_arclength<V: Vector>(pts: &[V], tol: f64) -> Vec<f64> {
 /// degrees; at the 20 x 5 ellipse's ends at 1 % noise it is at least 17 degrees at five
 /// points per sigma or more and at least 9.6 at one. Twelve degrees keeps every polygon
 /// corner at five points per sigma and the ellipse's ends smooth there; at one point per
-/// sigma the two overlap, and the noise decides a few cases either way: over those seeds,
-/// 5 of 87 ellipse cases at 1 % find a corner at an end, 1 of 783 polygon cases misses one
-/// (the families test lists the first kind).
+/// sigma the two overlap: over those seeds, 5 of 87 ellipse cases at 1 % find a corner at
+/// an end by this test alone (none with the gap test of [`corners`] as well), and 1 of 783
+/// polygon cases misses one.
 pub(super) const MAX_SPREAD: f64 = 12.0 * core::f64::consts::PI / 180.0;
 
 /// A corner found by [`corners`].
@@ -114,7 +114,16 @@ pub(super) struct Corner<V> {
 ///   windows but not below the noise (the 20 x 5 ellipse's ends, of radius three sigmas of
 ///   its noise at 1 %) keeps turning: about 25 degrees more over `2w` than over `w`, a
 ///   margin that the ratio above, relative to the turn, lets through at such large
-///   turns.
+///   turns;
+/// - and the two sides' lines (through their windows' centroids, along their directions)
+///   pass within `gap` of the centroid of the points at the point (a quarter of the half
+///   window either side; the point alone on a sparse polyline). At a corner between
+///   straight sides they meet there, within the noise of the lines and of that centroid;
+///   at a round end they meet beyond it. The caller gives four sigmas of the noise, or a
+///   quarter of the tolerance where that is more (a clean polyline's noise measures
+///   nothing): on the generated scans the polygons' corners pass within 2.8 sigmas, and
+///   the ellipse's ends that pass the spread test at one point per sigma lie 4.9 sigmas
+///   or more from their lines' meeting point.
 ///
 /// Of a run of neighbouring corner points (closer than `w / 2` in arc length) the one that
 /// turns most is kept. Points whose windows reach past an open end are not corners. `s` is
@@ -126,6 +135,7 @@ pub(super) fn corners<V: Vector>(
     closed: bool,
     w: f64,
     angle: f64,
+    gap: f64,
 ) -> Vec<Corner<V>> {
     let m = pts.len();
     if m < 3 || !(w > 0.0) {
@@ -163,6 +173,7 @@ pub(super) fn corners<V: Vector>(
         let density = (hi - lo) as f64 / (arc(hi) - arc(lo)).max(f64::MIN_POSITIVE);
         let mut turn = [0.0f64; 2];
         let mut joint = pos(i);
+        let mut apart = 0.0f64;
         let mut ok = true;
         for (scale, t) in turn.iter_mut().enumerate() {
             // Points in half a window (one at least).
@@ -195,13 +206,17 @@ pub(super) fn corners<V: Vector>(
                 if joint.distance(pos(i)) > w {
                     joint = pos(i);
                 }
+                // How far the lines meet from the points at the corner: a quarter of the
+                // half window either side (the point alone on a sparse polyline).
+                let q = k / 4;
+                apart = joint.distance(centroid(i - q, i + q + 1));
             }
         }
         if ok && turn[0] > angle && turn[1] > angle && turn[0] >= 0.75 * turn[1] {
-            // A candidate that turns too much more over two windows is kept in its run (so
-            // that a corner's run is not split where noise widens the gap) but cannot be
-            // the run's corner.
-            let sharp = turn[1] - turn[0] <= MAX_SPREAD;
+            // A candidate that turns too much more over two windows, or whose sides meet
+            // too far from it, is kept in its run (so that a corner's run is not split
+            // where noise widens the gap) but cannot be the run's corner.
+            let sharp = turn[1] - turn[0] <= MAX_SPREAD && apart <= gap;
             cands.push((i, if sharp { turn[0] } else { -1.0 }, joint));
         }
     }
