@@ -213,12 +213,14 @@ pub fn enforce(
         });
     }
     let first = enforce_once(sub, level, opts);
-    if !first.knots_set || first.unenforceable.is_empty() {
+    if !(first.knots_set || !first.converted.is_empty()) || first.unenforceable.is_empty() {
         return Ok(first);
     }
     // The knots set for C1 can leave a joint below it that a second pass, with those knots
     // as the subpath's own, brings up by its handles (a closed loop whose speeds do not
-    // close, say). Run it now, so that enforcing again changes nothing.
+    // close, say); so can segments converted on the way (a rational quadratic raised to a
+    // cubic, whose handles the second pass counts as its own). Run it now, so that
+    // enforcing again changes nothing.
     let count = sub.segments.len();
     let second = enforce_once(sub, level, opts);
     let mut merged = second.clone();
