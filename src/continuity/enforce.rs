@@ -213,7 +213,7 @@ pub fn enforce(
         });
     }
     let first = enforce_once(sub, level, opts);
-    if !(first.knots_set || !first.converted.is_empty()) || first.unenforceable.is_empty() {
+    if (!first.knots_set && first.converted.is_empty()) || first.unenforceable.is_empty() {
         return Ok(first);
     }
     // The knots set for C1 can leave a joint below it that a second pass, with those knots
