@@ -3,7 +3,8 @@
 //! user would. For each: the segment count against the known minimum, the corners against
 //! the shape's, and every point's distance to the output by exact nearest points. A second
 //! test compares the count with a dynamic program over breakpoints on inputs of up to 500
-//! points. Both print their tables (`--nocapture`); BENCHMARKS.md carries the first.
+//! points. Both print their tables (`--nocapture`); BENCHMARKS.md carries the first. A
+//! third fits one closed scan from 62 starting points.
 //!
 //! The full grid runs in a release build (`.ci/run` does); a debug build runs the sparser
 //! half of it.
@@ -364,4 +365,37 @@ fn a_tolerance_from_the_measured_noise_fits_every_family() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Where a closed scan starts does not decide its count: the 20 x 5 ellipse at 0.5 % noise,
+/// one point per sigma, tolerance 1.3 times the largest noise (the oracle test's case, 2
+/// pieces at the fewest), started at each of 62 points spread around it. From one end of
+/// the ellipse the greedy covering alone takes 3 (each piece stops short of the next end):
+/// 15 of the 62 took 2 before `fit` tried other seams and merged neighbours, 59 after.
+#[test]
+fn a_closed_scan_takes_the_fewest_pieces_from_almost_any_start() {
+    let sc = scan(Shape::Ellipse, 0.005, 1.0, 1.3, 1076);
+    let n = sc.points.len();
+    let mut counts = std::collections::BTreeMap::new();
+    for start in (0..n).step_by(n / 60) {
+        let mut p = sc.points.clone();
+        p.rotate_left(start);
+        let f = fit(&p, true, &options(&sc)).unwrap();
+        let worst = deviations(&p, &f.subpath().segments)
+            .into_iter()
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= sc.tolerance * (1.0 + 1e-9),
+            "start {start}: {worst}"
+        );
+        *counts.entry(f.subpath().segments.len()).or_insert(0usize) += 1;
+    }
+    println!("pieces: starts {counts:?}");
+    let two = counts.get(&2).copied().unwrap_or(0);
+    let total: usize = counts.values().sum();
+    assert!(counts.keys().all(|&k| k <= 3), "{counts:?}");
+    assert!(
+        two * 10 >= total * 9,
+        "2 pieces from {two} of {total} starts: {counts:?}"
+    );
 }

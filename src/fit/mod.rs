@@ -339,47 +339,68 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
     let mut pieces: Vec<[V; 4]> = Vec::new();
     let mut max_error = 0.0f64;
     if closed && corners.is_empty() {
-        // A closed curve without corners: three laps, the middle one fitted, so that the
-        // joint windows at its seam see both sides. The seam is at the first point, or at
+        // A closed curve without corners (fit_loop). The seam is at the first point, or at
         // one of the others tried where that takes fewer pieces: the greedy covering of a
         // loop takes at most a piece more than the fewest (where pieces that fit still fit
         // when shortened), depending on where it starts; from one end of an ellipse at a
         // tolerance near its noise, each piece stops just short of the next end.
-        let lap = |r: usize, pieces: &mut Vec<[V; 4]>| {
-            let at = |k: usize| (k + r) % m;
-            let arc = |k: usize| {
-                let j = at(k);
-                ws[j] - ws[r] + if j < r { total } else { 0.0 }
+        let pin = |w: &[V], r: usize| (!opts.free_ends).then_some(w[r]);
+        max_error = fit_loop(&work, &ws, 0, tol, pin(&work, 0), &mut pieces);
+        if pieces.len() > 2 && pieces.len() <= 10 {
+            // Other seams, at eighths of the length, while one might save a piece that
+            // counts: a loop that is G1 everywhere takes two pieces at least, and past ten
+            // one piece more is under a tenth. On a long loop they are tried on a sample
+            // (every step-th point), and those that took fewer pieces there on all points.
+            let step = m.div_ceil(SAMPLED_LOOP);
+            let (dw, dws): (Vec<V>, Vec<f64>) = if step > 1 {
+                let mut dw: Vec<V> = work[..m].iter().step_by(step).copied().collect();
+                let mut dws: Vec<f64> = ws[..m].iter().step_by(step).copied().collect();
+                dw.push(work[0]);
+                dws.push(total);
+                (dw, dws)
+            } else {
+                (Vec::new(), Vec::new())
             };
-            let ext: Vec<V> = (0..=3 * m).map(|k| work[at(k)]).collect();
-            let es: Vec<f64> = (0..=3 * m)
-                .map(|k| arc(k % m) + (k / m) as f64 * total)
-                .collect();
-            let mut f = cubic::Fitter::new(&ext, &es, tol);
-            let pin = (!opts.free_ends).then_some(work[r]);
-            let run = Run {
-                a: m,
-                b: 2 * m,
-                wa: 0,
-                wb: 3 * m,
+            let (dw, dws) = if step > 1 {
+                (&dw[..], &dws[..])
+            } else {
+                (&work[..], &ws[..])
             };
-            fit_run(&mut f, run, Start::Seam(pin), End::Free, pieces)
-        };
-        max_error = lap(0, &mut pieces);
-        // Other seams, at eighths of the length, while one might save a piece that counts:
-        // a loop that is G1 everywhere takes two pieces at least, and past ten one piece
-        // more is under a tenth.
-        for q in 1..SEAMS {
-            if pieces.len() <= 2 || pieces.len() > 10 {
-                break;
+            let dm = dw.len() - 1;
+            let mut scratch = Vec::new();
+            let base = if step > 1 {
+                fit_loop(dw, dws, 0, tol, pin(dw, 0), &mut scratch);
+                scratch.len()
+            } else {
+                pieces.len()
+            };
+            // Seams that took fewer pieces on the sample: (pieces, seam on all points).
+            let mut better: Vec<(usize, usize)> = Vec::new();
+            for q in 1..SEAMS {
+                let r = dws
+                    .partition_point(|&x| x < q as f64 * total / SEAMS as f64)
+                    .min(dm - 1);
+                scratch.clear();
+                let e = fit_loop(dw, dws, r, tol, pin(dw, r), &mut scratch);
+                if step == 1 && scratch.len() < pieces.len() {
+                    (pieces, max_error) = (std::mem::take(&mut scratch), e);
+                    if pieces.len() <= 2 {
+                        break;
+                    }
+                } else if step > 1 && scratch.len() < base {
+                    better.push((scratch.len(), r * step));
+                }
             }
-            let r = ws
-                .partition_point(|&x| x < q as f64 * total / SEAMS as f64)
-                .min(m - 1);
-            let mut other = Vec::new();
-            let e = lap(r, &mut other);
-            if other.len() < pieces.len() {
-                (pieces, max_error) = (other, e);
+            // The fewest first; on all points a seam can take more than on the sample, so
+            // up to three are tried.
+            better.sort_by_key(|b| b.0);
+            for &(_, r) in better.iter().take(3) {
+                scratch.clear();
+                let e = fit_loop(&work, &ws, r, tol, pin(&work, r), &mut scratch);
+                if scratch.len() < pieces.len() {
+                    (pieces, max_error) = (std::mem::take(&mut scratch), e);
+                    break;
+                }
             }
         }
     } else {
@@ -467,6 +488,41 @@ fn straight<V: Vector>(c: &[V; 4]) -> bool {
 
 /// How many seams a closed curve without corners is tried at (see [`fit`]).
 const SEAMS: usize = 8;
+/// Points of a loop above which its seams are tried on a sample of its points.
+const SAMPLED_LOOP: usize = 4096;
+
+/// Fits a closed curve without corners, `work` with its arc length `ws` (`m + 1` points,
+/// the last the first again; `ws[m]` the whole length), with its seam at point `r` (held
+/// at `pin` where given): three laps, the middle one fitted, so that the joint windows at
+/// the seam see both sides. Returns the largest error.
+fn fit_loop<V: Vector>(
+    work: &[V],
+    ws: &[f64],
+    r: usize,
+    tol: f64,
+    pin: Option<V>,
+    out: &mut Vec<[V; 4]>,
+) -> f64 {
+    let m = work.len() - 1;
+    let total = ws[m];
+    let at = |k: usize| (k + r) % m;
+    let arc = |k: usize| {
+        let j = at(k);
+        ws[j] - ws[r] + if j < r { total } else { 0.0 }
+    };
+    let ext: Vec<V> = (0..=3 * m).map(|k| work[at(k)]).collect();
+    let es: Vec<f64> = (0..=3 * m)
+        .map(|k| arc(k % m) + (k / m) as f64 * total)
+        .collect();
+    let mut f = cubic::Fitter::new(&ext, &es, tol);
+    let run = Run {
+        a: m,
+        b: 2 * m,
+        wa: 0,
+        wb: 3 * m,
+    };
+    fit_run(&mut f, run, Start::Seam(pin), End::Free, out)
+}
 
 /// The corner window, in tolerances: directions are measured over this length either side
 /// of a point (and twice it, to tell a corner from a bend).
