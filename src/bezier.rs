@@ -714,7 +714,8 @@ pub struct RationalBezier<V: Homogeneous> {
 
 impl<V: Homogeneous> RationalBezier<V> {
     /// A curve from control points and weights of the same length. Fails when the list is
-    /// empty, the lengths differ, a value is not finite, or a weight is not positive.
+    /// empty, the lengths differ, a value is not finite, a weight is not positive, or a
+    /// point times its weight is not finite.
     pub fn new(points: &[V], weights: &[f64]) -> Result<Self> {
         check_points("rational control point", points, 1)?;
         if points.len() != weights.len() {
@@ -736,11 +737,13 @@ impl<V: Homogeneous> RationalBezier<V> {
                 weight: weights[index],
             });
         }
-        let h = points
+        let h: Vec<V::H> = points
             .iter()
             .zip(weights)
             .map(|(p, w)| p.homogenize(*w))
             .collect();
+        // A point near f64::MAX times a weight above one overflows.
+        check_points("weighted control point (point times weight)", &h, 1)?;
         Ok(RationalBezier {
             homogeneous: Bezier { points: h },
         })

@@ -411,7 +411,8 @@ impl<V: Homogeneous> BSpline<V> {
     /// Fails, naming the rule, unless: `1 <= degree <= MAX_DEGREE`; at least `degree + 1`
     /// control points; `points + degree + 1` knots, finite and non-decreasing, none repeated
     /// more than `degree + 1` times, with a non-empty domain `knots[degree] <
-    /// knots[points]`; finite points; finite positive weights.
+    /// knots[points]`; finite points; finite positive weights, and finite points times
+    /// their weights.
     pub fn new(
         degree: usize,
         knots: Vec<f64>,
@@ -484,6 +485,17 @@ impl<V: Homogeneous> BSpline<V> {
                 return Err(Error::NonPositiveWeight {
                     index,
                     weight: w[index],
+                });
+            }
+            // A point near f64::MAX times a weight above one overflows.
+            if let Some(index) = points
+                .iter()
+                .zip(w)
+                .position(|(p, w)| !p.homogenize(*w).is_finite_vec())
+            {
+                return Err(Error::NonFinite {
+                    what: "weighted control point (point times weight)",
+                    index,
                 });
             }
         }

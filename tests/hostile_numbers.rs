@@ -2,8 +2,9 @@
 //! says where, or handled exactly. What each format does is documented in its
 //! `formats/*/README.md` ("Hostile numbers").
 
+use batten::continuity::{Continuity, EnforceOptions, enforce};
 use batten::io::{self, Error, Format, gltf, obj, svg};
-use batten::{Bezier, DVec3, Path, Segment, Subpath};
+use batten::{BSpline, Bezier, DVec3, Path, RationalBezier, Segment, Subpath};
 
 fn svg_doc(d: &str) -> String {
     format!("<svg xmlns=\"http://www.w3.org/2000/svg\"><path d=\"{d}\"/></svg>")
@@ -144,6 +145,22 @@ fn gltf_numbers() {
 fn model_constructors_reject_non_finite_points() {
     assert!(Segment::line(DVec3::ZERO, DVec3::new(f64::NAN, 0.0, 0.0)).is_err());
     assert!(Segment::bezier(vec![DVec3::ZERO, DVec3::splat(f64::INFINITY), DVec3::ONE]).is_err());
+    // A finite point whose weighted (homogeneous) form overflows: 1e308 times 8.
+    let big = DVec3::new(1e308, 0.0, 0.0);
+    let e = RationalBezier::new(&[DVec3::ZERO, big, DVec3::ONE], &[1.0, 8.0, 1.0]).unwrap_err();
+    assert!(e.to_string().contains("weighted control point"), "{e}");
+    assert!(RationalBezier::new(&[DVec3::ZERO, big, DVec3::ONE], &[1.0, 1.0, 1.0]).is_ok());
+    let nurbs = |w: f64| {
+        BSpline::new(
+            2,
+            vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
+            vec![DVec3::ZERO, big, DVec3::ONE],
+            Some(vec![1.0, w, 1.0]),
+        )
+    };
+    let e = nurbs(8.0).unwrap_err();
+    assert!(e.to_string().contains("weighted control point"), "{e}");
+    assert!(nurbs(1.0).is_ok());
     // and every reader goes through the same checks: a NaN never enters a Document.
     for (bytes, f) in [
         (&b"v 0 0 0\nv NaN 0 0\nl 1 2\n"[..], Format::Obj),
@@ -181,5 +198,27 @@ fn svg_lengths() {
         doc.warnings
             .iter()
             .all(|w| w.message.contains("is not a finite length"))
+    );
+}
+
+/// Snapping two ends near `f64::MAX` meets them at their midpoint without overflowing
+/// (their sum is beyond `f64::MAX`).
+#[test]
+fn c0_snaps_ends_near_the_largest_f64() {
+    let v = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+    let mut s = Subpath::new(
+        vec![
+            Segment::Line([v(0.0, 0.0), v(1.7e308, 0.0)]),
+            Segment::Line([v(1.6e308, 0.0), v(1.6e308, 1.0)]),
+        ],
+        false,
+    );
+    let report = enforce(&mut s, Continuity::C0, &EnforceOptions::default()).unwrap();
+    assert!(report.unenforceable.is_empty(), "{report:?}");
+    let (a, b) = (s.segments[0].end(), s.segments[1].start());
+    assert_eq!(a, b);
+    assert!(
+        (a.x - 1.65e308).abs() <= 1e-15 * 1.65e308 && a.y == 0.0,
+        "{a}"
     );
 }

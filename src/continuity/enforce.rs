@@ -260,7 +260,8 @@ fn enforce_once(sub: &mut Subpath, level: Continuity, opts: &EnforceOptions) -> 
             sub.segments[i].end_is_movable(),
             sub.segments[j].end_is_movable(),
         ) {
-            (true, true) => Some((pa + pb) * 0.5),
+            // Halves first: the sum of coordinates near f64::MAX overflows.
+            (true, true) => Some(pa * 0.5 + pb * 0.5),
             (false, true) => Some(pa),
             (true, false) => Some(pb),
             (false, false) => None,
