@@ -40,7 +40,8 @@
 //!   closed curve without corners, which has such a joint at its first point (no corner
 //!   there), is tried from seams at eighths of its length too while it takes three to ten
 //!   pieces, keeping the fewest (a greedy covering of a loop is within one piece of the
-//!   fewest, depending on where it starts).
+//!   fewest, depending on where it starts); on a loop of more than 4096 points the seams
+//!   are tried on a sample of them, and at most three again on all.
 //! - **Ends and corners**: kept at the input's points by default (drawings stay
 //!   connected); with [`FitOptions::free_ends`] they are fitted too: an open end where its
 //!   points lie, a corner where the lines fitted to its two sides meet. On noisy scans a
