@@ -121,9 +121,10 @@ pub(super) struct Corner<V> {
 ///   straight sides they meet there, within the noise of the lines and of that centroid;
 ///   at a round end they meet beyond it. The caller gives four sigmas of the noise, or a
 ///   quarter of the tolerance where that is more (a clean polyline's noise measures
-///   nothing): on the generated scans the polygons' corners pass within 2.8 sigmas, and
-///   the ellipse's ends that pass the spread test at one point per sigma lie 4.9 sigmas
-///   or more from their lines' meeting point.
+///   nothing). On the generated scans (seeds 1 to 29) the polygons' corners pass within
+///   2.8 sigmas, and no case of the ellipse at 1 % finds a corner with both tests; the
+///   families grid's own seed at one point per sigma and 1.3 times the noise has an end
+///   whose lines meet 2.1 sigmas from it, which passes (the families test lists it).
 ///
 /// Of a run of neighbouring corner points (closer than `w / 2` in arc length) the one that
 /// turns most is kept. Points whose windows reach past an open end are not corners. `s` is
