@@ -177,8 +177,9 @@ pub(super) fn corners<V: Vector>(
         let mut apart = 0.0f64;
         let mut ok = true;
         for (scale, t) in turn.iter_mut().enumerate() {
-            // Points in half a window (one at least).
-            let k = ((w * (1 + scale) as f64 / 2.0 * density).round() as usize).max(1);
+            // Points in half a window (one at least, and at most all of them: at extreme
+            // magnitudes the density can round to any count).
+            let k = ((w * (1 + scale) as f64 / 2.0 * density).round() as usize).clamp(1, len);
             if i + 2 * k > len || i + 1 < 2 * k {
                 ok = false;
                 break;
