@@ -706,16 +706,11 @@ fn greedy<V: Vector>(
                 // changes within that (an inflection, a bend of another radius), off one
                 // an eighth or a thirty-second as long (the families test: at 1.3 times the
                 // noise, an S-curve's two arcs took three pieces without the shortest).
-                let (halves, k) = joint_windows(f.arc(j) - f.arc(i), f.tolerance());
-                for &half in &halves[..k] {
-                    let Some((p, t)) = joint(f, j, half, wa, wb) else {
-                        continue;
-                    };
-                    if let Some(c) = f.fit(lo, j, i, from, End::Tangent(p, -t), verify) {
-                        return Some((c, End::Tangent(p, t)));
-                    }
-                }
-                None
+                let len = f.arc(j) - f.arc(i);
+                at_joint(f, j, len, (wa, wb), |f, p, t| {
+                    f.fit(lo, j, i, from, End::Tangent(p, -t), verify)
+                        .map(|c| (c, End::Tangent(p, t)))
+                })
             })
         } else {
             None
@@ -792,16 +787,31 @@ fn greedy<V: Vector>(
     }
 }
 
-/// The half-lengths of the windows a joint at the end of a piece `len` long is read off, in
-/// the order tried, and how many of them differ: as long as the piece, an eighth and a
-/// thirty-second of it, none under [`CORNER_WINDOW`] tolerances.
-fn joint_windows(len: f64, tol: f64) -> ([f64; 3], usize) {
-    let least = CORNER_WINDOW * tol;
+/// The first success of `try_fit` at the joint at point `j` of a piece `len` long, read
+/// off windows (within `wa..=wb`) of half-lengths as long as the piece, an eighth and a
+/// thirty-second of it, in that order, none under [`CORNER_WINDOW`] tolerances (the same
+/// half-length is not tried twice). `try_fit` gets the joint's position and unit tangent.
+fn at_joint<V: Vector, T>(
+    f: &mut cubic::Fitter<V>,
+    j: usize,
+    len: f64,
+    (wa, wb): (usize, usize),
+    mut try_fit: impl FnMut(&mut cubic::Fitter<V>, V, V) -> Option<T>,
+) -> Option<T> {
+    let least = CORNER_WINDOW * f.tolerance();
     let wide = (len / 2.0).max(least);
     let narrow = (len / 8.0).max(least);
     let narrower = (len / 32.0).max(least);
     let k = 1 + usize::from(narrow < wide) + usize::from(narrower < narrow);
-    ([wide, narrow, narrower], k)
+    for half in [wide, narrow, narrower].into_iter().take(k) {
+        let Some((p, t)) = joint(f, j, half, wa, wb) else {
+            continue;
+        };
+        if let Some(x) = try_fit(f, p, t) {
+            return Some(x);
+        }
+    }
+    None
 }
 
 /// The run's points from `i` (the piece's first being `lo`, its start `from`) to its end
@@ -824,16 +834,11 @@ fn finish_in_two<V: Vector>(
     let Run { b, wa, wb, .. } = run;
     // The last piece from joint j, with the joint.
     let last = |f: &mut cubic::Fitter<V>, j: usize, verify: bool| {
-        let (halves, k) = joint_windows(f.arc(b) - f.arc(j), f.tolerance());
-        for &half in &halves[..k] {
-            let Some((p, t)) = joint(f, j, half, wa, wb) else {
-                continue;
-            };
-            if let Some(c) = f.fit(j + 1, b, j, End::Tangent(p, t), end, verify) {
-                return Some((c, (p, t)));
-            }
-        }
-        None
+        let len = f.arc(b) - f.arc(j);
+        at_joint(f, j, len, (wa, wb), |f, p, t| {
+            f.fit(j + 1, b, j, End::Tangent(p, t), end, verify)
+                .map(|c| (c, (p, t)))
+        })
     };
     let pair = |f: &mut cubic::Fitter<V>, j: usize, c: CubicFit<V>, (p, t): (V, V)| {
         let first = f.fit(lo, j, i, from, End::Tangent(p, -t), true)?;
