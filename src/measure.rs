@@ -452,6 +452,18 @@ fn refine<V: Vector>(
         out.push(b.p);
         return;
     }
+    split(pw, a, b, tolerance, depth, out);
+}
+
+/// [`refine`] for a piece whose chord is known not to be proven: its halves are refined.
+fn split<V: Vector>(
+    pw: &Power<V>,
+    a: Node<V>,
+    b: Node<V>,
+    tolerance: f64,
+    depth: u32,
+    out: &mut Vec<V>,
+) {
     if depth < 3 {
         let m = pw.node(0.5 * (a.t + b.t));
         refine(pw, a, m, tolerance, depth + 1, out);
@@ -584,17 +596,159 @@ fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec
     }
     out.reserve(pieces);
     let mut batch = Batch::new(cb.points[0]);
-    let mut cuts = Spread::new(&cum[..=n], pieces, 1.0 / n as f64);
+    if n <= PLAN_SAMPLES / 2 {
+        prove::<V, 4>(
+            &pw,
+            &cum[..=n],
+            pieces,
+            tolerance,
+            cb.points[3],
+            &mut batch,
+            out,
+        );
+    } else {
+        prove::<V, SLACK>(
+            &pw,
+            &cum[..=n],
+            pieces,
+            tolerance,
+            cb.points[3],
+            &mut batch,
+            out,
+        );
+    }
+}
+
+/// Places the cuts of a plan ([`Cuts`]) a batch at a time, and proves each batch
+/// ([`Batch::flush`]), the last one joined by the cubic's end point `end`.
+#[inline(always)]
+fn prove<V: Vector, const K: usize>(
+    pw: &Power<V>,
+    cum: &[f64],
+    pieces: usize,
+    tolerance: f64,
+    end: V,
+    batch: &mut Batch,
+    out: &mut Vec<V>,
+) {
+    let mut cuts = Cuts::<K>::new(cum, pieces);
     loop {
-        let n = cuts.fill(&mut batch.t[1..]);
+        let n = cuts.fill(&mut batch.t);
         if n < BATCH {
             // The last batch, which the end joins.
             batch.t[n + 1] = 1.0;
             batch.len = n + 1;
-            return batch.flush(&pw, tolerance, Some(cb.points[3]), out);
+            return batch.flush(pw, tolerance, Some(end), out);
         }
         batch.len = n;
-        batch.flush(&pw, tolerance, None, out);
+        batch.flush(pw, tolerance, None, out);
+        // The cuts placed past the batch move to its start.
+        for l in 0..SLACK {
+            batch.t[1 + l] = batch.t[1 + BATCH + l];
+        }
+    }
+}
+
+/// Room in [`Batch::t`] past a batch, for the writes of [`Cuts::fill`].
+const SLACK: usize = 8;
+
+/// The cuts of a cubic's plan, bin by bin: the cuts of [`spread`], placed without a search.
+///
+/// `cum` holds the cumulative density at the ends of `n` bins of width `1 / n`, and cut `i`
+/// (of `pieces`) lies where it reaches `i / pieces` of the total, linearly within its bin
+/// and clamped to it (so the cuts never decrease). Bin `j` takes the cuts up to
+/// `floor(pieces cum[j + 1] / total)` (the last bin all the rest), counted once per curve.
+/// The cuts of a bin are written `K` at a time whatever their number (a fixed loop that the
+/// compiler computes four per vector instruction), the writes past them overwritten by the
+/// next bin's, so a bin of up to `K` cuts takes no branch that depends on the data, where
+/// [`Spread`] tests every cut against its bin's end.
+struct Cuts<'a, const K: usize> {
+    cum: &'a [f64],
+    /// The number of cuts in each bin, and the index of each bin's first cut.
+    count: [usize; PLAN_SAMPLES],
+    first: [f64; PLAN_SAMPLES],
+    /// The density per piece, and a bin's width.
+    step: f64,
+    width: f64,
+    /// The bin being placed, the cuts left in it and the index of the next one.
+    j: usize,
+    left: usize,
+    next: f64,
+    /// Cuts already placed at the start of the batch (moved there from past its end).
+    carry: usize,
+}
+
+impl<'a, const K: usize> Cuts<'a, K> {
+    #[inline(always)]
+    fn new(cum: &'a [f64], pieces: usize) -> Self {
+        let n = (cum.len() - 1).clamp(1, PLAN_SAMPLES);
+        let total = cum[n];
+        let (whole, per) = (pieces as f64 - 1.0, pieces as f64 / total);
+        // The index of the last cut in each bin: monotonic, as the sums are.
+        let mut last = [whole; PLAN_SAMPLES];
+        for j in 0..n - 1 {
+            let l = (cum[j + 1] * per).floor();
+            last[j] = if l < whole { l } else { whole };
+        }
+        let mut c = Cuts {
+            cum,
+            count: [0; PLAN_SAMPLES],
+            first: [1.0; PLAN_SAMPLES],
+            step: total / pieces as f64,
+            width: 1.0 / n as f64,
+            j: 0,
+            left: 0,
+            next: 1.0,
+            carry: 0,
+        };
+        if pieces < 2 {
+            c.j = n;
+            return c;
+        }
+        let mut before = 0.0;
+        for ((count, first), &last) in c.count.iter_mut().zip(&mut c.first).zip(&last[..n]) {
+            *count = (last - before) as usize;
+            *first = before + 1.0;
+            before = last;
+        }
+        c.left = c.count[0];
+        c
+    }
+
+    /// Places the next cuts in `t[1..]` (after the ones carried there) and returns how many
+    /// of them are in `t[1..=BATCH]`, fewer than [`BATCH`] when all are out; the ones past
+    /// it are carried.
+    #[inline(always)]
+    fn fill(&mut self, t: &mut [f64; BATCH + 1 + SLACK]) -> usize {
+        let n = self.cum.len() - 1;
+        let mut pos = self.carry;
+        while pos < BATCH && self.j < n {
+            let j = self.j.min(PLAN_SAMPLES - 1);
+            let (lo, hi) = (self.cum[j], self.cum[j + 1]);
+            let rate = if hi > lo { self.width / (hi - lo) } else { 0.0 };
+            let start = j as f64 * self.width;
+            let stop = (j + 1) as f64 * self.width;
+            let lanes: [f64; K] = core::array::from_fn(|l| {
+                let x = start + ((self.next + l as f64) * self.step - lo) * rate;
+                let x = if x > start { x } else { start };
+                if x < stop { x } else { stop }
+            });
+            if let Some(dst) = t.get_mut(1 + pos..1 + pos + K) {
+                dst.copy_from_slice(&lanes);
+            }
+            let take = self.left.min(K);
+            pos += take;
+            self.left -= take;
+            self.next += take as f64;
+            if self.left == 0 {
+                self.j += 1;
+                let j = self.j.min(PLAN_SAMPLES - 1);
+                self.left = self.count[j];
+                self.next = self.first[j];
+            }
+        }
+        self.carry = pos.saturating_sub(BATCH);
+        pos.min(BATCH)
     }
 }
 
@@ -609,7 +763,7 @@ const BATCH: usize = 16;
 struct Batch {
     /// Nodes `1..=len` are waiting to be proven.
     len: usize,
-    t: [f64; BATCH + 1],
+    t: [f64; BATCH + 1 + SLACK],
     p: [[f64; BATCH + 1]; 4],
 }
 
@@ -617,7 +771,7 @@ impl Batch {
     fn new<V: Vector>(start: V) -> Batch {
         let mut b = Batch {
             len: 0,
-            t: [0.0; BATCH + 1],
+            t: [0.0; BATCH + 1 + SLACK],
             p: [[0.0; BATCH + 1]; 4],
         };
         for k in 0..V::DIM.min(4) {
@@ -713,7 +867,7 @@ impl Batch {
                 if ok {
                     out.push(b.p);
                 } else {
-                    refine(pw, self.node(pw, i), b, tolerance, 0, out);
+                    split(pw, self.node(pw, i), b, tolerance, 0, out);
                 }
             }
         }
