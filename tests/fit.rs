@@ -130,6 +130,34 @@ fn corners_are_kept() {
 }
 
 #[test]
+fn a_corner_rounded_below_the_tolerance_is_one_corner() {
+    // A 10 x 5 rectangle traced every 0.01, its corners rounded with radius 0.005 (one
+    // point on each arc), fitted at 0.01. The loop starts beside a rounded corner, whose two
+    // points (0.007 apart, more than half the corner window) each read as a corner: one
+    // corner, not two with a stub between them.
+    let (w, h, r, step): (f64, f64, f64, f64) = (10.0, 5.0, 0.005, 0.01);
+    let mut pts = Vec::new();
+    let sides = [
+        ((r, 0.0), (w - r, 0.0), (w - r, r, -90.0f64)),
+        ((w, r), (w, h - r), (w - r, h - r, 0.0)),
+        ((w - r, h), (r, h), (r, h - r, 90.0)),
+        ((0.0, h - r), (0.0, r), (r, r, 180.0)),
+    ];
+    for ((x0, y0), (x1, y1), (cx, cy, a)) in sides {
+        let n = ((x1 - x0).hypot(y1 - y0) / step).ceil() as usize;
+        for i in 0..n {
+            let t = i as f64 / n as f64;
+            pts.push(DVec3::new(x0 + (x1 - x0) * t, y0 + (y1 - y0) * t, 0.0));
+        }
+        let a = a.to_radians();
+        pts.push(DVec3::new(cx + r * a.cos(), cy + r * a.sin(), 0.0));
+    }
+    let f = check(&pts, true, 0.01);
+    assert_eq!(f.corners.len(), 4, "{:?}", f.corners);
+    assert_eq!(f.cubics.len(), 4);
+}
+
+#[test]
 fn smooth_closed_loop_is_g1_at_the_seam() {
     let pts: Vec<DVec3> = (0..400)
         .map(|i| {

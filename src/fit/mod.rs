@@ -19,7 +19,9 @@
 //!   noise); and the lines of its two sides must meet at the points there (within four
 //!   sigmas of the noise, or a quarter of the tolerance), not beyond them as a round end's
 //!   do. A bend whose radius is well below the windows and the noise turns as sharply as
-//!   a corner over every window the noise allows, and is one.
+//!   a corner over every window the noise allows, and is one; the points that read as
+//!   corners within half a window, or within a tolerance, of each other are one corner
+//!   (a fillet or chamfer below the tolerance, traced by two points, is not two).
 //! - **One cubic per piece** ([`fit_cubic`]): least squares for the free control points,
 //!   Newton reparameterization of every point, and acceptance by each point's distance to
 //!   its nearest point on the curve, not to the curve at its first parameter.
@@ -278,6 +280,7 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
             window,
             opts.corner_angle_deg.to_radians(),
             gap,
+            tol,
         )
     };
 

@@ -126,7 +126,8 @@ pub(super) struct Corner<V> {
 ///   families grid's own seed at one point per sigma and 1.3 times the noise has an end
 ///   whose lines meet 2.1 sigmas from it, which passes (the families test lists it).
 ///
-/// Of a run of neighbouring corner points (closer than `w / 2` in arc length) the one that
+/// Of a run of neighbouring corner points (closer than `w / 2` in arc length, or than
+/// `near`, the tolerance: a chamfer or fillet below it is one corner, not two) the one that
 /// turns most is kept. Points whose windows reach past an open end are not corners. `s` is
 /// the arc length ([`robust_arclength`]) of `pts`, with one more entry, the whole length,
 /// for a closed polyline (whose last point is not repeated in `pts`). Linear time.
@@ -137,6 +138,7 @@ pub(super) fn corners<V: Vector>(
     w: f64,
     angle: f64,
     gap: f64,
+    near: f64,
 ) -> Vec<Corner<V>> {
     let m = pts.len();
     if m < 3 || !(w > 0.0) {
@@ -224,11 +226,12 @@ pub(super) fn corners<V: Vector>(
     }
     // Runs of neighbouring candidates: the sharp one that turns most; a run without a sharp
     // candidate is no corner.
+    let apart_min = (w / 2.0).max(near);
     let mut groups: Vec<(usize, f64, V, f64, f64)> = Vec::new(); // (i, turn, joint, first arc, last arc)
     for (i, t, j) in cands {
         let a = arc(i);
         match groups.last_mut() {
-            Some(g) if a - g.4 < w / 2.0 => {
+            Some(g) if a - g.4 < apart_min => {
                 if t > g.1 {
                     (g.0, g.1, g.2) = (i, t, j);
                 }
@@ -239,7 +242,7 @@ pub(super) fn corners<V: Vector>(
     }
     if closed && groups.len() > 1 {
         let (first, last) = (groups[0], groups[groups.len() - 1]);
-        if first.3 + total - last.4 < w / 2.0 {
+        if first.3 + total - last.4 < apart_min {
             groups.pop();
             if last.1 > first.1 {
                 (groups[0].0, groups[0].1, groups[0].2) = (last.0, last.1, last.2);
