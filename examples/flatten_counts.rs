@@ -26,18 +26,7 @@ fn deviation(c: &CubicBez<DVec2>, poly: &[DVec2]) -> f64 {
     (0..=1000)
         .map(|k| {
             let p = c.eval(k as f64 / 1000.0);
-            poly.windows(2)
-                .map(|w| {
-                    let d = w[1] - w[0];
-                    let l2 = d.length_squared();
-                    let t = if l2 > 0.0 {
-                        ((p - w[0]).dot(d) / l2).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    p.distance(w[0] + d * t)
-                })
-                .fold(f64::INFINITY, f64::min)
+            batten::measure::distance_to_polyline(p, poly)
         })
         .fold(0.0, f64::max)
 }

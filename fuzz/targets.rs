@@ -455,3 +455,123 @@ pub fn bspline(data: &[u8]) {
         let _ = batten::measure::cubic_or_arc(&seg, 1e-3 * size.max(1e-9));
     }
 }
+
+/// Flattens one Bezier curve and checks what it promises: the polyline starts at the curve's
+/// start and ends at its end, and no point of the curve (512 samples, evaluated by de
+/// Casteljau, not by the flattener's power form) lies farther from it than the tolerance.
+/// Checked where the numbers are sane: a finite curve of size within [1e-30, 1e30] and a
+/// tolerance from 1e-6 of its size up, so that the polyline stays short enough to measure.
+///
+/// The work is bounded first as [`batten::Subpath::flatten_bounded`] bounds it, by
+/// [`batten::measure::flatten_estimate`] (here at 10^5 chords): a tolerance of 1e-115 on
+/// a curve 1e304 wide asks for some 1e209 chords, and flattening takes that long. The count
+/// must then be at most twice the estimate and two: the estimate is the count of uniform
+/// steps, which the cubic's planned chords can pass where the curve runs back along a
+/// chord, and the hull steps of higher degrees by about a quarter (a quartic: 64 chords,
+/// estimated 51).
+fn flatten_checked<V: batten::Vector>(points: &[V], tol: f64) {
+    let lifted: Vec<DVec3> = points
+        .iter()
+        .map(|p| {
+            DVec3::new(
+                p.coord(0),
+                p.coord(1),
+                if V::DIM > 2 { p.coord(2) } else { 0.0 },
+            )
+        })
+        .collect();
+    // Bezier::from_slice refuses points that are not finite (which flatten at once).
+    let estimate = batten::Bezier::from_slice(&lifted).map_or(f64::INFINITY, |b| {
+        batten::measure::flatten_estimate(&Segment::Bezier(b), tol)
+    });
+    let finite = points.iter().all(|p| p.is_finite_vec());
+    if finite && tol > 0.0 && !(estimate <= 1e5) {
+        return;
+    }
+    let mut out = vec![points[0]];
+    batten::measure::flatten_bezier(points, tol, &mut out);
+    let last = *points.last().expect("points");
+    assert!(out.len() >= 2, "the end point is always appended");
+    let size = points
+        .iter()
+        .map(|p| p.distance(points[0]))
+        .fold(0.0, f64::max);
+    if !(finite && (1e-30..=1e30).contains(&size) && tol >= 1e-6 * size && tol <= 1e30) {
+        return;
+    }
+    assert!(
+        out.last().is_some_and(|p| *p == last),
+        "the polyline ends at the curve's end"
+    );
+    assert!(
+        out.iter().all(|p| p.is_finite_vec()),
+        "a finite curve flattens finitely"
+    );
+    let chords = (out.len() - 1) as f64;
+    assert!(
+        chords <= 2.0 * estimate + 2.0,
+        "{chords} chords, estimated {estimate}: {points:?} at {tol}"
+    );
+    if out.len() > 20_000 {
+        return;
+    }
+    let curve = batten::Bezier::from_slice(points).expect("2 to 6 points");
+    let slack = tol * 1e-9 + size * 1e-12;
+    for i in 0..=512 {
+        let p = curve.eval(i as f64 / 512.0);
+        let d = batten::measure::distance_to_polyline(p, &out);
+        assert!(
+            d <= tol + slack,
+            "sample {i} of 512 is {d} from the polyline, tol {tol}: {points:?}"
+        );
+    }
+}
+
+/// Flattening of Bezier curves of degree 1 to 5, in 2D and 3D, from raw f64 bits or a
+/// small grid, at a tolerance relative to the curve's size (a byte picks 10^-k): no panic,
+/// and the tolerance kept ([`flatten_checked`]).
+pub fn flatten(data: &[u8]) {
+    let Some((&head, rest)) = data.split_first() else {
+        return;
+    };
+    let Some((&tb, rest)) = rest.split_first() else {
+        return;
+    };
+    let degree = 1 + (head >> 1) as usize % 5;
+    let three = head & 0x40 != 0;
+    let values: Vec<f64> = if head & 1 == 0 {
+        rest.chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+            .collect()
+    } else {
+        rest.iter().map(|&b| (b as i8) as f64).collect()
+    };
+    let dim = if three { 3 } else { 2 };
+    if values.len() < (degree + 1) * dim {
+        return;
+    }
+    let size = values[..(degree + 1) * dim]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    // 10^-(0..=6) of the size; a byte of 0xff gives a tolerance from the raw bits instead.
+    let tol = if tb == 0xff {
+        values.get((degree + 1) * dim).copied().unwrap_or(0.0)
+    } else {
+        size.max(1e-300) * 10f64.powi(-((tb % 7) as i32))
+    };
+    if three {
+        let p: Vec<DVec3> = values
+            .chunks_exact(3)
+            .take(degree + 1)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect();
+        flatten_checked(&p, tol);
+    } else {
+        let p: Vec<DVec2> = values
+            .chunks_exact(2)
+            .take(degree + 1)
+            .map(|c| DVec2::new(c[0], c[1]))
+            .collect();
+        flatten_checked(&p, tol);
+    }
+}

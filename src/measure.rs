@@ -267,6 +267,28 @@ fn distance_to_chord<V: Vector>(p: V, a: V, b: V) -> f64 {
     p.distance(a.lerp_to(b, t))
 }
 
+/// The distance from `p` to the polyline through `poly`: to the nearest point of its
+/// segments (to its point, for one point; infinite for none). Exact up to rounding: each
+/// segment's nearest point is the projection of `p` clamped to it.
+///
+/// ```
+/// use batten::{measure::distance_to_polyline, DVec2};
+/// let l = [DVec2::new(0.0, 0.0), DVec2::new(4.0, 0.0), DVec2::new(4.0, 3.0)];
+/// assert_eq!(distance_to_polyline(DVec2::new(2.0, 1.0), &l), 1.0); // above the first leg
+/// assert_eq!(distance_to_polyline(DVec2::new(7.0, 7.0), &l), 5.0); // beyond the last end
+/// assert_eq!(distance_to_polyline(DVec2::new(1.0, 1.0), &l[..1]), 2f64.sqrt());
+/// ```
+pub fn distance_to_polyline<V: Vector>(p: V, poly: &[V]) -> f64 {
+    match poly {
+        [] => f64::INFINITY,
+        [a] => p.distance(*a),
+        _ => poly
+            .windows(2)
+            .map(|w| distance_to_chord(p, w[0], w[1]))
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
 /// The largest distance of a control polygon's interior points from its chord: by the
 /// convex hull property, no point of the curve is farther from the chord.
 /// A deviation bound `f` of control points (given the points and the factor they were
@@ -433,7 +455,10 @@ fn chord_within<V: Vector>(a: &Node<V>, b: &Node<V>, tolerance: f64) -> bool {
     let h2 = (b.t - a.t) * (b.t - a.t);
     let across = h2 * across_bound(a.s, b.s, d, dd);
     let along = h2 * a.s.dot(d).abs().max(b.s.dot(d).abs());
-    dd > 0.0 && across * across <= tolerance * tolerance * dd && along <= 2.0 * dd
+    // The right side a normal number: where it underflows, so does the left, and 0 <= 0
+    // would prove a chord of a curve 1e-24 tall whose chord is 1e-153 long.
+    let room = tolerance * tolerance * dd;
+    room >= f64::MIN_POSITIVE && across * across <= room && along <= 2.0 * dd
 }
 
 /// Emits the cubic between two nodes: the chord when [`chord_within`] proves it, else the
@@ -455,7 +480,10 @@ fn refine<V: Vector>(
     split(pw, a, b, tolerance, depth, out);
 }
 
-/// [`refine`] for a piece whose chord is known not to be proven: its halves are refined.
+/// [`refine`] for a piece whose chord is known not to be proven: its halves are refined,
+/// unless the parametric bound proves two steps or one (at a tolerance near the size of
+/// the bend, where the chord fails only because the curve runs back along it), or the
+/// piece has been halved three times.
 fn split<V: Vector>(
     pw: &Power<V>,
     a: Node<V>,
@@ -464,17 +492,17 @@ fn split<V: Vector>(
     depth: u32,
     out: &mut Vec<V>,
 ) {
-    if depth < 3 {
-        let m = pw.node(0.5 * (a.t + b.t));
-        refine(pw, a, m, tolerance, depth + 1, out);
-        refine(pw, m, b, tolerance, depth + 1, out);
-        return;
-    }
     let h = b.t - a.t;
     let m = a.s.length_squared().max(b.s.length_squared()).sqrt();
     let k = (h * (m / (8.0 * tolerance)).sqrt())
         .ceil()
         .clamp(1.0, 65_536.0) as usize;
+    if depth < 3 && k > 2 {
+        let m = pw.node(0.5 * (a.t + b.t));
+        refine(pw, a, m, tolerance, depth + 1, out);
+        refine(pw, m, b, tolerance, depth + 1, out);
+        return;
+    }
     for i in 1..k {
         out.push(pw.node(a.t + h * i as f64 / k as f64).p);
     }
@@ -523,7 +551,7 @@ fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
 /// **Proof.** Every planned piece `[t_a, t_b]` (`h = t_b - t_a`, chord `D = P(t_b) - P(t_a)`)
 /// is emitted as its chord only when a bound proves it within the tolerance; otherwise it
 /// is halved (three times at most) and then cut into steps proven by the parametric bound
-/// below. The bound, for a polynomial `P` whose second derivative `S` is affine in `t` (a
+/// of step 5 (at once where that bound takes one step or two). The bound, for a polynomial `P` whose second derivative `S` is affine in `t` (a
 /// cubic's):
 ///
 /// 1. Let `g(t)` be the offset of `P(t) - P(t_a)` across `D` (a scalar in 2D, the part
@@ -849,7 +877,9 @@ impl Batch {
                 let la = (sax * dx + say * dy).abs();
                 let lb = (sbx * dx + sby * dy).abs();
                 let along = h2 * if la >= lb { la } else { lb };
-                *ok = (dd > 0.0) & (across * across <= tol2 * dd) & (along <= 2.0 * dd);
+                // As in chord_within: the right side a normal number, not an underflow.
+                let room = tol2 * dd;
+                *ok = (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= 2.0 * dd);
             }
         } else {
             for (i, ok) in ok[..n].iter_mut().enumerate() {
@@ -950,6 +980,11 @@ fn flatten_cubic<V: Vector>(c: &CubicBez<V>, t0: f64, t1: f64, tolerance: f64, o
 /// (convex hull property), `k = ceil(sqrt(deviation / tolerance))` equal parameter steps at
 /// a time. Non-finite input, or a tolerance that is not positive, appends the end point
 /// only.
+///
+/// The work is not bounded: it grows with the number of chords, about the square root of
+/// the curve's size over the tolerance ([`flatten_estimate`]), so a tolerance of 1e-115
+/// on a curve 1e304 wide does not return. For untrusted input, check the estimate first,
+/// as [`Subpath::flatten_bounded`] does.
 pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>) {
     let Some(&last) = points.last() else {
         return;
@@ -1439,9 +1474,12 @@ pub const MAX_FLATTEN_SEGMENTS: f64 = 16_777_216.0;
 
 /// About how many chords flattening `s` within `tolerance` takes: for each Bezier piece of
 /// degree `n`, `sqrt(n (n - 1) max|D2| / (8 tol))` with `D2` the second differences of the
-/// control points (the count that uniform subdivision needs; the adaptive flattener needs
-/// no more), summed over the pieces; arcs by their chord rule. Infinite where the control
-/// points are not finite.
+/// control points (the count that uniform subdivision needs), summed over the pieces; arcs
+/// by their chord rule. Infinite where the control points are not finite. The flattener
+/// usually takes fewer chords, but not always: a cubic that runs back along a chord at a
+/// tolerance near the size of its bend, or a curve of degree 4 or 5 (cut by its control
+/// polygon's hull), can take more. The fuzz target `flatten` checks at most twice the
+/// estimate plus two (a quartic took 64 chords where the estimate was 51).
 pub fn flatten_estimate(s: &Segment, tolerance: f64) -> f64 {
     let tol = tolerance.max(f64::MIN_POSITIVE);
     match s {

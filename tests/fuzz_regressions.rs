@@ -79,3 +79,8 @@ fn fit_enforce() {
 fn bspline() {
     replay("bspline", targets::bspline);
 }
+
+#[test]
+fn flatten() {
+    replay("flatten", targets::flatten);
+}

@@ -222,3 +222,28 @@ fn c0_snaps_ends_near_the_largest_f64() {
         "{a}"
     );
 }
+
+#[test]
+fn a_spike_whose_chord_squares_underflow_flattens_within_tolerance() {
+    // A quadratic 1.65e-24 tall over a chord 2.6e-153 long (found by the fuzz target
+    // `flatten`): the chord test compares squares, and tol^2 |D|^2 = 1.6e-361 underflowed
+    // to 0, as did the left side, so 0 <= 0 proved the one chord, 4e-25 off the curve.
+    use batten::DVec2;
+    let p = [
+        DVec2::new(6.013474640337267e-154, 6.013470016999068e-154),
+        DVec2::new(6.149016149123864e-154, 1.6543614230946747e-24),
+        DVec2::new(3.1633852991942185e-153, 6.013470016999068e-154),
+    ];
+    let tol = 1.6543614230946747e-28;
+    let mut out = vec![p[0]];
+    batten::measure::flatten_bezier(&p, tol, &mut out);
+    let curve = Bezier::from_slice(&p).unwrap();
+    for i in 0..=1000 {
+        let q = curve.eval(i as f64 / 1000.0);
+        let d = batten::measure::distance_to_polyline(q, &out);
+        assert!(
+            d <= tol * (1.0 + 1e-9),
+            "sample {i}: {d:e} from the polyline"
+        );
+    }
+}

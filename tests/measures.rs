@@ -9,21 +9,6 @@ use proptest::prelude::*;
 mod common;
 use common::Rng;
 
-fn distance_to_polyline<V: Vector>(p: V, poly: &[V]) -> f64 {
-    poly.windows(2)
-        .map(|w| {
-            let d = w[1] - w[0];
-            let l2 = d.length_squared();
-            let t = if l2 > 0.0 {
-                ((p - w[0]).dot(d) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            p.distance(w[0].lerp_to(w[1], t))
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 #[test]
 fn flattening_never_exceeds_its_tolerance_on_2000_random_cubics() {
     let mut rng = Rng(0xD1B5_4A32_D192_ED03);
@@ -41,7 +26,7 @@ fn flattening_never_exceeds_its_tolerance_on_2000_random_cubics() {
         let c = Bezier::from_slice(&p).unwrap();
         for k in 0..=400 {
             let q = c.eval(k as f64 / 400.0);
-            let d = distance_to_polyline(q, &poly);
+            let d = batten::measure::distance_to_polyline(q, &poly);
             worst_ratio = worst_ratio.max(d / tol);
             assert!(
                 d <= tol * (1.0 + 1e-9),
@@ -83,7 +68,7 @@ fn flattening_3d_rational_and_arcs_stays_within_tolerance() {
             flatten(s, tol, &mut poly);
             for k in 0..=300 {
                 let q = s.eval(k as f64 / 300.0);
-                let d = distance_to_polyline(q, &poly);
+                let d = batten::measure::distance_to_polyline(q, &poly);
                 assert!(d <= tol * (1.0 + 1e-9), "{s:?}: {d} > {tol}");
             }
         }
@@ -341,7 +326,7 @@ fn flattening_at_1e300_terminates_within_its_tolerance() {
         let scaled: Vec<DVec2> = out.iter().map(|v| *v * s).collect();
         for k in 0..=16 {
             let q = curve.eval(k as f64 / 16.0);
-            let d = distance_to_polyline(q * s, &scaled) / s;
+            let d = batten::measure::distance_to_polyline(q * s, &scaled) / s;
             assert!(d <= tol * (1.0 + 1e-9), "degree {}: {d:e}", pts.len() - 1);
         }
     }
@@ -362,7 +347,7 @@ fn flattening_is_within_tolerance_both_ways_on_hard_cubics() {
         let n = 2000;
         for k in 0..=n {
             let q = c.eval(k as f64 / n as f64);
-            let d = distance_to_polyline(q, &poly);
+            let d = batten::measure::distance_to_polyline(q, &poly);
             assert!(
                 d <= tol * (1.0 + 1e-9),
                 "{name}: curve point {d} > {tol} away"
@@ -471,7 +456,7 @@ fn arcs_flatten_within_tolerance_with_the_fewest_chords() {
         let mut poly = vec![arc.eval(0.0)];
         flatten(&arc, tol, &mut poly);
         for k in 0..=4000 {
-            let d = distance_to_polyline(arc.eval(k as f64 / 4000.0), &poly);
+            let d = batten::measure::distance_to_polyline(arc.eval(k as f64 / 4000.0), &poly);
             assert!(
                 d <= tol * (1.0 + 1e-9),
                 "{arc:?} at {tol}: curve point {d} away"

@@ -133,23 +133,9 @@ fn collect(g: &usvg::Group, out: &mut Vec<Polyline>) {
 }
 
 fn distance_to(p: DVec2, set: &[Polyline]) -> f64 {
-    let mut best = f64::INFINITY;
-    for poly in set {
-        for w in poly.windows(2) {
-            let d = w[1] - w[0];
-            let l2 = d.length_squared();
-            let t = if l2 > 0.0 {
-                ((p - w[0]).dot(d) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            best = best.min(p.distance(w[0] + d * t));
-        }
-        if poly.len() == 1 {
-            best = best.min(p.distance(poly[0]));
-        }
-    }
-    best
+    set.iter()
+        .map(|poly| batten::measure::distance_to_polyline(p, poly))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The largest distance from a point of `a` to the geometry of `b`.

@@ -64,24 +64,6 @@ pub fn distance_to_segments(q: DVec3, segs: &[&Segment]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-pub fn distance_to_polyline(q: DVec3, poly: &[DVec3]) -> f64 {
-    let mut best = f64::INFINITY;
-    for w in poly.windows(2) {
-        let d = w[1] - w[0];
-        let l2 = d.length_squared();
-        let t = if l2 > 0.0 {
-            ((q - w[0]).dot(d) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        best = best.min(q.distance(w[0] + d * t));
-    }
-    if poly.len() == 1 {
-        best = best.min(q.distance(poly[0]));
-    }
-    best
-}
-
 /// Compares batten's reading of one file with ezdxf's (the oracle's curves), entity by
 /// entity; ezdxf's exact points must lie within `rel` of the drawing size of batten's
 /// curves. `Err` says how they differ.
@@ -158,7 +140,7 @@ pub fn compare(doc: &Document, theirs: &[Value], rel: f64) -> Result<usize, Stri
         for s in &segs {
             for k in 0..=8 {
                 let q = s.eval(k as f64 / 8.0);
-                let d = distance_to_polyline(q, &poly);
+                let d = batten::measure::distance_to_polyline(q, &poly);
                 if !(d <= chord) {
                     return Err(format!(
                         "curve {i} ({}): batten's point {q} is {d:e} from ezdxf's curve (bound {chord:e})",
