@@ -551,8 +551,8 @@ fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
 /// **Proof.** Every planned piece `[t_a, t_b]` (`h = t_b - t_a`, chord `D = P(t_b) - P(t_a)`)
 /// is emitted as its chord only when a bound proves it within the tolerance; otherwise it
 /// is halved (three times at most) and then cut into steps proven by the parametric bound
-/// of step 5 (at once where that bound takes one step or two). The bound, for a polynomial `P` whose second derivative `S` is affine in `t` (a
-/// cubic's):
+/// of step 5 (at once where that bound takes one step or two). The bound, for a polynomial
+/// `P` whose second derivative `S` is affine in `t` (a cubic's):
 ///
 /// 1. Let `g(t)` be the offset of `P(t) - P(t_a)` across `D` (a scalar in 2D, the part
 ///    perpendicular to `D` otherwise). `g(t_a) = g(t_b) = 0` and `g'' = S_perp` is affine,
@@ -635,7 +635,7 @@ fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec
             out,
         );
     } else {
-        prove::<V, SLACK>(
+        prove::<V, 8>(
             &pw,
             &cum[..=n],
             pieces,
@@ -748,6 +748,8 @@ impl<'a, const K: usize> Cuts<'a, K> {
     /// it are carried.
     #[inline(always)]
     fn fill(&mut self, t: &mut [f64; BATCH + 1 + SLACK]) -> usize {
+        // A write of `K` from below the batch's end fits in the slack.
+        const { assert!(K <= SLACK) };
         let n = self.cum.len() - 1;
         let mut pos = self.carry;
         while pos < BATCH && self.j < n {
