@@ -692,7 +692,10 @@ const SLACK: usize = 8;
 /// [`Spread`] tests every cut against its bin's end.
 struct Cuts<'a, const K: usize> {
     cum: &'a [f64],
-    /// The number of cuts in each bin, and the index of each bin's first cut.
+    /// The number of cuts in each bin, and the index of each bin's first cut. Both follow
+    /// from the index of each bin's last cut, but derived in `fill` they put a conversion
+    /// from `f64` on the chain from one bin to the next: about 380 us against 304 for the
+    /// flatten bench's cubics at 0.1 (`cargo bench --bench curves`).
     count: [usize; PLAN_SAMPLES],
     first: [f64; PLAN_SAMPLES],
     /// The density per piece, and a bin's width.
