@@ -685,64 +685,79 @@ const SLACK: usize = 8;
 /// `cum` holds the cumulative density at the ends of `n` bins of width `1 / n`, and cut `i`
 /// (of `pieces`) lies where it reaches `i / pieces` of the total, linearly within its bin
 /// and clamped to it (so the cuts never decrease). Bin `j` takes the cuts up to
-/// `floor(pieces cum[j + 1] / total)` (the last bin all the rest), counted once per curve.
-/// The cuts of a bin are written `K` at a time whatever their number (a fixed loop that the
-/// compiler computes four per vector instruction), the writes past them overwritten by the
-/// next bin's, so a bin of up to `K` cuts takes no branch that depends on the data, where
-/// [`Spread`] tests every cut against its bin's end.
-struct Cuts<'a, const K: usize> {
-    cum: &'a [f64],
-    /// The number of cuts in each bin, and the index of each bin's first cut. Both follow
-    /// from the index of each bin's last cut, but derived in `fill` they put a conversion
-    /// from `f64` on the chain from one bin to the next: about 380 us against 304 for the
-    /// flatten bench's cubics at 0.1 (`cargo bench --bench curves`).
+/// `floor(pieces cum[j + 1] / total)` (the last bin all the rest), and its cuts are
+/// `first_j + k step_j`, clamped to the bin: the counts, first cuts and steps are computed
+/// once per curve, over all bins at once. The cuts of a bin are written `K` at a time
+/// whatever their number (a fixed loop that the compiler computes four per vector
+/// instruction), the writes past them overwritten by the next bin's, so a bin of up to `K`
+/// cuts takes no branch that depends on the data, where [`Spread`] tests every cut against
+/// its bin's end.
+struct Cuts<const K: usize> {
+    n: usize,
+    /// The cuts of each bin not yet placed (all of them, but in a bin of more than `K`).
     count: [usize; PLAN_SAMPLES],
+    /// Each bin's next cut and the step between its cuts, unclamped.
     first: [f64; PLAN_SAMPLES],
-    /// The density per piece, and a bin's width.
-    step: f64,
-    width: f64,
-    /// The bin being placed, the cuts left in it and the index of the next one.
+    step: [f64; PLAN_SAMPLES],
+    /// The bins' ends, `j / n`.
+    edge: [f64; PLAN_SAMPLES + 1],
+    /// The bin being placed.
     j: usize,
-    left: usize,
-    next: f64,
     /// Cuts already placed at the start of the batch (moved there from past its end).
     carry: usize,
 }
 
-impl<'a, const K: usize> Cuts<'a, K> {
+/// `x` as an index, exact for the whole numbers in `[0, 2^52)` (larger ones and negative
+/// ones wrap, but stay below 2^52): adding `2^52` puts a whole number into the low bits of
+/// the sum's mantissa. Two instructions, where `as usize` takes a dozen to saturate.
+#[inline(always)]
+fn whole_index(x: f64) -> usize {
+    ((x + 4_503_599_627_370_496.0).to_bits() & ((1 << 52) - 1)) as usize
+}
+
+impl<const K: usize> Cuts<K> {
     #[inline(always)]
-    fn new(cum: &'a [f64], pieces: usize) -> Self {
+    fn new(cum: &[f64], pieces: usize) -> Self {
         let n = (cum.len() - 1).clamp(1, PLAN_SAMPLES);
-        let total = cum[n];
-        let (whole, per) = (pieces as f64 - 1.0, pieces as f64 / total);
-        // The index of the last cut in each bin: monotonic, as the sums are.
-        let mut last = [whole; PLAN_SAMPLES];
-        for j in 0..n - 1 {
-            let l = (cum[j + 1] * per).floor();
-            last[j] = if l < whole { l } else { whole };
-        }
         let mut c = Cuts {
-            cum,
+            n,
             count: [0; PLAN_SAMPLES],
-            first: [1.0; PLAN_SAMPLES],
-            step: total / pieces as f64,
-            width: 1.0 / n as f64,
+            first: [0.0; PLAN_SAMPLES],
+            step: [0.0; PLAN_SAMPLES],
+            edge: [1.0; PLAN_SAMPLES + 1],
             j: 0,
-            left: 0,
-            next: 1.0,
             carry: 0,
         };
         if pieces < 2 {
             c.j = n;
             return c;
         }
-        let mut before = 0.0;
-        for ((count, first), &last) in c.count.iter_mut().zip(&mut c.first).zip(&last[..n]) {
-            *count = (last - before) as usize;
-            *first = before + 1.0;
-            before = last;
+        let total = cum[n];
+        let (whole, per, gap) = (
+            pieces as f64 - 1.0,
+            pieces as f64 / total,
+            total / pieces as f64,
+        );
+        let width = 1.0 / n as f64;
+        for (j, e) in c.edge[..n].iter_mut().enumerate() {
+            *e = j as f64 * width;
         }
-        c.left = c.count[0];
+        // The index of the last cut in each bin: monotonic, as the sums are.
+        let mut last = [whole; PLAN_SAMPLES];
+        for (l, &s) in last[..n - 1].iter_mut().zip(&cum[1..n]) {
+            let f = (s * per).floor();
+            *l = if f < whole { f } else { whole };
+        }
+        let mut before = [0.0; PLAN_SAMPLES];
+        before[1..n].copy_from_slice(&last[..n - 1]);
+        for j in 0..n {
+            let (lo, hi) = (cum[j], cum[j + 1]);
+            let rate = if hi > lo { width / (hi - lo) } else { 0.0 };
+            let next = before[j] + 1.0;
+            c.first[j] = c.edge[j] + (next * gap - lo) * rate;
+            c.step[j] = gap * rate;
+            c.count[j] = whole_index(last[j] - before[j]).min(pieces);
+        }
         c
     }
 
@@ -753,31 +768,27 @@ impl<'a, const K: usize> Cuts<'a, K> {
     fn fill(&mut self, t: &mut [f64; BATCH + 1 + SLACK]) -> usize {
         // A write of `K` from below the batch's end fits in the slack.
         const { assert!(K <= SLACK) };
-        let n = self.cum.len() - 1;
         let mut pos = self.carry;
-        while pos < BATCH && self.j < n {
+        while pos < BATCH && self.j < self.n {
             let j = self.j.min(PLAN_SAMPLES - 1);
-            let (lo, hi) = (self.cum[j], self.cum[j + 1]);
-            let rate = if hi > lo { self.width / (hi - lo) } else { 0.0 };
-            let start = j as f64 * self.width;
-            let stop = (j + 1) as f64 * self.width;
+            let (first, step) = (self.first[j], self.step[j]);
+            let (lo, hi) = (self.edge[j], self.edge[j + 1]);
             let lanes: [f64; K] = core::array::from_fn(|l| {
-                let x = start + ((self.next + l as f64) * self.step - lo) * rate;
-                let x = if x > start { x } else { start };
-                if x < stop { x } else { stop }
+                let x = first + l as f64 * step;
+                let x = if x > lo { x } else { lo };
+                if x < hi { x } else { hi }
             });
             if let Some(dst) = t.get_mut(1 + pos..1 + pos + K) {
                 dst.copy_from_slice(&lanes);
             }
-            let take = self.left.min(K);
-            pos += take;
-            self.left -= take;
-            self.next += take as f64;
-            if self.left == 0 {
+            let left = self.count[j];
+            if left > K {
+                self.count[j] = left - K;
+                self.first[j] = first + K as f64 * step;
+                pos += K;
+            } else {
                 self.j += 1;
-                let j = self.j.min(PLAN_SAMPLES - 1);
-                self.left = self.count[j];
-                self.next = self.first[j];
+                pos += left;
             }
         }
         self.carry = pos.saturating_sub(BATCH);
