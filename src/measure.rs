@@ -873,7 +873,8 @@ impl Batch {
                 self.p[k][n] = e.coord(k);
             }
         }
-        let mut ok = [false; BATCH];
+        // Per chord, all ones where proven: masks, which a vector compare writes as is.
+        let mut ok = [0u64; BATCH];
         if V::DIM == 2 {
             // chord_within, a coordinate per array.
             let [px, py, ..] = &self.p;
@@ -895,14 +896,17 @@ impl Batch {
                 let along = h2 * if la >= lb { la } else { lb };
                 // As in chord_within: the right side a normal number, not an underflow.
                 let room = tol2 * dd;
-                *ok = (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= 2.0 * dd);
+                let good =
+                    (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= 2.0 * dd);
+                *ok = (good as u64).wrapping_neg();
             }
         } else {
             for (i, ok) in ok[..n].iter_mut().enumerate() {
-                *ok = chord_within(&self.node(pw, i), &self.node(pw, i + 1), tolerance);
+                *ok = (chord_within(&self.node(pw, i), &self.node(pw, i + 1), tolerance) as u64)
+                    .wrapping_neg();
             }
         }
-        if ok[..n].iter().all(|&x| x) {
+        if ok[..n].iter().fold(u64::MAX, |a, &x| a & x) != 0 {
             // All the batch's points interleaved at once (a fixed count, which the compiler
             // turns into shuffles), then the ones queued copied out.
             let points: [V; BATCH] = core::array::from_fn(|i| V::from_fn(|k| self.p[k][i + 1]));
@@ -910,7 +914,7 @@ impl Batch {
         } else {
             for (i, &ok) in ok[..n].iter().enumerate() {
                 let b = self.node(pw, i + 1);
-                if ok {
+                if ok != 0 {
                     out.push(b.p);
                 } else {
                     split(pw, self.node(pw, i), b, tolerance, 0, out);
