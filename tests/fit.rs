@@ -173,6 +173,22 @@ fn smooth_closed_loop_is_g1_at_the_seam() {
     assert!(a.angle_between(b) < 1e-9);
 }
 
+/// A closed fit without corners keeps its seam at an input point (by default the output
+/// starts at input points): found by `random_walks`, a loop of seven points whose last
+/// piece merged with its first across the seam, so that the chain started at a joint
+/// 3.5e-5 from the nearest point (`check` asserts the start is one of the points).
+#[test]
+fn a_closed_loop_merged_across_its_seam_still_starts_at_an_input_point() {
+    let steps = [(0, -3), (0, 1), (0, 1), (0, -2), (1, -2), (-3, -1)];
+    let mut pts = vec![DVec3::ZERO];
+    for (dx, dy) in steps {
+        let last = pts[pts.len() - 1];
+        pts.push(last + DVec3::new(dx as f64, dy as f64, 0.0) * 1e-3);
+    }
+    let f = check(&pts, true, 2e-3);
+    assert!(f.corners.is_empty());
+}
+
 #[test]
 fn awkward_inputs() {
     let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);

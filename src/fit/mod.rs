@@ -38,7 +38,8 @@
 //!   leaves the next just short of a bend, so three repairs follow it: where the rest of a
 //!   run does not fit one piece but is shorter than the piece before, the two are placed
 //!   together (the last searched back from the run's end, the joint between the two
-//!   limits); neighbours are merged where one cubic between their outer joints fits; and a
+//!   limits); neighbours are merged where one cubic between their outer joints fits
+//!   (across a loop's seam too, where the seam is not held at an input point); and a
 //!   closed curve without corners, which has such a joint at its first point (no corner
 //!   there), is tried from seams at eighths of its length too while it takes three to ten
 //!   pieces, keeping the fewest (a greedy covering of a loop is within one piece of the
@@ -206,8 +207,10 @@ impl core::fmt::Display for FitError {
 impl std::error::Error for FitError {}
 
 /// Fits the points with a chain of cubic Bezier segments within `opts.tolerance`. With
-/// `closed`, the chain returns to the first point, smoothly unless it is a corner. The
-/// points have one to three coordinates (`f64`, `DVec2`, `DVec3`).
+/// `closed`, the chain returns to where it starts: its first corner, or on a loop without
+/// corners the first point or another point where that takes fewer pieces (a fitted
+/// position with [`FitOptions::free_ends`]), smoothly unless it is a corner. The points
+/// have one to three coordinates (`f64`, `DVec2`, `DVec3`).
 pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<Fit<V>, FitError> {
     if V::DIM > 3 {
         return Err(FitError::TooManyDimensions(V::DIM));
@@ -572,10 +575,12 @@ fn fit_run<V: Vector>(
     end: End<V>,
     out: &mut Vec<[V; 4]>,
 ) -> f64 {
-    let seam = matches!(start, Start::Seam(_));
+    // A seam held at a point stays a joint: merged across, the chain would start at
+    // another joint, which need not be an input point.
+    let free_seam = matches!(start, Start::Seam(None));
     let mut pieces = Vec::new();
     greedy(f, run, start, end, &mut pieces);
-    merge(f, &mut pieces, seam.then_some(run.b - run.a));
+    merge(f, &mut pieces, free_seam.then_some(run.b - run.a));
     let mut worst = 0.0f64;
     for p in &pieces {
         worst = worst.max(p.error);
@@ -604,7 +609,8 @@ struct Piece<V> {
 /// seam at one end of an ellipse: the first piece stops before the other end, and the
 /// rest take two pieces where one suffices). With `lap` (the points of a closed curve's
 /// lap, the seam being a joint like every other), the last piece and the first are tried
-/// once across the seam too; the chain then starts where the last piece did.
+/// once across the seam too, unless the seam is held at a point (the default: the output
+/// starts at input points); the chain then starts where the last piece did.
 fn merge<V: Vector>(f: &mut cubic::Fitter<V>, pieces: &mut Vec<Piece<V>>, lap: Option<usize>) {
     let join = |f: &mut cubic::Fitter<V>, p: &Piece<V>, q: &Piece<V>, shift: usize| {
         let hi = q.hi + shift;
