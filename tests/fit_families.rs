@@ -84,9 +84,12 @@ fn run(shape: Shape, sigma: f64, density: f64, factor: f64, seed: u64) -> Row {
 /// ellipse at 1 %: radius 0.625, sigma 0.2), scanned at one point per sigma of length,
 /// has a dozen points around each end, and the noise of the turns there (4 to 10 degrees)
 /// can make an end look as sharp as a corner by every test of `fit::shape::corners` (no
-/// case of 87 over seeds 1 to 29, but the grid's own seed at 1.3 times the noise); its
-/// corners are printed, not checked. Denser scans of it, and polygons
-/// at every density, are checked: no corner on the ellipse, every corner of a polygon.
+/// case of 87 over seeds 1 to 29, but the grid's own seed at 1.3 times the noise). There
+/// the points cannot tell the end from a corner: two lines meeting at it fit the 27 points
+/// of a corner window to an rms of 0.19 (noise sigma 0.2), closer than a cubic fitted to
+/// them freely (0.21). Its corners are printed, not checked. Denser scans of it, and
+/// polygons at every density, are checked: no corner on the ellipse, every corner of a
+/// polygon.
 fn corners_unresolved(r: &Row) -> bool {
     r.shape.min_radius() < 4.0 * r.sigma * SIZE && r.density < 2.0
 }
