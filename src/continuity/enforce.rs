@@ -212,33 +212,52 @@ pub fn enforce(
             expected: "an angle in degrees >= 0",
         });
     }
-    let first = enforce_once(sub, level, opts);
-    if (!first.knots_set && first.converted.is_empty()) || first.unenforceable.is_empty() {
-        return Ok(first);
+    // A pass that converted segments (an arc made rational pieces, a quadratic raised to
+    // a cubic) or set knots changes what the next one sees: the knots become the
+    // subpath's own (a closed loop whose speeds do not close is then brought up by its
+    // handles), converted segments have handles of their own, and a joint's kink can
+    // read differently once its sides are rational (found by the fit_enforce fuzzer: a
+    // loop of near-full arcs whose second enforcement converted four more). So passes
+    // run until one changes nothing, at most ENFORCE_PASSES of them, and enforcing again
+    // changes nothing.
+    let mut report = enforce_once(sub, level, opts);
+    let mut passes = 1;
+    while (report.knots_set || !report.converted.is_empty()) && passes < ENFORCE_PASSES {
+        let count = sub.segments.len();
+        let next = enforce_once(sub, level, opts);
+        passes += 1;
+        let idle = next.changed.is_empty() && next.converted.is_empty() && !next.knots_set;
+        report = combine(report, next, sub.segments.len() == count);
+        if idle {
+            break;
+        }
     }
-    // The knots set for C1 can leave a joint below it that a second pass, with those knots
-    // as the subpath's own, brings up by its handles (a closed loop whose speeds do not
-    // close, say); so can segments converted on the way (a rational quadratic raised to a
-    // cubic, whose handles the second pass counts as its own). Run it now, so that
-    // enforcing again changes nothing.
-    let count = sub.segments.len();
-    let second = enforce_once(sub, level, opts);
+    Ok(report)
+}
+
+/// The most passes [`enforce`] makes.
+const ENFORCE_PASSES: usize = 4;
+
+/// The report of two passes of [`enforce`]: the corners and joints left below the level
+/// are the second's (they describe the result); the joints changed and the conversions
+/// are both passes' where the segments kept their indices (the second's alone otherwise);
+/// the movements add up (each pass's is bounded by its own).
+fn combine(first: EnforceReport, second: EnforceReport, same_segments: bool) -> EnforceReport {
     let mut merged = second.clone();
-    if sub.segments.len() == count {
-        merged.changed = first.changed.clone();
+    if same_segments {
+        merged.changed = first.changed;
         for j in &second.changed {
             if !merged.changed.contains(j) {
                 merged.changed.push(*j);
             }
         }
         merged.changed.sort_unstable();
-        merged.converted = first.converted.clone();
+        merged.converted = first.converted;
         merged.converted.extend(second.converted.iter().copied());
     }
-    merged.knots_set = true;
-    // Movements add up (each pass's is bounded by its own).
+    merged.knots_set = first.knots_set || second.knots_set;
     merged.max_displacement = first.max_displacement + second.max_displacement;
-    Ok(merged)
+    merged
 }
 
 /// One pass of [`enforce`], with its options checked.
