@@ -161,9 +161,10 @@ pub struct EnforceReport {
 ///   knots are the file's own, or at the joint that closes a loop, the handle (if any)
 ///   takes the other side's derivative, which changes its length; with no handle the
 ///   joint is reported ([`Reason::Speed`]). Intervals stay within 1e-12..1e12 of a unit.
-///   When the knots set leave a joint below C1 (a closed loop whose speeds do not close),
-///   a second pass runs with them as the subpath's own, and the report's movement is the
-///   sum of both passes'.
+///   When a pass sets knots or converts segments, another runs with the result as its
+///   input (the knots as the subpath's own: a closed loop whose speeds do not close is
+///   then brought up by its handles), until one changes nothing (four passes at most),
+///   and the report's movement is the sum of the passes'.
 ///
 /// Which side moves, in this order of preference:
 /// 1. a side that has a handle: a Bezier curve of degree 2 or more (quadratics are raised
