@@ -699,7 +699,8 @@ struct Cuts<const K: usize> {
     /// Each bin's next cut and the step between its cuts, unclamped.
     first: [f64; PLAN_SAMPLES],
     step: [f64; PLAN_SAMPLES],
-    /// The bins' ends, `j / n`.
+    /// The bins' edges: bin `j` spans `edge[j]..edge[j + 1]`, with `edge[j] = j / n` and
+    /// `edge[n] = 1`.
     edge: [f64; PLAN_SAMPLES + 1],
     /// The bin being placed.
     j: usize,
