@@ -518,6 +518,8 @@ fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
     let [_, c1, c2, c3] = pw.c;
     let (e1, e2) = (c2 * 2.0, c3 * 3.0);
     let inv = 1.0 / n as f64;
+    // The pieces per unit of integral, apart from the samples (off their chain).
+    let scale = inv * 1.05 / (8.0 * tolerance).sqrt();
     // The densities first (independent: their square roots overlap), then their sums.
     let mut g = [0.0f64; PLAN_SAMPLES];
     for (j, g) in g[..n].iter_mut().enumerate() {
@@ -528,16 +530,35 @@ fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
         // The root of the part of the second derivative across the tangent.
         *g = (across_bound(d2, d2, d1, s2) * 8.0 / s2.sqrt()).sqrt();
     }
+    // The running sums in blocks of four (`n` is 16 or 32): the sums within each block are
+    // independent of the others, so the chain of dependent additions is 3 + n / 4 long, not
+    // n (5 % less time at tolerance 0.1 on the flatten bench's cubics).
+    debug_assert_eq!(n % 4, 0);
+    let mut within = [0.0f64; PLAN_SAMPLES];
+    for (w, g) in within[..n].chunks_exact_mut(4).zip(g[..n].chunks_exact(4)) {
+        w[0] = g[0];
+        w[1] = w[0] + g[1];
+        w[2] = w[1] + g[2];
+        w[3] = w[2] + g[3];
+    }
     cum[0] = 0.0;
-    for j in 0..n {
-        cum[j + 1] = cum[j] + g[j];
+    let mut base = 0.0;
+    for (c, w) in cum[1..]
+        .chunks_exact_mut(4)
+        .zip(within[..n].chunks_exact(4))
+    {
+        for (c, &w) in c.iter_mut().zip(w) {
+            *c = base + w;
+        }
+        base += w[3];
     }
-    let pieces = (cum[n] * inv / (8.0 * tolerance).sqrt() * 1.05).ceil();
-    if pieces.is_finite() {
-        pieces.clamp(1.0, 65_536.0) as usize
+    let pieces = (cum[n] * scale).ceil();
+    let pieces = if pieces.is_finite() {
+        pieces.clamp(1.0, 65_536.0)
     } else {
-        1
-    }
+        1.0
+    };
+    whole_index(pieces)
 }
 
 /// Flattens a cubic (quadratics come here elevated) in two steps, a plan and a proof.
