@@ -1207,8 +1207,10 @@ fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: 
         tolerance,
         k,
         sigma,
+        gram: (uu, uv, vv),
     };
     let mut prev = (a.start, a.start.sin_cos());
+    let mut turned = 0;
     spread(cum, chords, w, |x| {
         let t = a.start + dir * x;
         let t = if dir > 0.0 {
@@ -1216,7 +1218,17 @@ fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: 
         } else {
             t.min(prev.0)
         };
-        let next = (t, t.sin_cos());
+        // Every 64th cut from the library's sine and cosine, the others turned from their
+        // neighbour's, which bounds the drift of their angles (see `turn`).
+        turned = (turned + 1) % 64;
+        let next = (
+            t,
+            if turned == 0 {
+                t.sin_cos()
+            } else {
+                turn(prev, t)
+            },
+        );
         e.chord_between(prev, next, out);
         prev = next;
     });
@@ -1225,6 +1237,61 @@ fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: 
     let (se, ce) = end.sin_cos();
     e.chord_between(prev, (end, (se, ce)), out);
     *out.last_mut().expect("a chord pushes its end") = lower(a.center + a.u * ce + a.v * se);
+}
+
+/// The sine and cosine of `t` from those of a nearby angle `t0`: `(s0, c0)` turned by
+/// `d = t - t0` (its sine and cosine by [`small_sin_cos`]) and scaled back onto the unit
+/// circle by one Newton step for `1 / sqrt(s^2 + c^2)` from 1, which leaves the length
+/// within a few units in the last place of 1 however many turns follow. The angle itself
+/// drifts by about an ulp per turn; the flattener's chords are proven from the sines and
+/// cosines they are given (their points lie on the ellipse at those angles), so a drift
+/// moves a vertex along the curve, and [`flatten_ellipse`] takes every 64th angle from the
+/// library to keep it below 1e-13. Steps over 0.8 (or not finite) go to the library: about
+/// 50 operations where `sin_cos` takes about 150 instructions.
+#[inline(always)]
+fn turn((t0, (s0, c0)): (f64, (f64, f64)), t: f64) -> (f64, f64) {
+    let d = t - t0;
+    if !(d.abs() <= 0.8) {
+        return t.sin_cos();
+    }
+    let (sd, cd) = small_sin_cos(d);
+    let (s, c) = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
+    let f = 1.5 - 0.5 * (s * s + c * c);
+    (s * f, c * f)
+}
+
+/// The sine and cosine of `|d| <= 0.8` by their Taylor series, to the terms in `d^17` and
+/// `d^18`: the first term left out is below 1e-17 of the result there (`0.8^19 / 19!` for
+/// the sine, `0.8^20 / 20!` for the cosine), so the error is that of the rounding, an ulp
+/// or two.
+#[inline(always)]
+fn small_sin_cos(d: f64) -> (f64, f64) {
+    let x = d * d;
+    // 1 / n! for n = 2..=18, in Horner's order from the highest.
+    const F: [f64; 17] = {
+        let mut f = [0.0; 17];
+        let mut acc = 1.0;
+        let mut n = 2;
+        while n <= 18 {
+            acc /= n as f64;
+            f[n - 2] = acc;
+            n += 1;
+        }
+        f
+    };
+    let sin_poly = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 } * F[2 * k - 1];
+    let cos_poly = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 } * F[2 * k - 2];
+    // sin d = d (1 - x/3! + x^2/5! - ... + x^8/17!), cos d = 1 - x/2! + ... + x^9/18!.
+    let mut s = sin_poly(8);
+    for k in (1..8).rev() {
+        s = s * x + sin_poly(k);
+    }
+    let s = d * (1.0 + s * x);
+    let mut c = cos_poly(9);
+    for k in (1..9).rev() {
+        c = c * x + cos_poly(k);
+    }
+    (s, 1.0 + c * x)
 }
 
 /// The cuts of a plan: `cum` holds the cumulative density at the ends of bins of width
@@ -1308,13 +1375,14 @@ impl<'a> Spread<'a> {
     }
 }
 
-/// An ellipse being flattened by [`flatten_ellipse`]: the arc, the tolerance, `k = |u x v|`
-/// and the largest stretch `sigma`.
+/// An ellipse being flattened by [`flatten_ellipse`]: the arc, the tolerance, `k = |u x v|`,
+/// the largest stretch `sigma` and the products `(u.u, u.v, v.v)`.
 struct Ellipse<'a> {
     a: &'a Arc,
     tolerance: f64,
     k: f64,
     sigma: f64,
+    gram: (f64, f64, f64),
 }
 
 impl Ellipse<'_> {
@@ -1342,13 +1410,25 @@ impl Ellipse<'_> {
             && self.tangent(sb, cb).dot(tm) >= 0.0
     }
 
+    /// `T(s1, c1) . T(s2, c2)` from the products of `u` and `v`, where `T(s, c) = v c - u s`.
+    #[inline(always)]
+    fn tangent_dot(&self, (s1, c1): (f64, f64), (s2, c2): (f64, f64)) -> f64 {
+        let (uu, uv, vv) = self.gram;
+        c1 * c2 * vv - (c1 * s2 + s1 * c2) * uv + s1 * s2 * uu
+    }
+
     /// Emits the chord between two angles given with their sines and cosines, its end
-    /// point from them, when it is proven; else [`Ellipse::chord`] halves it. The midpoint
-    /// direction is the normalized sum of the two unit vectors, and `sin^2(h / 2) =
-    /// sin^2 h / (2 (1 + cos h))` with `2 sin h` and `2 cos h` the lengths of their
-    /// difference and sum (no cancellation for small `h`), so the chord takes no
-    /// trigonometric call beyond its end's. Half-angles over 60 degrees go to
-    /// [`Ellipse::chord`] too.
+    /// point from them, when it is proven; else [`Ellipse::chord`] halves it.
+    ///
+    /// The test is [`Ellipse::proven`]'s, without its divisions and with one square root
+    /// fewer: with `e = (c_a + c_b, s_a + s_b)` and `f = (c_b - c_a, s_b - s_a)`,
+    /// `|e| = 2 cos h` and `|f| = 2 sin h` (`h` the half-angle), the midpoint direction is
+    /// `e / |e|`, and `sin^2(h / 2) = sin^2 h / (2 (1 + cos h)) = |f|^2 / (4 (2 + |e|))`
+    /// (no cancellation for small `h`). The distance `2 sin^2(h / 2) k / |T_m|` is within
+    /// the tolerance when `|f|^2 k |e| <= 2 tol |T(e)| (2 + |e|)`, `T(e)` the tangent at
+    /// the midpoint scaled by `|e|` (computed from the products of `u` and `v`, as are the
+    /// signs of the end tangents along it). Half-angles over 60 degrees (`|e| <= 1`) go
+    /// to [`Ellipse::chord`] too, so the chord takes no trigonometric call beyond its end's.
     fn chord_between<V: Vector>(
         &self,
         (ta, (sa, ca)): (f64, (f64, f64)),
@@ -1357,14 +1437,16 @@ impl Ellipse<'_> {
     ) {
         let (ex, ey) = (ca + cb, sa + sb);
         let (fx, fy) = (cb - ca, sb - sa);
-        let (cos2, sin2) = ((ex * ex + ey * ey).sqrt(), (fx * fx + fy * fy).sqrt());
-        if cos2 > 1.0 {
-            let (cos_h, sin_h) = (0.5 * cos2, 0.5 * sin2);
-            let sq2 = sin_h * sin_h / (2.0 * (1.0 + cos_h));
-            if self.proven((ey / cos2, ex / cos2), sq2, (sa, ca), (sb, cb)) {
-                let a = self.a;
-                return out.push(lower(a.center + a.u * cb + a.v * sb));
-            }
+        let cos2 = (ex * ex + ey * ey).sqrt();
+        let mid = (ey, ex);
+        let tm = self.tangent_dot(mid, mid).max(0.0).sqrt();
+        if cos2 > 1.0
+            && (fx * fx + fy * fy) * self.k * cos2 <= 2.0 * self.tolerance * tm * (2.0 + cos2)
+            && self.tangent_dot((sa, ca), mid) >= 0.0
+            && self.tangent_dot((sb, cb), mid) >= 0.0
+        {
+            let a = self.a;
+            return out.push(lower(a.center + a.u * cb + a.v * sb));
         }
         self.chord(ta, tb, 0, out);
     }
@@ -1743,4 +1825,64 @@ fn approximate(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
         }
     }
     (out, dev)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{small_sin_cos, turn};
+
+    /// xorshift64 in [0, 1).
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn small_sin_cos_is_within_rounding_of_the_library() {
+        let mut state = 0x9E37_79B9_7F4A_7C15;
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            // Both ends of the range and tiny angles too.
+            let d = match i {
+                0 => 0.8,
+                1 => -0.8,
+                2 => 0.0,
+                3 => 1e-300,
+                _ => (rng(&mut state) * 2.0 - 1.0) * 0.8 * rng(&mut state).powi(i % 4),
+            };
+            let (s, c) = small_sin_cos(d);
+            let (ls, lc) = d.sin_cos();
+            worst = worst.max((s - ls).abs() / f64::EPSILON.max(ls.abs() * f64::EPSILON));
+            worst = worst.max((c - lc).abs() / f64::EPSILON);
+        }
+        // In units of the last place: the library's own error is under one.
+        assert!(worst <= 2.0, "small_sin_cos off by {worst} ulp");
+    }
+
+    #[test]
+    fn turned_angles_stay_on_the_circle_and_drift_below_1e_13() {
+        let mut state = 0x2545_F491_4F6C_DD1D;
+        let mut worst_len: f64 = 0.0;
+        let mut worst_angle: f64 = 0.0;
+        for _ in 0..2_000 {
+            let mut t = (rng(&mut state) - 0.5) * 40.0;
+            let mut sc = t.sin_cos();
+            // 63 turns, as between two of flatten_ellipse's library calls.
+            for _ in 0..63 {
+                let next = t + (rng(&mut state) - 0.5) * 1.6;
+                sc = turn((t, sc), next);
+                t = next;
+            }
+            let (s, c) = sc;
+            worst_len = worst_len.max(((s * s + c * c).sqrt() - 1.0).abs());
+            let (ls, lc) = t.sin_cos();
+            // The angle between (c, s) and the library's direction at t.
+            worst_angle = worst_angle.max((s * lc - c * ls).abs());
+        }
+        assert!(worst_len <= 8.0 * f64::EPSILON, "length off by {worst_len}");
+        assert!(worst_angle <= 1e-13, "angle drifted by {worst_angle}");
+        println!("length within {worst_len:e} of 1, angle within {worst_angle:e}");
+    }
 }
