@@ -492,6 +492,12 @@ fn flatten_checked<V: batten::Vector>(points: &[V], tol: f64) {
     batten::measure::flatten_bezier(points, tol, &mut out);
     let last = *points.last().expect("points");
     assert!(out.len() >= 2, "the end point is always appended");
+    // The work stays within the estimate at every magnitude and tolerance.
+    let chords = (out.len() - 1) as f64;
+    assert!(
+        chords <= 2.0 * estimate + 2.0,
+        "{chords} chords, estimated {estimate}: {points:?} at {tol}"
+    );
     let size = points
         .iter()
         .map(|p| p.distance(points[0]))
@@ -506,11 +512,6 @@ fn flatten_checked<V: batten::Vector>(points: &[V], tol: f64) {
     assert!(
         out.iter().all(|p| p.is_finite_vec()),
         "a finite curve flattens finitely"
-    );
-    let chords = (out.len() - 1) as f64;
-    assert!(
-        chords <= 2.0 * estimate + 2.0,
-        "{chords} chords, estimated {estimate}: {points:?} at {tol}"
     );
     if out.len() > 20_000 {
         return;

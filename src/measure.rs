@@ -1612,7 +1612,14 @@ pub const MAX_FLATTEN_SEGMENTS: f64 = 16_777_216.0;
 /// polygon's hull), can take more. The fuzz target `flatten` checks at most twice the
 /// estimate plus two (a quartic took 64 chords where the estimate was 51).
 pub fn flatten_estimate(s: &Segment, tolerance: f64) -> f64 {
-    let tol = tolerance.max(f64::MIN_POSITIVE);
+    // Subnormal tolerances as they are: raised to the smallest normal number, a curve
+    // 1e-304 wide at 3e-322 was estimated at 123 chords and took 2.4 million (the fuzz
+    // target `flatten` found it). Not positive (or NaN): the smallest normal number.
+    let tol = if tolerance > 0.0 {
+        tolerance
+    } else {
+        f64::MIN_POSITIVE
+    };
     match s {
         Segment::Line(_) => 1.0,
         Segment::Arc(a) => {
@@ -1640,8 +1647,8 @@ pub fn flatten_estimate(s: &Segment, tolerance: f64) -> f64 {
                 if !q.is_finite() || pts.iter().any(|p| !p.is_finite()) {
                     return f64::INFINITY;
                 }
-                (n * (n - 1.0) * 3f64.sqrt() / (2.0 * tol) * q)
-                    .sqrt()
+                // The factors apart, so that a subnormal tolerance does not overflow them.
+                ((n * (n - 1.0) * 3f64.sqrt() / 2.0).sqrt() * (q / tol).sqrt())
                     .ceil()
                     .max(1.0)
             })
