@@ -620,9 +620,20 @@ impl<V: Vector> CubicBez<V> {
     }
 
     /// Splits at `t` into the pieces over [0, t] and [t, 1].
+    ///
+    /// At `t = 0.5` (bisection, the most common split) the points are midpoints,
+    /// `(a + b) * 0.5`: one rounding where the general step `a + (b - a) t` takes two, and
+    /// one operation fewer.
     #[inline]
     pub fn subdivide(&self, t: f64) -> (Self, Self) {
         let [p0, p1, p2, p3] = self.points;
+        if t == 0.5 {
+            let mid = |a: V, b: V| (a + b) * 0.5;
+            let (a, b, c) = (mid(p0, p1), mid(p1, p2), mid(p2, p3));
+            let (d, e) = (mid(a, b), mid(b, c));
+            let m = mid(d, e);
+            return (CubicBez::new(p0, a, d, m), CubicBez::new(m, e, c, p3));
+        }
         let a = p0.lerp_to(p1, t);
         let b = p1.lerp_to(p2, t);
         let c = p2.lerp_to(p3, t);
