@@ -14,7 +14,7 @@ use std::process::ExitCode;
 #[command(
     name = "batten",
     version,
-    about = "Move curves between SVG, Wavefront OBJ and glTF 2.0 without losing them, and clean them up on the way.",
+    about = "Move curves between SVG, Wavefront OBJ, glTF 2.0 and DXF without losing them, and clean them up on the way.",
     after_help = "Examples:\n  batten convert logo.svg -o logo.obj\n  batten convert scan.obj -o clean.svg --fit 0.05 --enforce g1\n  batten inspect part.obj --require g1\n  batten plot part.obj -o joints.svg\n\nExit codes: 0 success, 1 bad input or failed processing, 2 usage error."
 )]
 struct Cli {
