@@ -1147,8 +1147,9 @@ fn lower<V: Vector>(p: DVec3) -> V {
 /// `(1 - cos h) k / |T(theta_m)|` within the tolerance, both end tangents forward along the
 /// chord); otherwise it is halved, up to 8 times, and then cut into equal steps proven by
 /// the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend on each
-/// other, so their checks overlap in the processor; each takes one `sin_cos`, of its end
-/// angle (its start's is its neighbour's end), see [`Ellipse::chord_between`].
+/// other, so their checks overlap in the processor. Each needs the sine and cosine of its
+/// end angle (its start's is its neighbour's end): turned from the neighbour's ([`turn`]),
+/// from the library at every 64th; see [`Ellipse::chord_between`].
 fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<V>) {
     use std::f64::consts::{FRAC_PI_4, PI};
     const BINS_PER_PI: f64 = 64.0;
@@ -1267,7 +1268,7 @@ fn turn((t0, (s0, c0)): (f64, (f64, f64)), t: f64) -> (f64, f64) {
 #[inline(always)]
 fn small_sin_cos(d: f64) -> (f64, f64) {
     let x = d * d;
-    // 1 / n! for n = 2..=18, in Horner's order from the highest.
+    // 1 / n! for n = 2..=18 (F[n - 2]).
     const F: [f64; 17] = {
         let mut f = [0.0; 17];
         let mut acc = 1.0;
