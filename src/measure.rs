@@ -1387,12 +1387,6 @@ struct Ellipse<'a> {
 }
 
 impl Ellipse<'_> {
-    /// The tangent `dP/dtheta` where the angle has sine `s` and cosine `c`.
-    #[inline(always)]
-    fn tangent(&self, s: f64, c: f64) -> DVec3 {
-        self.a.v * c - self.a.u * s
-    }
-
     /// Whether the chord between the angles with sines and cosines `(sa, ca)` and
     /// `(sb, cb)` (a half-angle `h` apart), of midpoint angle `(sm, cm)` and
     /// `sin^2(h / 2) = sq2`, is within the tolerance: the distance `2 sin^2(h / 2) k /
@@ -1405,10 +1399,16 @@ impl Ellipse<'_> {
         (sa, ca): (f64, f64),
         (sb, cb): (f64, f64),
     ) -> bool {
-        let tm = self.tangent(sm, cm);
-        2.0 * sq2 * self.k / tm.length() <= self.tolerance
-            && self.tangent(sa, ca).dot(tm) >= 0.0
-            && self.tangent(sb, cb).dot(tm) >= 0.0
+        let mid = (sm, cm);
+        let tm = self.tangent_dot(mid, mid).max(0.0).sqrt();
+        2.0 * sq2 * self.k <= self.tolerance * tm && self.ends_forward(mid, (sa, ca), (sb, cb))
+    }
+
+    /// Whether both end tangents point forward along the tangent at `mid` (which may be
+    /// scaled by any positive factor).
+    #[inline(always)]
+    fn ends_forward(&self, mid: (f64, f64), a: (f64, f64), b: (f64, f64)) -> bool {
+        self.tangent_dot(a, mid) >= 0.0 && self.tangent_dot(b, mid) >= 0.0
     }
 
     /// `T(s1, c1) . T(s2, c2)` from the products of `u` and `v`, where `T(s, c) = v c - u s`.
@@ -1427,8 +1427,8 @@ impl Ellipse<'_> {
     /// `e / |e|`, and `sin^2(h / 2) = sin^2 h / (2 (1 + cos h)) = |f|^2 / (4 (2 + |e|))`
     /// (no cancellation for small `h`). The distance `2 sin^2(h / 2) k / |T_m|` is within
     /// the tolerance when `|f|^2 k |e| <= 2 tol |T(e)| (2 + |e|)`, `T(e)` the tangent at
-    /// the midpoint scaled by `|e|` (computed from the products of `u` and `v`, as are the
-    /// signs of the end tangents along it). Half-angles over 60 degrees (`|e| <= 1`) go
+    /// the midpoint scaled by `|e|` (computed from the products of `u` and `v`, as
+    /// [`Ellipse::ends_forward`] computes the signs of the end tangents along it). Half-angles over 60 degrees (`|e| <= 1`) go
     /// to [`Ellipse::chord`] too, so the chord takes no trigonometric call beyond its end's.
     fn chord_between<V: Vector>(
         &self,
@@ -1443,8 +1443,7 @@ impl Ellipse<'_> {
         let tm = self.tangent_dot(mid, mid).max(0.0).sqrt();
         if cos2 > 1.0
             && (fx * fx + fy * fy) * self.k * cos2 <= 2.0 * self.tolerance * tm * (2.0 + cos2)
-            && self.tangent_dot((sa, ca), mid) >= 0.0
-            && self.tangent_dot((sb, cb), mid) >= 0.0
+            && self.ends_forward(mid, (sa, ca), (sb, cb))
         {
             let a = self.a;
             return out.push(lower(a.center + a.u * cb + a.v * sb));
