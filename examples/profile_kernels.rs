@@ -1,7 +1,8 @@
 //! Fixed workloads for instruction-count profiles (`valgrind --tool=callgrind`), one per
 //! argument: split-batten, split-lyon, split-kurbo (1e6 cubic splits), svg-batten,
 //! svg-svgtypes (1 MB of path data), flatten (1000 cubics of [0, 100]^2, 20 times, tolerance
-//! 0.001, or the one given after it), flatten-mix (the arcs and conics of the flatten mix bench, 5 times, tolerance 0.001 or the
+//! 0.001, or the one given after it), flatten-lyon (the same with lyon_geom's
+//! `for_each_flattened`), flatten-mix (the arcs and conics of the flatten mix bench, 5 times, tolerance 0.001 or the
 //! one given after it). Counts are repeatable where timings are not.
 
 use batten::{CubicBez, DVec2};
@@ -56,13 +57,7 @@ fn main() {
         "split-lyon" => {
             for _ in 0..1000 {
                 for c in &cubics {
-                    let p = |v: DVec2| lyon_geom::point(v.x, v.y);
-                    let l = lyon_geom::CubicBezierSegment {
-                        from: p(c[0]),
-                        ctrl1: p(c[1]),
-                        ctrl2: p(c[2]),
-                        to: p(c[3]),
-                    };
+                    let l = lyon_cubic(c);
                     let (a, b) = black_box(l).split(black_box(0.37));
                     acc += a.to.x + b.ctrl1.y;
                 }
@@ -90,6 +85,20 @@ fn main() {
                 acc += out.len() as f64;
             }
         }
+        "flatten-lyon" => {
+            let big: Vec<[DVec2; 4]> = cubics.iter().map(|c| c.map(|p| p * 100.0)).collect();
+            let mut out: Vec<lyon_geom::Point<f64>> = Vec::with_capacity(1 << 21);
+            for _ in 0..20 {
+                out.clear();
+                for c in &big {
+                    let l = lyon_cubic(c);
+                    l.for_each_flattened(tolerance, &mut |s: &lyon_geom::LineSegment<f64>| {
+                        out.push(s.to)
+                    });
+                }
+                acc += out.len() as f64;
+            }
+        }
         "flatten-mix" => {
             let mix = inputs::mix();
             for _ in 0..5 {
@@ -103,10 +112,21 @@ fn main() {
                 .count() as f64
         }
         _ => eprintln!(
-            "usage: profile_kernels split-batten|split-lyon|split-kurbo|svg-batten|svg-svgtypes|flatten|flatten-mix"
+            "usage: profile_kernels split-batten|split-lyon|split-kurbo|svg-batten|svg-svgtypes|flatten|flatten-lyon|flatten-mix"
         ),
     }
     println!("{acc}");
+}
+
+/// A cubic as lyon_geom's segment type.
+fn lyon_cubic(c: &[DVec2; 4]) -> lyon_geom::CubicBezierSegment<f64> {
+    let p = |v: DVec2| lyon_geom::point(v.x, v.y);
+    lyon_geom::CubicBezierSegment {
+        from: p(c[0]),
+        ctrl1: p(c[1]),
+        ctrl2: p(c[2]),
+        to: p(c[3]),
+    }
 }
 
 /// The arcs and conics of the mix, flattened (a function of its own, so that a profile can
