@@ -32,6 +32,12 @@ if command -v valgrind >/dev/null && command -v callgrind_annotate >/dev/null; t
             target/release/examples/profile_kernels flatten "$tol" >/dev/null 2>&1
         profile+="tol $tol segments $segs"$'\n'
         profile+=$(callgrind_annotate "target/callgrind.flatten.$tol" | grep -E '^ *[0-9,]+ \(' | head -7)$'\n'
+        # The same cubics through lyon_geom, for instructions per cubic beside batten's.
+        valgrind --tool=callgrind --toggle-collect='*for_each_flattened*' \
+            --callgrind-out-file="target/callgrind.flatten-lyon.$tol" \
+            target/release/examples/profile_kernels flatten-lyon "$tol" >/dev/null 2>&1
+        lyon=$(callgrind_annotate "target/callgrind.flatten-lyon.$tol" | grep 'PROGRAM TOTALS' | grep -oE '^ *[0-9,]+' | tr -d ' ,')
+        profile+="tol $tol lyon $lyon"$'\n'
     done
 fi
 python3 - "$counts" "$families" "$pybench" "$scale" "$profile" <<'PY'
@@ -140,11 +146,19 @@ if profile.strip():
     out.append("| tolerance | function | instructions per segment |")
     out.append("|---|---|---|")
     segs = None
+    per_cubic = []
     for line in profile.strip().splitlines():
         m = re.match(r"tol (\S+) segments (\d+)", line)
         if m:
             tol, segs = m.group(1), int(float(m.group(2)))
             continue
+        m = re.match(r"tol (\S+) lyon (\d+)", line)
+        if m:
+            per_cubic.append((m.group(1), batten_total, int(m.group(2))))
+            continue
+        m = re.match(r"\s*([\d,]+) \([^)]*\)\s+.*PROGRAM TOTALS", line)
+        if m:
+            batten_total = int(m.group(1).replace(",", ""))
         m = re.match(r"\s*([\d,]+) \([^)]*\)\s+(.*)", line)
         if m and segs:
             n = int(m.group(1).replace(",", ""))
@@ -152,6 +166,17 @@ if profile.strip():
             name = "all" if "PROGRAM TOTALS" in name else f"`{name}`"
             out.append(f"| {tol} | {name} | {n / segs:.1f} |")
     out.append("")
+    if per_cubic:
+        # profile_kernels flattens its 1000 cubics 20 times.
+        out.append("Per cubic, beside lyon_geom's `for_each_flattened` on the same cubics (`profile_kernels")
+        out.append("flatten-lyon TOL`, `--toggle-collect='*for_each_flattened*'`), which emits about twice")
+        out.append("the segments. Set beside the time ratio of the flatten benches above, this separates the")
+        out.append("instructions batten executes from how many of them run per cycle.\n")
+        out.append("| tolerance | batten instructions per cubic | lyon instructions per cubic | batten / lyon |")
+        out.append("|---|---|---|---|")
+        for tol, b, l in per_cubic:
+            out.append(f"| {tol} | {b / 20000:.0f} | {l / 20000:.0f} | {b / l:.2f}x |")
+        out.append("")
 out.append("## Fitting at the noise floor: generated scans\n")
 out.append("`cargo test --release --test fit_families -- --include-ignored --nocapture`: every family of")
 out.append("tests/common/scan.rs at noise 0.05 %, 0.2 % and 1 % of its size, 1, 5 and 20 points per")
