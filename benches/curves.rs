@@ -9,21 +9,11 @@ use std::hint::black_box;
 #[path = "inputs/flatten.rs"]
 #[allow(dead_code)]
 mod inputs;
-use inputs::{Rng, cubics};
+use inputs::{Rng, cubics, to_lyon};
 
 fn to_kurbo(c: &[DVec2; 4]) -> kurbo::CubicBez {
     let p = |v: DVec2| kurbo::Point::new(v.x, v.y);
     kurbo::CubicBez::new(p(c[0]), p(c[1]), p(c[2]), p(c[3]))
-}
-
-fn to_lyon(c: &[DVec2; 4]) -> lyon_geom::CubicBezierSegment<f64> {
-    let p = |v: DVec2| lyon_geom::point(v.x, v.y);
-    lyon_geom::CubicBezierSegment {
-        from: p(c[0]),
-        ctrl1: p(c[1]),
-        ctrl2: p(c[2]),
-        to: p(c[3]),
-    }
 }
 
 fn split(c: &mut Criterion) {

@@ -63,13 +63,7 @@ fn main() {
             wk = wk.max(dk);
             over_k += (dk > 1.0) as usize;
 
-            let q = |v: DVec2| lyon_geom::point(v.x, v.y);
-            let l = lyon_geom::CubicBezierSegment {
-                from: q(s[0]),
-                ctrl1: q(s[1]),
-                ctrl2: q(s[2]),
-                to: q(s[3]),
-            };
+            let l = inputs::to_lyon(s);
             let mut lp = vec![s[0]];
             l.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
                 lp.push(DVec2::new(seg.to.x, seg.to.y))
@@ -296,13 +290,7 @@ fn mix() {
             kurbo::flatten(path, tol, |el| {
                 nk += matches!(el, kurbo::PathEl::LineTo(_)) as usize
             });
-            let q = |v: DVec2| lyon_geom::point(v.x, v.y);
-            let l = lyon_geom::CubicBezierSegment {
-                from: q(s[0]),
-                ctrl1: q(s[1]),
-                ctrl2: q(s[2]),
-                to: q(s[3]),
-            };
+            let l = inputs::to_lyon(s);
             l.for_each_flattened(tol, &mut |_: &lyon_geom::LineSegment<f64>| nl += 1);
         }
         for &(c, rad, rot, start, sweep) in &m.arcs {

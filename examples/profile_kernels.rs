@@ -57,7 +57,7 @@ fn main() {
         "split-lyon" => {
             for _ in 0..1000 {
                 for c in &cubics {
-                    let l = lyon_cubic(c);
+                    let l = inputs::to_lyon(c);
                     let (a, b) = black_box(l).split(black_box(0.37));
                     acc += a.to.x + b.ctrl1.y;
                 }
@@ -91,7 +91,7 @@ fn main() {
             for _ in 0..20 {
                 out.clear();
                 for c in &big {
-                    let l = lyon_cubic(c);
+                    let l = inputs::to_lyon(c);
                     l.for_each_flattened(tolerance, &mut |s: &lyon_geom::LineSegment<f64>| {
                         out.push(s.to)
                     });
@@ -116,17 +116,6 @@ fn main() {
         ),
     }
     println!("{acc}");
-}
-
-/// A cubic as lyon_geom's segment type.
-fn lyon_cubic(c: &[DVec2; 4]) -> lyon_geom::CubicBezierSegment<f64> {
-    let p = |v: DVec2| lyon_geom::point(v.x, v.y);
-    lyon_geom::CubicBezierSegment {
-        from: p(c[0]),
-        ctrl1: p(c[1]),
-        ctrl2: p(c[2]),
-        to: p(c[3]),
-    }
 }
 
 /// The arcs and conics of the mix, flattened (a function of its own, so that a profile can

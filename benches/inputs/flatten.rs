@@ -17,6 +17,17 @@ impl Rng {
     }
 }
 
+/// A cubic as lyon_geom's segment type.
+pub fn to_lyon(c: &[DVec2; 4]) -> lyon_geom::CubicBezierSegment<f64> {
+    let p = |v: DVec2| lyon_geom::point(v.x, v.y);
+    lyon_geom::CubicBezierSegment {
+        from: p(c[0]),
+        ctrl1: p(c[1]),
+        ctrl2: p(c[2]),
+        to: p(c[3]),
+    }
+}
+
 /// `n` cubics with control points in a 100 x 100 square.
 pub fn cubics(n: usize) -> Vec<[DVec2; 4]> {
     let mut r = Rng(0x2545_F491_4F6C_DD1D);
