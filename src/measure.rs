@@ -483,10 +483,13 @@ fn refine<V: Vector>(
 /// [`split`] for a planned piece whose chord is known not to be proven, with the common
 /// case first: a piece a few percent over the bound (the median of the failed pieces of the
 /// flatten bench's cubics is 1.05 times the tolerance), whose two halves are proven at once.
-/// The chords are [`split`]'s (the whole piece where the parametric bound proves it, the
-/// midpoint rounded as in its halving), but the halves are tried before its step count is
-/// known, with no square root or division on the way: 5-10 % less time at tolerance 0.001
-/// on those cubics, where 2.7 % of the planned pieces fail, and the same output bit for bit.
+/// The chords are [`split`]'s (the whole piece alone where the parametric bound proves it),
+/// but the halves are tried before its step count is known, with no square root or
+/// division on the way: 5-10 % less time at tolerance 0.001 on those cubics, where 2.7 % of
+/// the planned pieces fail, and the same output there bit for bit. Two differences in the
+/// last bit are possible: where that bound takes exactly two steps, [`split`] puts the
+/// midpoint at `t_a + h / 2`, not `(t_a + t_b) / 2`, and the bound is compared squared here
+/// and by its square root there.
 #[inline(always)]
 fn halve<V: Vector>(pw: &Power<V>, a: Node<V>, b: Node<V>, tolerance: f64, out: &mut Vec<V>) {
     let m = pw.node(0.5 * (a.t + b.t));
@@ -1461,8 +1464,9 @@ impl Ellipse<'_> {
     /// (no cancellation for small `h`). The distance `2 sin^2(h / 2) k / |T_m|` is within
     /// the tolerance when `|f|^2 k |e| <= 2 tol |T(e)| (2 + |e|)`, `T(e)` the tangent at
     /// the midpoint scaled by `|e|` (computed from the products of `u` and `v`, as
-    /// [`Ellipse::ends_forward`] computes the signs of the end tangents along it). Half-angles over 60 degrees (`|e| <= 1`) go
-    /// to [`Ellipse::chord`] too, so the chord takes no trigonometric call beyond its end's.
+    /// [`Ellipse::ends_forward`] computes the signs of the end tangents along it).
+    /// Half-angles over 60 degrees (`|e| <= 1`) go to [`Ellipse::chord`] too, so the chord
+    /// takes no trigonometric call beyond its end's.
     fn chord_between<V: Vector>(
         &self,
         (ta, (sa, ca)): (f64, (f64, f64)),
