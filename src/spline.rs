@@ -439,9 +439,27 @@ impl<V: Vector> CatmullRom<V> {
         }
     }
 
-    /// The exact Bezier spline: `n - 3` segments with knots `knots[1..n-1]`.
+    /// The exact Bezier spline: `n - 3` segments with knots `knots[1..n-1]`. The Bezier
+    /// form of [`to_hermite`](Self::to_hermite)'s spline, bit for bit, written straight
+    /// into one array: each tangent computed once, no Hermite arrays in between.
     pub fn to_bezier(&self) -> BezierSpline<V> {
-        self.to_hermite().to_bezier()
+        let (p, t) = (&self.points, &self.knots);
+        let n = p.len();
+        let mut points = Vec::with_capacity(3 * (n - 3) + 1);
+        let mut tangent = self.tangent(1);
+        for i in 1..n - 2 {
+            let next = self.tangent(i + 1);
+            let h = t[i + 1] - t[i];
+            points.push(p[i]);
+            points.push(p[i] + tangent * (h / 3.0));
+            points.push(p[i + 1] - next * (h / 3.0));
+            tangent = next;
+        }
+        points.push(p[n - 2]);
+        BezierSpline {
+            points,
+            knots: t[1..n - 1].to_vec(),
+        }
     }
 
     /// The Catmull-Rom control sequence of a Bezier spline, where one exists: the joints

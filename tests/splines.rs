@@ -408,6 +408,14 @@ proptest! {
     }
 
     #[test]
+    fn catmull_rom_bezier_is_the_bezier_form_of_its_hermite_spline(points in tricky_points(4, 12), alpha in 0.0..=1.0f64, which in 0usize..4) {
+        // to_bezier writes the control points directly; the Hermite path is the definition.
+        let param = [Parameterization::Uniform, Parameterization::Centripetal, Parameterization::ChordLength, Parameterization::Alpha(alpha)][which];
+        let cr = CatmullRom::new(points, param).unwrap();
+        prop_assert_eq!(cr.to_bezier(), cr.to_hermite().to_bezier());
+    }
+
+    #[test]
     fn hermite_bezier_round_trip_with_uneven_knots(
         values in prop::collection::vec((-1e6..1e6f64, -1e6..1e6f64), 2..10),
         tin in prop::collection::vec((-1e6..1e6f64, -1e6..1e6f64), 10),
