@@ -394,6 +394,12 @@ const PLAN_SAMPLES: usize = 32;
 /// the integral, so that few planned pieces fail their proof.
 const PLAN_FACTOR: f64 = 1.05;
 
+/// [`PLAN_FACTOR`] of the fine table, whose bins take the larger density of their two
+/// edges (an upper bound where the density is monotonic within a bin), which leaves less to
+/// insure: on the flatten bench's cubics at tolerance 0.001, 140,816 segments (144,124 with
+/// midpoints and 1.05) and about 10 % less time (1.94-1.98x lyon against 2.16-2.19x).
+const FINE_FACTOR: f64 = 1.01;
+
 /// A cubic in power form, `P(t) = c0 + t (c1 + t (c2 + t c3))`, with `P''(t) = s0 + t s1`.
 #[derive(Clone, Copy)]
 struct Power<V> {
@@ -550,25 +556,40 @@ fn split<V: Vector>(
 }
 
 /// The plan of [`flatten_cubic_planned`]: fills `cum` (`n + 1` entries) with the
-/// cumulative chord density `sqrt(|P''_perp|)` at `n` midpoints and returns the number of
-/// pieces, [`PLAN_FACTOR`] times the density's integral over `sqrt(8 tol)`, at least 1.
+/// cumulative chord density `sqrt(|P''_perp|)` of `n` bins, sampled at their midpoints (or,
+/// with `EDGES`, the larger of the samples at their two edges), and returns the number of
+/// pieces, [`PLAN_FACTOR`] (or [`FINE_FACTOR`]) times the density's integral over
+/// `sqrt(8 tol)`, at least 1.
 #[inline(always)]
-fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
+fn plan<V: Vector, const EDGES: bool>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
     let n = cum.len() - 1;
     let [_, c1, c2, c3] = pw.c;
     let (e1, e2) = (c2 * 2.0, c3 * 3.0);
     let inv = 1.0 / n as f64;
     // The pieces per unit of integral, apart from the samples (off their chain).
-    let scale = inv * PLAN_FACTOR / (8.0 * tolerance).sqrt();
-    // The densities first (independent: their square roots overlap), then their sums.
-    let mut g = [0.0f64; PLAN_SAMPLES];
-    for (j, g) in g[..n].iter_mut().enumerate() {
-        let t = (j as f64 + 0.5) * inv;
+    let factor = if EDGES { FINE_FACTOR } else { PLAN_FACTOR };
+    let scale = inv * factor / (8.0 * tolerance).sqrt();
+    // The root of the part of the second derivative across the tangent, at `t`.
+    let density = |t: f64| {
         let d1 = c1 + (e1 + e2 * t) * t;
         let d2 = pw.s[0] + pw.s[1] * t;
         let s2 = d1.length_squared().max(f64::MIN_POSITIVE);
-        // The root of the part of the second derivative across the tangent.
-        *g = (across_bound(d2, d2, d1, s2) * 8.0 / s2.sqrt()).sqrt();
+        (across_bound(d2, d2, d1, s2) * 8.0 / s2.sqrt()).sqrt()
+    };
+    // The densities first (independent: their square roots overlap), then their sums.
+    let mut g = [0.0f64; PLAN_SAMPLES];
+    if EDGES {
+        let mut e = [0.0f64; PLAN_SAMPLES + 1];
+        for (j, e) in e[..=n].iter_mut().enumerate() {
+            *e = density(j as f64 * inv);
+        }
+        for (j, g) in g[..n].iter_mut().enumerate() {
+            *g = e[j].max(e[j + 1]);
+        }
+    } else {
+        for (j, g) in g[..n].iter_mut().enumerate() {
+            *g = density((j as f64 + 0.5) * inv);
+        }
     }
     // The running sums in blocks of four (`n` is 16 or 32): the sums within each block are
     // independent of the others, so the chain of dependent additions is 3 + n / 4 long, not
@@ -606,9 +627,12 @@ fn plan<V: Vector>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
 /// **Plan.** A chord of parameter width `h` at `t` deviates by about `|S_perp(t)| h^2 / 8`
 /// (`S = P''`, `S_perp` its part across the tangent), so the number of chords needed is about
 /// `integral sqrt(|S_perp| / (8 tol)) dt`, and spreading the cut points evenly in that
-/// integral puts them where the curve bends. The density is sampled at 16 midpoints (32
-/// when that plans more than 64 pieces, or when `1.05 sqrt(max |S| / (8 tol))`, a bound on
-/// the count, allows more), and 5 % more pieces than the integral are taken.
+/// integral puts them where the curve bends. The density is sampled at the midpoints of 16
+/// bins, and 5 % more pieces than the integral are taken. Where that plans more than 64
+/// pieces, or where `1.05 sqrt(max |S| / (8 tol))`, a bound on the count, allows more, the
+/// plan has 32 bins instead, each taking the larger density of its two edges, and 1 % more
+/// pieces than that integral. The plan only places the cuts: the proof below does not rely
+/// on it.
 ///
 /// **Proof.** Every planned piece `[t_a, t_b]` (`h = t_b - t_a`, chord `D = P(t_b) - P(t_a)`)
 /// is emitted as its chord only when a bound proves it within the tolerance; otherwise it
@@ -688,10 +712,11 @@ fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec
         .max((pw.s[0] + pw.s[1]).length_squared())
         .sqrt();
     let upper = PLAN_FACTOR * (s_max / (8.0 * tolerance)).sqrt();
-    let first = (upper <= (4 * coarse) as f64).then(|| plan(&pw, &mut cum[..=coarse], tolerance));
+    let first = (upper <= (4 * coarse) as f64)
+        .then(|| plan::<V, false>(&pw, &mut cum[..=coarse], tolerance));
     let (n, pieces) = match first {
         Some(pieces) if pieces <= 4 * coarse => (coarse, pieces),
-        _ => (PLAN_SAMPLES, plan(&pw, &mut cum, tolerance)),
+        _ => (PLAN_SAMPLES, plan::<V, true>(&pw, &mut cum, tolerance)),
     };
     out.reserve(pieces);
     let mut batch = Batch::new(cb.points[0]);
