@@ -900,8 +900,12 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
     }
 }
 
-/// Planned pieces proven at a time (see [`Batch`]).
-const BATCH: usize = 16;
+/// Planned pieces proven at a time (see [`Batch`]): a batch whose pieces are all proven is
+/// copied out at once, so the size follows how rarely a planned piece fails. 32 since the
+/// fine plan takes its bins' edge maxima (0.5 % of the planned pieces of the flatten bench's
+/// cubics fail at tolerance 0.001, 2.8 % at 0.1): 10-20 % less time at 0.001 than 16, and
+/// the same time at 0.1.
+const BATCH: usize = 32;
 
 /// The planned nodes of a cubic, a batch at a time, a coordinate per array: the points are
 /// evaluated in one pass over the parameters and the chords are checked in another (the
