@@ -502,7 +502,16 @@ fn flatten_checked<V: batten::Vector>(points: &[V], tol: f64) {
         .iter()
         .map(|p| p.distance(points[0]))
         .fold(0.0, f64::max);
-    if !(finite && (1e-30..=1e30).contains(&size) && tol >= 1e-6 * size && tol <= 1e30) {
+    // The tolerance is checked where it is above the rounding of the coordinates (64 ulps of
+    // the largest): below it no vertex is representable that close, and the flattener
+    // stops at that rounding (flatten_piece).
+    let largest = points.iter().fold(0.0f64, |m, p| m.max(p.max_abs()));
+    if !(finite
+        && (1e-30..=1e30).contains(&size)
+        && tol >= 1e-6 * size
+        && tol <= 1e30
+        && tol >= 64.0 * f64::EPSILON * largest)
+    {
         return;
     }
     assert!(

@@ -1075,6 +1075,12 @@ fn flatten_piece<V: Vector>(
     let dev = finite_deviation(&piece, |p, scale| {
         <&[V; 4]>::try_from(p).map_or(f64::INFINITY, |p| cubic_deviation(p, tolerance / scale))
     });
+    // A deviation within the rounding of the piece's own points (its knots are evaluated
+    // to about 2^-52 of their size) is noise that subdividing does not shrink: a tolerance
+    // below it would chase it to the depth limit (a straight quadratic 1e-236 wide at
+    // 1e-253 ran out of memory at 4 GB of points). Nothing closer is representable there.
+    let noise = 8.0 * f64::EPSILON * piece.iter().fold(0.0f64, |m, q| m.max(q.max_abs()));
+    let tolerance = tolerance.max(noise);
     if dev <= tolerance || depth >= 24 || h <= 1e-15 || !dev.is_finite() {
         out.push(b.p);
         return;
@@ -1096,6 +1102,14 @@ fn flatten_cubic<V: Vector>(c: &CubicBez<V>, t0: f64, t1: f64, tolerance: f64, o
     flatten_piece(c, knot(c, t0), knot(c, t1), tolerance, 0, out);
 }
 
+/// The cubic of a quadratic `a, b, c` (degree elevation: `a`, `a + 2/3 (b - a)`,
+/// `c + 2/3 (b - c)`, `c`), as [`flatten_bezier`] flattens it and [`flatten_estimate`]
+/// counts it: exact but for the rounding of the two inner points, which a tolerance below
+/// that rounding sees (a straight quadratic is then a curve, 1e-15 tall).
+fn elevated<V: Vector>(a: V, b: V, c: V) -> [V; 4] {
+    [a, a.lerp_to(b, 2.0 / 3.0), c.lerp_to(b, 2.0 / 3.0), c]
+}
+
 /// Appends to `out` the vertices of a polyline that stays within `tolerance` of the Bezier
 /// curve with control points `points` (the first vertex, `points[0]`, is not appended).
 ///
@@ -1112,7 +1126,10 @@ fn flatten_cubic<V: Vector>(c: &CubicBez<V>, t0: f64, t1: f64, tolerance: f64, o
 /// The work is not bounded: it grows with the number of chords, about the square root of
 /// the curve's size over the tolerance ([`flatten_estimate`]), so a tolerance of 1e-115
 /// on a curve 1e304 wide does not return. For untrusted input, check the estimate first,
-/// as [`Subpath::flatten_bounded`] does.
+/// as [`Subpath::flatten_bounded`] does. A tolerance below the rounding of the curve's own
+/// points (about 2^-52 of their magnitude) holds only up to that rounding: no vertex is
+/// representable closer, and the path for extreme magnitudes stops there (8 ulps of a
+/// piece's largest coordinate) rather than subdivide rounding noise.
 pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>) {
     let Some(&last) = points.last() else {
         return;
@@ -1124,9 +1141,8 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
     match *points {
         [_, b] => return out.push(b),
         [a, b, c] => {
-            // Exact elevation to a cubic.
-            let cubic = CubicBez::new(a, a.lerp_to(b, 2.0 / 3.0), c.lerp_to(b, 2.0 / 3.0), c);
-            return flatten_cubic_planned(&cubic, tolerance, out);
+            let [a, b, c, d] = elevated(a, b, c);
+            return flatten_cubic_planned(&CubicBez::new(a, b, c, d), tolerance, out);
         }
         [a, b, c, d] => return flatten_cubic_planned(&CubicBez::new(a, b, c, d), tolerance, out),
         _ => {}
@@ -1716,7 +1732,15 @@ pub fn flatten_estimate(s: &Segment, tolerance: f64) -> f64 {
             .pieces()
             .iter()
             .map(|piece| {
-                let pts = piece.control_points().unwrap_or_default();
+                let mut pts = piece.control_points().unwrap_or_default();
+                // A quadratic as the cubic that flatten_bezier flattens: at a tolerance
+                // below the rounding of its elevation, a straight quadratic (no second
+                // difference) takes the chords of that rounding (the fuzz target `flatten`
+                // found one estimated at 1 chord that took 4,096, and ones that take
+                // billions).
+                if let (Segment::Bezier(_), &[a, b, c]) = (piece, &pts[..]) {
+                    pts = elevated(a, b, c).to_vec();
+                }
                 let n = pts.len().saturating_sub(1) as f64;
                 // A quarter of the second differences, each coordinate's magnitude (no
                 // overflow near the f64 limit): |D2| <= 4 sqrt(3) q.

@@ -266,6 +266,49 @@ fn bounded_flattening_refuses_work_beyond_its_cap() {
     assert!(Subpath::new(vec![], false).flatten_bounded(0.0).is_err());
 }
 
+/// A straight quadratic (no second difference) at a tolerance below the rounding of its
+/// elevation to a cubic, which is the curve the flattener works on. The estimate counts
+/// that cubic, so `flatten_bounded` refuses a case that took billions of chords (4 GB of
+/// points) where the quadratic was estimated at one; and where the points are evaluated
+/// to less than the tolerance (1e-236 wide at 1e-253), the flattener stops at their
+/// rounding instead of subdividing it to the depth limit (4 GB as well, estimated at 11).
+#[test]
+fn a_straight_quadratic_below_its_rounding_is_flattened_as_estimated() {
+    let quad = |v: f64, d: f64| {
+        vec![
+            DVec3::new(v, 0.3 * v, 0.0),
+            DVec3::new(v + d, 0.3 * v + 3.0 * d, 0.0),
+            DVec3::new(v + 2.0 * d, 0.3 * v + 6.0 * d, 0.0),
+        ]
+    };
+    let refused = Segment::bezier(quad(7.3, 0.37)).unwrap();
+    assert!(batten::measure::flatten_estimate(&refused, 1e-200) > (1u64 << 24) as f64);
+    assert!(
+        Subpath::new(vec![refused], false)
+            .flatten_bounded(1e-200)
+            .is_err()
+    );
+    for (v, d, tol) in [
+        (1.0, 0.1, 1e-17),
+        (7.3, 0.37, 1e-15),
+        (3.8e-236, 1.1e-237, 1e-253),
+        (3.8e-236, 1.1e-237, 1e-255),
+        (3.8e236, 1.1e235, 1e210),
+    ] {
+        let p = quad(v, d);
+        let estimate = batten::measure::flatten_estimate(&Segment::bezier(p.clone()).unwrap(), tol);
+        assert!(estimate <= 1e6, "{v} {d} {tol}: estimate {estimate}");
+        let mut out = vec![p[0]];
+        flatten_bezier(&p, tol, &mut out);
+        let chords = (out.len() - 1) as f64;
+        assert!(
+            chords <= 2.0 * estimate + 2.0,
+            "{v} {d} {tol}: {chords} chords, estimated {estimate}"
+        );
+        assert_eq!(*out.last().unwrap(), p[2]);
+    }
+}
+
 /// An arc whose start angle is far from zero (1e20 rad, as a file can give): its bounds
 /// are found (the extreme-angle search once stepped by less than an ulp, for ever) and
 /// hold its points.
