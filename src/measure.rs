@@ -1075,12 +1075,7 @@ fn flatten_piece<V: Vector>(
     let dev = finite_deviation(&piece, |p, scale| {
         <&[V; 4]>::try_from(p).map_or(f64::INFINITY, |p| cubic_deviation(p, tolerance / scale))
     });
-    // A deviation within the rounding of the piece's own points (its knots are evaluated
-    // to about 2^-52 of their size) is noise that subdividing does not shrink: a tolerance
-    // below it would chase it to the depth limit (a straight quadratic 1e-236 wide at
-    // 1e-253 ran out of memory at 4 GB of points). Nothing closer is representable there.
-    let noise = 8.0 * f64::EPSILON * piece.iter().fold(0.0f64, |m, q| m.max(q.max_abs()));
-    let tolerance = tolerance.max(noise);
+    let tolerance = tolerance.max(rounding(&piece));
     if dev <= tolerance || depth >= 24 || h <= 1e-15 || !dev.is_finite() {
         out.push(b.p);
         return;
@@ -1096,6 +1091,17 @@ fn flatten_piece<V: Vector>(
         flatten_piece(c, prev, next, tolerance, depth + 1, out);
         prev = next;
     }
+}
+
+/// 8 ulps of the largest coordinate of `points`: a deviation within it is the rounding of
+/// the points themselves (evaluated to about 2^-52 of their size), which subdividing does
+/// not shrink. A tolerance below it would chase that noise to the depth limit (a straight
+/// quadratic 1e-236 wide at 1e-253 ran out of memory at 4 GB of points, and a straight
+/// quartic as well; a straight rational quadratic at 1e-200 took 100,979 chords, estimated
+/// at 1); nothing closer is representable there, so the flatteners that measure pieces
+/// stop at it.
+fn rounding<V: Vector>(points: &[V]) -> f64 {
+    8.0 * f64::EPSILON * points.iter().fold(0.0f64, |m, q| m.max(q.max_abs()))
 }
 
 fn flatten_cubic<V: Vector>(c: &CubicBez<V>, t0: f64, t1: f64, tolerance: f64, out: &mut Vec<V>) {
@@ -1156,6 +1162,7 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
     while let Some((t0, t1, depth)) = stack.pop() {
         let piece = curve.subsegment(t0, t1);
         let dev = finite_deviation(piece.points(), |p, _| hull_deviation(p));
+        let tolerance = tolerance.max(rounding(piece.points()));
         if dev <= tolerance || depth >= 40 || t1 - t0 <= 1e-15 || !dev.is_finite() {
             out.push(if t1 == 1.0 { last } else { piece.end() });
             continue;
@@ -1683,7 +1690,7 @@ pub(crate) fn flatten_rational<V: Homogeneous>(
         let dev = hull_deviation(&pts);
         if tolerance.is_nan()
             || tolerance <= 0.0
-            || dev <= tolerance
+            || dev <= tolerance.max(rounding(&pts))
             || depth >= 40
             || !dev.is_finite()
         {

@@ -307,6 +307,39 @@ fn a_straight_quadratic_below_its_rounding_is_flattened_as_estimated() {
         );
         assert_eq!(*out.last().unwrap(), p[2]);
     }
+    // Straight quartics and quintics 1e-236 wide at 1e-253 (the subdividing flattener of
+    // higher degrees ran out of memory there too, estimated at 16 and 20 chords).
+    for n in [5, 6] {
+        let p: Vec<DVec2> = (0..n)
+            .map(|i| {
+                DVec2::new(
+                    3.8e-236 + i as f64 * 1.1e-237,
+                    1.14e-236 + i as f64 * 3.3e-237,
+                )
+            })
+            .collect();
+        let lifted = p.iter().map(|q| q.extend(0.0)).collect();
+        let estimate = batten::measure::flatten_estimate(&Segment::bezier(lifted).unwrap(), 1e-253);
+        let mut out = vec![p[0]];
+        flatten_bezier(&p, 1e-253, &mut out);
+        let chords = (out.len() - 1) as f64;
+        assert!(
+            chords <= 2.0 * estimate + 2.0,
+            "degree {}: {chords} chords, estimated {estimate}",
+            n - 1
+        );
+    }
+    // A straight rational quadratic at 1e-200 took 100,979 chords, estimated at 1.
+    let p = quad(7.3, 0.37);
+    let r = RationalBezier::new(&p, &[1.0, 2.0, 1.0]).unwrap();
+    let estimate = batten::measure::flatten_estimate(&Segment::Rational(r.clone()), 1e-200);
+    let mut out = vec![p[0]];
+    flatten(&r, 1e-200, &mut out);
+    let chords = (out.len() - 1) as f64;
+    assert!(
+        chords <= 2.0 * estimate + 2.0,
+        "rational: {chords} chords, estimated {estimate}"
+    );
 }
 
 /// An arc whose start angle is far from zero (1e20 rad, as a file can give): its bounds
