@@ -496,7 +496,8 @@ fn refine<V: Vector>(
 /// The chords are [`split`]'s (the whole piece alone where the parametric bound proves it),
 /// but the halves are tried before its step count is known, with no square root or
 /// division on the way: 5-10 % less time at tolerance 0.001 on those cubics, where 2.7 % of
-/// the planned pieces fail, and the same output there bit for bit. Two differences in the
+/// the planned pieces failed then (0.5 % since the fine plan takes its bins' edge maxima),
+/// and the same output there bit for bit. Two differences in the
 /// last bit are possible: where that bound takes exactly two steps, [`split`] puts the
 /// midpoint at `t_a + h / 2`, not `(t_a + t_b) / 2`, and the bound is compared squared here
 /// and by its square root there.
