@@ -1109,10 +1109,11 @@ fn flatten_cubic<V: Vector>(c: &CubicBez<V>, t0: f64, t1: f64, tolerance: f64, o
     flatten_piece(c, knot(c, t0), knot(c, t1), tolerance, 0, out);
 }
 
-/// The cubic of a quadratic `a, b, c` (degree elevation: `a`, `a + 2/3 (b - a)`,
-/// `c + 2/3 (b - c)`, `c`), as [`flatten_bezier`] flattens it and [`flatten_estimate`]
-/// counts it: exact but for the rounding of the two inner points, which a tolerance below
-/// that rounding sees (a straight quadratic is then a curve, 1e-15 tall).
+/// The cubic of a quadratic `a, b, c` (degree elevation: `a`, `a/3 + 2b/3`, `c/3 + 2b/3`,
+/// `c`, computed as [`Vector::lerp_to`]), as [`flatten_bezier`] flattens it and
+/// [`flatten_estimate`] counts it: exact but for the rounding of the two inner points,
+/// which a tolerance below that rounding sees (a straight quadratic then bends by that
+/// rounding).
 fn elevated<V: Vector>(a: V, b: V, c: V) -> [V; 4] {
     [a, a.lerp_to(b, 2.0 / 3.0), c.lerp_to(b, 2.0 / 3.0), c]
 }
