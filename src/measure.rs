@@ -720,43 +720,54 @@ fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec
         _ => (PLAN_SAMPLES, plan::<V, true>(&pw, &mut cum, tolerance)),
     };
     out.reserve(pieces);
-    let mut batch = Batch::new(cb.points[0]);
-    if n <= PLAN_SAMPLES / 2 {
-        prove::<V, 4, 16>(
-            &pw,
-            &cum[..=n],
-            pieces,
-            tolerance,
-            cb.points[3],
-            &mut batch,
-            out,
-        );
+    // A coordinate array per dimension, two for curves in the plane: less to clear.
+    if V::DIM <= 2 {
+        proofs::<V, 2>(&pw, &cum[..=n], pieces, tolerance, cb, out);
     } else {
-        prove::<V, 8, 32>(
-            &pw,
-            &cum[..=n],
-            pieces,
-            tolerance,
-            cb.points[3],
-            &mut batch,
-            out,
-        );
+        proofs::<V, 4>(&pw, &cum[..=n], pieces, tolerance, cb, out);
+    }
+}
+
+/// [`prove`] with the table of `cum` (16 bins or 32) and a [`Batch`] of `R` coordinate
+/// arrays.
+#[inline(always)]
+fn proofs<V: Vector, const R: usize>(
+    pw: &Power<V>,
+    cum: &[f64],
+    pieces: usize,
+    tolerance: f64,
+    cb: &CubicBez<V>,
+    out: &mut Vec<V>,
+) {
+    let mut batch = Batch::<R>::new(cb.points[0]);
+    let end = cb.points[3];
+    if cum.len() <= PLAN_SAMPLES / 2 + 1 {
+        prove::<V, 4, 16, R>(pw, cum, pieces, tolerance, end, &mut batch, out);
+    } else {
+        prove::<V, 8, 32, R>(pw, cum, pieces, tolerance, end, &mut batch, out);
     }
 }
 
 /// Places the cuts of a plan ([`Cuts`]) a batch at a time, and proves each batch
 /// ([`Batch::flush`]), the last one joined by the cubic's end point `end`.
 #[inline(always)]
-fn prove<V: Vector, const K: usize, const N: usize>(
+fn prove<V: Vector, const K: usize, const N: usize, const R: usize>(
     pw: &Power<V>,
     cum: &[f64],
     pieces: usize,
     tolerance: f64,
     end: V,
-    batch: &mut Batch,
+    batch: &mut Batch<R>,
     out: &mut Vec<V>,
 ) {
     let mut cuts = Cuts::<K, N>::new(cum, pieces);
+    if N <= PLAN_SAMPLES / 2 && cuts.narrow {
+        // One batch, no bin of more than `K` cuts: every bin written at its place at once.
+        cuts.fill_once(&mut batch.t);
+        batch.t[pieces] = 1.0;
+        batch.len = pieces;
+        return batch.flush(pw, tolerance, Some(end), out);
+    }
     loop {
         let n = cuts.fill(&mut batch.t);
         if n < BATCH {
@@ -806,6 +817,8 @@ struct Cuts<const K: usize, const N: usize> {
     j: usize,
     /// Cuts already placed at the start of the batch (moved there from past its end).
     carry: usize,
+    /// Whether no bin has more than `K` cuts.
+    narrow: bool,
 }
 
 /// `x` as an index, exact for the whole numbers in `[0, 2^52)` (larger ones and negative
@@ -836,6 +849,7 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
             }),
             j: 0,
             carry: 0,
+            narrow: false,
         };
         if pieces < 2 {
             c.j = n;
@@ -863,7 +877,31 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
             c.step[j] = gap * rate;
             c.count[j] = whole_index(last[j] - before[j]).min(pieces);
         }
+        // The fine table (more than 64 pieces) never fits: no test.
+        c.narrow = N <= PLAN_SAMPLES / 2 && pieces <= BATCH && c.count[..n].iter().all(|&k| k <= K);
         c
+    }
+
+    /// Places all the cuts in `t[1..]`, where they fit in one batch and no bin has more than
+    /// `K` ([`Cuts::narrow`]): each bin's `K` lanes written after the cuts of the bins before
+    /// it, the lanes past its cuts overwritten by the next bins', with no branch.
+    #[inline(always)]
+    fn fill_once(&self, t: &mut [f64; BATCH + 1 + SLACK]) {
+        const { assert!(K <= SLACK) };
+        let mut at = 0;
+        for j in 0..N {
+            let (first, step) = (self.first[j], self.step[j]);
+            let (lo, hi) = (self.lo[j], self.hi[j]);
+            let lanes: [f64; K] = core::array::from_fn(|l| {
+                let x = first + l as f64 * step;
+                let x = if x > lo { x } else { lo };
+                if x < hi { x } else { hi }
+            });
+            // At most `BATCH - 1` cuts in all, so `at` stays below `BATCH`.
+            let i = 1 + (at & (BATCH - 1));
+            t[i..i + K].copy_from_slice(&lanes);
+            at += self.count[j];
+        }
     }
 
     /// Places the next cuts in `t[1..]` (after the ones carried there) and returns how many
@@ -913,21 +951,24 @@ const BATCH: usize = 32;
 /// second derivatives recomputed from the parameters there), both without branches, so
 /// that the compiler computes two pieces per vector instruction. Node 0 is the last node of
 /// the previous batch (or the start). Small, since it is filled anew for every cubic.
-struct Batch {
+struct Batch<const R: usize> {
     /// Nodes `1..=len` are waiting to be proven.
     len: usize,
     t: [f64; BATCH + 1 + SLACK],
-    p: [[f64; BATCH + 1]; 4],
+    /// A coordinate per array: `R` of them (2 or 4), at least the points' dimension where
+    /// that is 4 or less.
+    p: [[f64; BATCH + 1]; R],
 }
 
-impl Batch {
-    fn new<V: Vector>(start: V) -> Batch {
+impl<const R: usize> Batch<R> {
+    fn new<V: Vector>(start: V) -> Self {
+        const { assert!(R >= 2) };
         let mut b = Batch {
             len: 0,
             t: [0.0; BATCH + 1 + SLACK],
-            p: [[0.0; BATCH + 1]; 4],
+            p: [[0.0; BATCH + 1]; R],
         };
-        for k in 0..V::DIM.min(4) {
+        for k in 0..V::DIM.min(R) {
             b.p[k][0] = start.coord(k);
         }
         b
@@ -958,7 +999,7 @@ impl Batch {
         if n == 0 {
             return;
         }
-        if V::DIM > 4 {
+        if V::DIM > R {
             let mut a = pw.node(self.t[0]);
             for i in 1..=n {
                 let mut b = pw.node(self.t[i]);
@@ -986,7 +1027,7 @@ impl Batch {
         let mut ok = [0u64; BATCH];
         if V::DIM == 2 {
             // chord_within, a coordinate per array.
-            let [px, py, ..] = &self.p;
+            let (px, py) = (&self.p[0], &self.p[1]);
             let (s0, s1) = (pw.s[0], pw.s[1]);
             let (s0x, s0y, s1x, s1y) = (s0.coord(0), s0.coord(1), s1.coord(0), s1.coord(1));
             let tol2 = tolerance * tolerance;
