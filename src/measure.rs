@@ -471,6 +471,35 @@ fn chord_within<V: Vector>(a: &Node<V>, b: &Node<V>, tolerance: f64) -> bool {
     room >= f64::MIN_POSITIVE && across * across <= room && along <= 2.0 * dd
 }
 
+/// Whether the chord between two nodes is proven with step 3 of [`flatten_cubic_planned`]
+/// in its exact form: the offset across `D` within `tolerance` (step 2), and
+/// `s(t) = (P(t) - P(t_a)) . D` nondecreasing over the piece, so that it runs from 0 to
+/// `|D|^2` without leaving that range (step 4 then holds as stated). `s' = P' . D` is a
+/// quadratic, checked at the ends and at its vertex. For cubics planned as one piece, where
+/// step 3's bound, which [`chord_within`] keeps cheap, can fail on a curve that runs along
+/// its chord: a straight cubic with uneven handles was cut in two.
+#[inline(never)]
+fn chord_monotone<V: Vector>(pw: &Power<V>, a: &Node<V>, b: &Node<V>, tolerance: f64) -> bool {
+    let d = b.p - a.p;
+    let dd = d.length_squared();
+    let h2 = (b.t - a.t) * (b.t - a.t);
+    let across = h2 * across_bound(a.s, b.s, d, dd);
+    let room = tolerance * tolerance * dd;
+    if !(room >= f64::MIN_POSITIVE && across * across <= room) {
+        return false;
+    }
+    let [_, c1, c2, c3] = pw.c;
+    let (qa, qb, qc) = (3.0 * c3.dot(d), 2.0 * c2.dot(d), c1.dot(d));
+    let q = |t: f64| (qa * t + qb) * t + qc;
+    if !(q(a.t) >= 0.0 && q(b.t) >= 0.0) {
+        return false;
+    }
+    // A minimum inside only where the parabola opens upwards; a touch of zero there is
+    // refused, so that rounding cannot hide a curve that backs up.
+    let vertex = -qb / (2.0 * qa);
+    !(qa > 0.0 && vertex > a.t && vertex < b.t) || q(vertex) > 0.0
+}
+
 /// Emits the cubic between two nodes: the chord when [`chord_within`] proves it, else the
 /// two halves (up to three times), else `k` equal steps proven by the parametric bound
 /// `|P(t) - L(t)| <= (h^2 / 8) max(|S_a|, |S_b|)` (`L` the chord at the same parameter),
@@ -660,7 +689,9 @@ fn plan<V: Vector, const EDGES: bool>(pw: &Power<V>, cum: &mut [f64], tolerance:
 ///    `s` runs continuously from 0 to `|D|`, so every chord point has a curve point with the
 ///    same projection, at the distance `|g|`. The Hausdorff distance both ways is at most
 ///    the bound of step 2; the check is `bound <= tol` with `|D| > 0` and step 3's
-///    condition, all in products (no square roots).
+///    condition, all in products (no square roots). A cubic planned as one piece (straight,
+///    or nearly) that fails step 3's bound gets step 3 in its exact form: `s` nondecreasing
+///    ([`chord_monotone`]), so that a straight cubic with uneven handles is its chord.
 /// 5. The parametric bound, for the steps a failing piece is cut into (cusps, where step 3
 ///    cannot hold): `|P(t) - L(t)| <= (h^2 / 8) max(|S_a|, |S_b|)` for `L` the chord at the
 ///    same parameter (the interpolation error of a linear interpolant), which holds both ways
@@ -719,6 +750,22 @@ fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec
         Some(pieces) if pieces <= 4 * coarse => (coarse, pieces),
         _ => (PLAN_SAMPLES, plan::<V, true>(&pw, &mut cum, tolerance)),
     };
+    if pieces == 1 {
+        // A straight cubic, or nearly: its chord where the exact form of step 3 proves it.
+        let a = Node {
+            t: 0.0,
+            p: cb.points[0],
+            s: pw.s[0],
+        };
+        let b = Node {
+            t: 1.0,
+            p: cb.points[3],
+            s: pw.s[0] + pw.s[1],
+        };
+        if chord_within(&a, &b, tolerance) || chord_monotone(&pw, &a, &b, tolerance) {
+            return out.push(b.p);
+        }
+    }
     out.reserve(pieces);
     // A coordinate array per dimension, two for curves in the plane: less to clear.
     if V::DIM <= 2 {
@@ -851,10 +898,7 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
             carry: 0,
             narrow: false,
         };
-        if pieces < 2 {
-            c.j = n;
-            return c;
-        }
+        // One piece (no cut) needs no case of its own: every bin's count is 0.
         let total = cum[n];
         let (whole, per, gap) = (
             pieces as f64 - 1.0,
@@ -878,7 +922,9 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
             c.count[j] = whole_index(last[j] - before[j]).min(pieces);
         }
         // The fine table (more than 64 pieces) never fits: no test.
-        c.narrow = N <= PLAN_SAMPLES / 2 && pieces <= BATCH && c.count[..n].iter().all(|&k| k <= K);
+        // The largest count, without a branch per bin.
+        let widest = c.count.iter().fold(0, |m, &k| m.max(k));
+        c.narrow = N <= PLAN_SAMPLES / 2 && pieces <= BATCH && widest <= K;
         c
     }
 
@@ -1990,7 +2036,7 @@ fn approximate(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::{small_sin_cos, turn};
+    use super::{BATCH, Cuts, SLACK, small_sin_cos, turn};
 
     /// xorshift64 in [0, 1).
     fn rng(state: &mut u64) -> f64 {
@@ -2020,6 +2066,54 @@ mod tests {
         }
         // In units of the last place: the library's own error is under one.
         assert!(worst <= 2.0, "small_sin_cos off by {worst} ulp");
+    }
+
+    #[test]
+    fn cuts_placed_in_one_pass_are_the_cuts_placed_bin_by_bin() {
+        let mut state = 0x5DEE_CE66_D1CE_4E5B;
+        let (mut narrow, mut wide) = (0, 0);
+        for round in 0..20_000 {
+            // Densities of 16 bins, some of them zero (straight stretches), some spiky.
+            let mut cum = [0.0f64; 17];
+            for j in 0..16 {
+                let g = match round % 4 {
+                    0 => rng(&mut state),
+                    1 if rng(&mut state) < 0.3 => 0.0,
+                    2 => rng(&mut state).powi(6),
+                    _ => 0.1 + rng(&mut state),
+                };
+                cum[j + 1] = cum[j] + g;
+            }
+            let pieces = 1 + (rng(&mut state) * 40.0) as usize;
+            let cuts = Cuts::<4, 16>::new(&cum, pieces);
+            if !cuts.narrow {
+                wide += 1;
+                continue;
+            }
+            narrow += 1;
+            let mut once = [f64::NAN; BATCH + 1 + SLACK];
+            cuts.fill_once(&mut once);
+            let mut by_bin = [f64::NAN; BATCH + 1 + SLACK];
+            let mut general = Cuts::<4, 16>::new(&cum, pieces);
+            let n = general.fill(&mut by_bin);
+            assert_eq!(n, pieces - 1, "cuts of {pieces} pieces over {cum:?}");
+            for i in 1..pieces {
+                assert_eq!(
+                    once[i].to_bits(),
+                    by_bin[i].to_bits(),
+                    "cut {i} of {pieces}"
+                );
+                assert!(
+                    i == 1 || once[i] >= once[i - 1],
+                    "cuts out of order: {once:?}"
+                );
+            }
+        }
+        // Both kinds of plan came up, the one-pass kind most often.
+        assert!(
+            narrow > 10_000 && wide > 1_000,
+            "{narrow} narrow, {wide} wide"
+        );
     }
 
     #[test]

@@ -604,3 +604,22 @@ fn arcs_flatten_within_tolerance_with_the_fewest_chords() {
         assert_eq!(*poly.last().unwrap(), points[2]);
     }
 }
+
+/// A straight cubic, evenly or unevenly parameterized, plans one piece (no density across
+/// its tangent) and comes out as its chord; a cubic that is a point, as its end.
+#[test]
+fn straight_cubics_and_points_flatten_to_one_chord() {
+    let v = |x: f64, y: f64| DVec2::new(x, y);
+    let straight = [
+        [v(0.0, 0.0), v(10.0, 0.0), v(20.0, 0.0), v(100.0, 0.0)],
+        [v(0.0, 0.0), v(90.0, 90.0), v(95.0, 95.0), v(100.0, 100.0)],
+        [v(5.0, 5.0); 4],
+    ];
+    for p in straight {
+        for tol in [10.0, 0.1, 1e-6] {
+            let mut out = Vec::new();
+            flatten_bezier(&p, tol, &mut out);
+            assert_eq!(out, vec![p[3]], "{p:?} at {tol}");
+        }
+    }
+}
