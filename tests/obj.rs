@@ -748,3 +748,61 @@ fn a_bad_curve_among_good_ones_is_passed_over_alone() {
         ]
     );
 }
+
+/// Vertex coordinates in every form the reader meets: the exact fast path (signs, points
+/// without digits on one side, leading zeros) and the full parser (exponents, 20-digit
+/// mantissas), with tabs, carriage returns, a trailing comment and a continuation around
+/// them. Each reads as `str::parse` reads its text, exactly; `nan` and a fifth
+/// coordinate are passed over with a warning, as before.
+#[test]
+fn vertex_coordinates_read_as_the_standard_parser_reads_them() {
+    let coords = [
+        "0",
+        "-0",
+        "+1",
+        "-12.5",
+        ".5",
+        "-.25",
+        "5.",
+        "007.250",
+        "1e3",
+        "-2.5E-3",
+        "+1e+2",
+        "0.1000000000000000055511",
+        "12345678901234567890",
+        "9007199254740993",
+        "0.30000000000000004",
+        "-179.999999",
+        "0.3",
+        "-2.7",
+        "123.456",
+        "1.1",
+    ];
+    let mut text = String::new();
+    let mut expected = Vec::new();
+    for (i, w) in coords.windows(3).enumerate() {
+        let sep = ["\t", " ", "  \t "][i % 3];
+        let end = ["", "\r", " # note", ""][i % 4];
+        if i % 5 == 4 {
+            text.push_str(&format!("v {} {} \\\n {}{end}\n", w[0], w[1], w[2]));
+        } else {
+            text.push_str(&format!("v {}{sep}{}{sep}{}{end}\n", w[0], w[1], w[2]));
+        }
+        expected.push([0, 1, 2].map(|k| w[k].parse::<f64>().unwrap()));
+    }
+    let n = expected.len();
+    text.push_str("v nan 0 0\nv 1 2 3 4 5\n");
+    let idx: Vec<String> = (1..=n).map(|i| i.to_string()).collect();
+    text.push_str(&format!("l {}\n", idx.join(" ")));
+    let doc = read(&text);
+    let got = vertex_lists(&doc.paths[0]);
+    assert_eq!(got.len(), 1);
+    assert_eq!(got[0].len(), n);
+    for (p, e) in got[0].iter().zip(&expected) {
+        // Exactly equal (-0 reads as 0 further on, as it did before the fast path).
+        assert_eq!(p.to_array(), *e, "{p} against {e:?}");
+    }
+    let w: Vec<String> = doc.warnings.iter().map(|w| w.to_string()).collect();
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(w[0].contains("'nan' is not a finite number"), "{w:?}");
+}

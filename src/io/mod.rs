@@ -1,6 +1,8 @@
 //! Layer 6: readers and writers, one module per format. They translate between a file and
 //! the model in [`crate::path`]; no geometry algorithm lives here.
 
+#[cfg(any(feature = "svg", feature = "obj", feature = "dxf"))]
+mod decimal;
 #[cfg(feature = "dxf")]
 pub mod dxf;
 pub mod frame;

@@ -137,7 +137,12 @@ fn trim(b: &[u8]) -> &[u8] {
 
 /// A DXF real: an optional sign, digits with an optional point, an optional exponent.
 fn parse_real(b: &[u8]) -> Option<f64> {
-    let s = std::str::from_utf8(trim(b)).ok()?;
+    let b = trim(b);
+    // Most reals take the exact fast path: no exponent, up to 19 digits.
+    if let Some(x) = crate::io::decimal::fast(b) {
+        return Some(x);
+    }
+    let s = std::str::from_utf8(b).ok()?;
     // Rust's parser also takes "inf", "nan" and "infinity"; DXF numbers are digits.
     if s.is_empty()
         || !s

@@ -51,7 +51,8 @@ pub(super) fn for_each_line<'a>(
     let mut pending: Option<Logical> = None;
     for (i, raw) in body.split('\n').enumerate() {
         let line_no = i + 1;
-        if pending.is_none() && raw.starts_with("v ") && !raw.contains(['#', '\\']) {
+        // A comment or a continuation fails the fast path: '#' and '\\' are not numbers.
+        if pending.is_none() && raw.starts_with("v ") {
             if let Some(v) = fast_vertex(raw) {
                 f(Item::Vertex(v))?;
                 continue;
@@ -96,20 +97,47 @@ pub(super) fn for_each_line<'a>(
     Ok(())
 }
 
-/// `v x y z [w]` with finite numbers, or `None` (the general path then reports the error).
+/// `v x y z [w]` with finite numbers, or `None` (the general path then reports the error, or
+/// reads what the fast path does not: comments, continuations). The tokens are split at
+/// ASCII white space, as [`str::split_ascii_whitespace`] does, without its per-character
+/// searcher.
 pub(super) fn fast_vertex(line: &str) -> Option<DVec4> {
-    let mut it = line[2..].split_ascii_whitespace();
+    let b = line.as_bytes();
     let mut c = [0.0, 0.0, 0.0, 1.0];
     let mut n = 0;
-    for tok in it.by_ref().take(4) {
-        let x: f64 = tok.parse().ok()?;
-        if !x.is_finite() {
+    let mut i = 2;
+    loop {
+        while i < b.len() && b[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i == b.len() {
+            break;
+        }
+        if n == 4 {
             return None;
         }
-        c[n] = x;
+        // Most coordinates take the exact fast path (finite by construction), which scans
+        // the token itself; the others are parsed in full.
+        match crate::io::decimal::fast_prefix(b, i) {
+            Some((x, end)) if b.get(end).is_none_or(|c| c.is_ascii_whitespace()) => {
+                c[n] = x;
+                i = end;
+            }
+            _ => {
+                let start = i;
+                while i < b.len() && !b[i].is_ascii_whitespace() {
+                    i += 1;
+                }
+                c[n] = line
+                    .get(start..i)?
+                    .parse()
+                    .ok()
+                    .filter(|x: &f64| x.is_finite())?;
+            }
+        }
         n += 1;
     }
-    (n >= 3 && it.next().is_none()).then(|| DVec4::from_array(c))
+    (n >= 3).then(|| DVec4::from_array(c))
 }
 
 /// Whitespace-separated tokens with their byte offsets.

@@ -985,6 +985,10 @@ fn parse_uint(t: &str) -> Option<usize> {
 
 /// A finite number, or an error at its place.
 fn number(l: &Logical, at: usize, t: &str) -> Result<f64, Error> {
+    // Most coordinates take the exact fast path: no exponent, up to 19 digits.
+    if let Some(x) = crate::io::decimal::fast(t.as_bytes()) {
+        return Ok(x);
+    }
     match t.parse::<f64>() {
         Ok(x) if x.is_finite() => Ok(x),
         Ok(_) => Err(Reader::err(

@@ -9,6 +9,7 @@
 //! control point only after `C`/`S` (resp. `Q`/`T`), and an error keeps the path up to the
 //! last complete segment.
 
+use crate::io::decimal::{POW10, fast_prefix, scan_digits};
 use core::fmt;
 
 /// One path-data segment as written, relative or absolute.
@@ -140,27 +141,6 @@ impl fmt::Display for PathError {
 
 impl std::error::Error for PathError {}
 
-/// The digits from `s[i]` on into the mantissa `m` (one multiply-add each, wrapping past 19
-/// digits, where the mantissa is no longer used): where they end.
-#[inline(always)]
-fn scan_digits(s: &[u8], mut i: usize, m: &mut u64) -> usize {
-    while let Some(&c) = s.get(i) {
-        let d = c.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        *m = m.wrapping_mul(10).wrapping_add(d as u64);
-        i += 1;
-    }
-    i
-}
-
-/// The powers of ten that are exact doubles.
-const POW10: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
-    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
-];
-
 /// The scanner over the bytes of a path string.
 pub(crate) struct Scanner<'a> {
     s: &'a [u8],
@@ -223,31 +203,13 @@ impl<'a> Scanner<'a> {
     pub(crate) fn number(&mut self) -> Result<f64, PathError> {
         // The common case inline: a sign, up to 19 digits with a point among them, no
         // exponent. Anything else goes to the whole grammar, out of line.
-        let s = self.s;
-        let mut i = self.pos;
-        let negative = s.get(i) == Some(&b'-');
-        if matches!(s.get(i), Some(b'+' | b'-')) {
-            i += 1;
+        match fast_prefix(self.s, self.pos) {
+            Some((v, end)) if !matches!(self.s.get(end), Some(b'e' | b'E')) => {
+                self.pos = end;
+                Ok(v)
+            }
+            _ => self.number_in_full(),
         }
-        let mut m: u64 = 0;
-        let first = i;
-        i = scan_digits(s, i, &mut m);
-        let mut digits = i - first;
-        let mut frac = 0;
-        if s.get(i) == Some(&b'.') {
-            let point = i;
-            i = scan_digits(s, i + 1, &mut m);
-            frac = i - point - 1;
-            digits += frac;
-        }
-        if digits == 0 || digits > 19 || m >= 1u64 << 53 || matches!(s.get(i), Some(b'e' | b'E')) {
-            return self.number_in_full();
-        }
-        // Exact: m below 2^53 and 10^frac at most 10^19, both exact doubles (Clinger's fast
-        // path, as in number_in_full).
-        let v = m as f64 / POW10[frac];
-        self.pos = i;
-        Ok(if negative { -v } else { v })
     }
 
     /// [`Scanner::number`] by the whole grammar (exponents, long mantissas, errors).
