@@ -806,3 +806,30 @@ fn vertex_coordinates_read_as_the_standard_parser_reads_them() {
     assert_eq!(w.len(), 2, "{w:?}");
     assert!(w[0].contains("'nan' is not a finite number"), "{w:?}");
 }
+
+/// Vertex indices in every form: plain, signed, relative, with texture and normal parts,
+/// leading zeros; and the ones that are not indices (zero, trailing text, more digits than
+/// an i64 holds), each element passed over with its warning.
+#[test]
+fn vertex_indices_in_every_form() {
+    let mut text = String::from("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\n");
+    text.push_str("l 1 +2 -1 3/1 4//2 0002/7/7\n");
+    for bad in ["-0", "1a", "99999999999999999999", "5", "-5", "/1", "+"] {
+        text.push_str(&format!("l 1 {bad}\n"));
+    }
+    let doc = read(&text);
+    let x = |v: f64| DVec3::new(v, 0.0, 0.0);
+    assert_eq!(
+        vertex_lists(&doc.paths[0]),
+        vec![vec![x(0.0), x(1.0), x(3.0), x(2.0), x(3.0), x(1.0)]]
+    );
+    let w: Vec<String> = doc.warnings.iter().map(|w| w.to_string()).collect();
+    assert_eq!(w.len(), 7, "{w:?}");
+    for (k, m) in w.iter().enumerate() {
+        assert!(m.starts_with(&format!("{}:", 6 + k)), "{w:?}");
+    }
+    assert!(w[0].contains("index 0 is out of range"), "{w:?}");
+    assert!(w[1].contains("'1a' is not a vertex index"), "{w:?}");
+    assert!(w[2].contains("is not a vertex index"), "{w:?}");
+    assert!(w[3].contains("index 5 is out of range"), "{w:?}");
+}

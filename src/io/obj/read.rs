@@ -360,10 +360,15 @@ impl Reader {
         count: usize,
         what: &str,
     ) -> Result<usize, Error> {
-        let head = tok.split('/').next().unwrap_or("");
-        let i: i64 = head
-            .parse()
-            .map_err(|_| Self::err(l, at, format!("'{tok}' is not a vertex index")))?;
+        let i = match fast_index(tok.as_bytes()) {
+            Some(i) => i,
+            None => tok
+                .split('/')
+                .next()
+                .unwrap_or("")
+                .parse::<i64>()
+                .map_err(|_| Self::err(l, at, format!("'{tok}' is not a vertex index")))?,
+        };
         let n = count as i64;
         let resolved = if i > 0 { i - 1 } else { n + i };
         if i == 0 || resolved < 0 || resolved >= n {
@@ -977,6 +982,25 @@ fn bspline(
 
 fn name_of(args: &[Tok]) -> String {
     args.iter().map(|(_, t)| *t).collect::<Vec<_>>().join(" ")
+}
+
+/// The whole number that opens an index token (`i`, `i/j`, `i//k`), as `str::parse::<i64>`
+/// reads the part before the first '/': an optional sign and 1 to 18 digits (which cannot
+/// overflow), or `None` for anything else, which the caller parses in full.
+#[inline(always)]
+fn fast_index(b: &[u8]) -> Option<i64> {
+    let negative = b.first() == Some(&b'-');
+    let start = usize::from(matches!(b.first(), Some(b'+' | b'-')));
+    let mut v: i64 = 0;
+    let mut k = start;
+    while let Some(&c @ b'0'..=b'9') = b.get(k) {
+        if k - start == 18 {
+            return None;
+        }
+        v = v * 10 + i64::from(c - b'0');
+        k += 1;
+    }
+    (k > start && matches!(b.get(k), None | Some(b'/'))).then_some(if negative { -v } else { v })
 }
 
 fn parse_uint(t: &str) -> Option<usize> {
