@@ -928,6 +928,17 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
         c
     }
 
+    /// The `K` cuts of bin `j` from `first` on, each clamped to the bin.
+    #[inline(always)]
+    fn lanes(&self, j: usize, first: f64) -> [f64; K] {
+        let (step, lo, hi) = (self.step[j], self.lo[j], self.hi[j]);
+        core::array::from_fn(|l| {
+            let x = first + l as f64 * step;
+            let x = if x > lo { x } else { lo };
+            if x < hi { x } else { hi }
+        })
+    }
+
     /// Places all the cuts in `t[1..]`, where they fit in one batch and no bin has more than
     /// `K` ([`Cuts::narrow`]): each bin's `K` lanes written after the cuts of the bins before
     /// it, the lanes past its cuts overwritten by the next bins', with no branch.
@@ -936,13 +947,7 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
         const { assert!(K <= SLACK) };
         let mut at = 0;
         for j in 0..N {
-            let (first, step) = (self.first[j], self.step[j]);
-            let (lo, hi) = (self.lo[j], self.hi[j]);
-            let lanes: [f64; K] = core::array::from_fn(|l| {
-                let x = first + l as f64 * step;
-                let x = if x > lo { x } else { lo };
-                if x < hi { x } else { hi }
-            });
+            let lanes = self.lanes(j, self.first[j]);
             // At most `BATCH - 1` cuts in all, so `at` stays below `BATCH`.
             let i = 1 + (at & (BATCH - 1));
             t[i..i + K].copy_from_slice(&lanes);
@@ -961,12 +966,7 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
         while pos < BATCH && self.j < self.n {
             let j = self.j.min(N - 1);
             let (first, step) = (self.first[j], self.step[j]);
-            let (lo, hi) = (self.lo[j], self.hi[j]);
-            let lanes: [f64; K] = core::array::from_fn(|l| {
-                let x = first + l as f64 * step;
-                let x = if x > lo { x } else { lo };
-                if x < hi { x } else { hi }
-            });
+            let lanes = self.lanes(j, first);
             if let Some(dst) = t.get_mut(1 + pos..1 + pos + K) {
                 dst.copy_from_slice(&lanes);
             }
