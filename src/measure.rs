@@ -704,6 +704,7 @@ fn plan<V: Vector, const EDGES: bool>(pw: &Power<V>, cum: &mut [f64], tolerance:
 /// adversarial cubics (cusps, loops, curves that double back along their chord). Magnitudes
 /// beyond `[1e-100, 1e100]`, where the products overflow or underflow, go to the scaled
 /// exact path ([`flatten_piece`]).
+#[inline(always)]
 fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
