@@ -851,16 +851,13 @@ const SLACK: usize = 8;
 /// to it, so a curve of 16 bins clears and computes no more (3 % less time at tolerance 0.1
 /// than with every curve's arrays sized for 32).
 struct Cuts<const K: usize, const N: usize> {
+    /// The number of bins, `N`.
     n: usize,
     /// The cuts of each bin not yet placed (all of them, but in a bin of more than `K`).
     count: [usize; N],
     /// Each bin's next cut and the step between its cuts, unclamped.
     first: [f64; N],
     step: [f64; N],
-    /// The bins' edges: bin `j` spans `lo[j]..hi[j]`, with `lo[j] = j / n` and
-    /// `hi[j] = lo[j + 1]`, but 1 for the last bin.
-    lo: [f64; N],
-    hi: [f64; N],
     /// The bin being placed.
     j: usize,
     /// Cuts already placed at the start of the batch (moved there from past its end).
@@ -877,24 +874,39 @@ fn whole_index(x: f64) -> usize {
     ((x + 4_503_599_627_370_496.0).to_bits() & ((1 << 52) - 1)) as usize
 }
 
+/// The lower (or upper) edges of `N` bins of `[0, 1]`: bin `j` spans `j / N` to `(j + 1) / N`,
+/// the last one to 1 exactly.
+const fn bin_edges<const N: usize>(upper: bool) -> [f64; N] {
+    let width = 1.0 / N as f64;
+    let mut e = [0.0; N];
+    let mut j = 0;
+    while j < N {
+        e[j] = match (upper, j + 1 < N) {
+            (false, _) => j as f64 * width,
+            (true, true) => (j + 1) as f64 * width,
+            (true, false) => 1.0,
+        };
+        j += 1;
+    }
+    e
+}
+
 impl<const K: usize, const N: usize> Cuts<K, N> {
+    /// The bins' edges, constants: bin `j` spans `LO[j]..HI[j]`.
+    const LO: [f64; N] = bin_edges::<N>(false);
+    const HI: [f64; N] = bin_edges::<N>(true);
+
+    /// The cuts of `pieces` pieces over the table `cum` of `N` bins (`N + 1` sums).
     #[inline(always)]
     fn new(cum: &[f64], pieces: usize) -> Self {
-        let n = (cum.len() - 1).clamp(1, N);
+        debug_assert_eq!(cum.len(), N + 1);
+        let n = N;
         let width = 1.0 / n as f64;
         let mut c = Cuts {
             n,
             count: [0; N],
             first: [0.0; N],
             step: [0.0; N],
-            lo: core::array::from_fn(|j| j as f64 * width),
-            hi: core::array::from_fn(|j| {
-                if j + 1 < n {
-                    (j + 1) as f64 * width
-                } else {
-                    1.0
-                }
-            }),
             j: 0,
             carry: 0,
             narrow: false,
@@ -918,7 +930,7 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
             let (lo, hi) = (cum[j], cum[j + 1]);
             let rate = if hi > lo { width / (hi - lo) } else { 0.0 };
             let next = before[j] + 1.0;
-            c.first[j] = c.lo[j] + (next * gap - lo) * rate;
+            c.first[j] = Self::LO[j] + (next * gap - lo) * rate;
             c.step[j] = gap * rate;
             c.count[j] = whole_index(last[j] - before[j]).min(pieces);
         }
@@ -932,7 +944,7 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
     /// The `K` cuts of bin `j` from `first` on, each clamped to the bin.
     #[inline(always)]
     fn lanes(&self, j: usize, first: f64) -> [f64; K] {
-        let (step, lo, hi) = (self.step[j], self.lo[j], self.hi[j]);
+        let (step, lo, hi) = (self.step[j], Self::LO[j], Self::HI[j]);
         core::array::from_fn(|l| {
             let x = first + l as f64 * step;
             let x = if x > lo { x } else { lo };
