@@ -28,6 +28,7 @@ pub(crate) const POW10: [f64; 23] = [
 /// the correctly rounded value (Clinger's fast path, "How to read floating point numbers
 /// accurately", PLDI 1990), which is what `str::parse::<f64>` returns. `None` for anything
 /// else (exponents, long mantissas, other text), which the caller parses in full.
+#[cfg(any(feature = "obj", feature = "dxf"))]
 #[inline(always)]
 pub(crate) fn fast(b: &[u8]) -> Option<f64> {
     fast_prefix(b, 0).and_then(|(v, end)| (end == b.len()).then_some(v))
@@ -60,7 +61,7 @@ pub(crate) fn fast_prefix(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
     Some((if negative { -v } else { v }, i))
 }
 
-#[cfg(test)]
+#[cfg(all(test, any(feature = "obj", feature = "dxf")))]
 mod tests {
     use super::fast;
 
