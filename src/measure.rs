@@ -862,7 +862,8 @@ struct Cuts<const K: usize, const N: usize> {
     j: usize,
     /// Cuts already placed at the start of the batch (moved there from past its end).
     carry: usize,
-    /// Whether no bin has more than `K` cuts.
+    /// Whether [`Cuts::fill_once`] places all the cuts: a 16-bin table whose cuts fit one
+    /// batch, no bin holding more than `K` of them.
     narrow: bool,
 }
 
@@ -934,8 +935,8 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
             c.step[j] = gap * rate;
             c.count[j] = whole_index(last[j] - before[j]).min(pieces);
         }
-        // The fine table (more than 64 pieces) never fits: no test.
-        // The largest count, without a branch per bin.
+        // The largest count without a branch per bin; the fine table (more than 64
+        // pieces) never fits one batch, so it is not tested.
         let widest = c.count.iter().fold(0, |m, &k| m.max(k));
         c.narrow = N <= PLAN_SAMPLES / 2 && pieces <= BATCH && widest <= K;
         c
