@@ -593,34 +593,27 @@ fn split<V: Vector>(
 #[inline(always)]
 fn plan<V: Vector, const EDGES: bool>(pw: &Power<V>, cum: &mut [f64], tolerance: f64) -> usize {
     let n = cum.len() - 1;
-    let [_, c1, c2, c3] = pw.c;
-    let (e1, e2) = (c2 * 2.0, c3 * 3.0);
+    debug_assert!(n == PLAN_SAMPLES || n == PLAN_SAMPLES / 2);
     let inv = 1.0 / n as f64;
     // The pieces per unit of integral, apart from the samples (off their chain).
     let factor = if EDGES { FINE_FACTOR } else { PLAN_FACTOR };
     let scale = inv * factor / (8.0 * tolerance).sqrt();
-    // The root of the part of the second derivative across the tangent, at `t`.
-    let density = |t: f64| {
-        let d1 = c1 + (e1 + e2 * t) * t;
-        let d2 = pw.s[0] + pw.s[1] * t;
-        let s2 = d1.length_squared().max(f64::MIN_POSITIVE);
-        (across_bound(d2, d2, d1, s2) * 8.0 / s2.sqrt()).sqrt()
-    };
     // The densities first (independent: their square roots overlap), then their sums.
     let mut g = [0.0f64; PLAN_SAMPLES];
-    if EDGES {
-        let mut e = [0.0f64; PLAN_SAMPLES + 1];
-        for (j, e) in e[..=n].iter_mut().enumerate() {
-            *e = density(j as f64 * inv);
-        }
+    let root = if EDGES {
+        let (e, root) = densities(pw, &SAMPLES_EDGES);
         for (j, g) in g[..n].iter_mut().enumerate() {
-            *g = e[j].max(e[j + 1]);
+            *g = e[j].max(e[j + 1]) as f64;
         }
+        root
     } else {
-        for (j, g) in g[..n].iter_mut().enumerate() {
-            *g = density((j as f64 + 0.5) * inv);
+        let (e, root) = densities(pw, &SAMPLES_MIDDLE);
+        for (g, &e) in g[..n].iter_mut().zip(&e) {
+            *g = e as f64;
         }
-    }
+        root
+    };
+    let scale = scale * root;
     // The running sums in blocks of four (`n` is 16 or 32): the sums within each block are
     // independent of the others, so the chain of dependent additions is 3 + n / 4 long, not
     // n (5 % less time at tolerance 0.1 on the flatten bench's cubics).
@@ -650,6 +643,67 @@ fn plan<V: Vector, const EDGES: bool>(pw: &Power<V>, cum: &mut [f64], tolerance:
         1.0
     };
     whole_index(pieces)
+}
+
+/// The parameters of the plan's density samples: the midpoints of 16 bins, and the edges
+/// of 32.
+const SAMPLES_MIDDLE: [f32; PLAN_SAMPLES / 2] = samples::<{ PLAN_SAMPLES / 2 }>(0.5);
+const SAMPLES_EDGES: [f32; PLAN_SAMPLES + 1] = samples::<{ PLAN_SAMPLES + 1 }>(0.0);
+
+/// `M` parameters `(j + offset) / n`, `n` the bins of the table they sample (16 for
+/// midpoints, 32 for edges).
+const fn samples<const M: usize>(offset: f32) -> [f32; M] {
+    let n = if offset > 0.0 { M } else { M - 1 };
+    let mut s = [0.0; M];
+    let mut j = 0;
+    while j < M {
+        s[j] = (j as f32 + offset) / n as f32;
+        j += 1;
+    }
+    s
+}
+
+/// The plan's chord density `sqrt(|P' x P''| / |P'|)` at the parameters `ts`, divided by
+/// the root of a scale, and that root: computed in single precision on the derivatives
+/// divided by their largest coefficient (so of size 1 or less, whatever the curve's), eight
+/// samples per vector instruction, with square roots and divisions of a quarter the cost of
+/// double precision ones. The plan only places cuts, which the proof checks, so its
+/// rounding decides no bound. In dimensions over 2, `|P' x P''|^2` is summed over the pairs
+/// of coordinates.
+#[inline(always)]
+fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; M], f64) {
+    let [_, c1, c2, c3] = pw.c;
+    // P' = c1 + b t + c t^2, P'' = b + 2 c t.
+    let (b, c) = (c2 * 2.0, c3 * 3.0);
+    let m = c1.max_abs().max(b.max_abs()).max(c.max_abs());
+    let inv = 1.0 / m;
+    // A derivative of no size (a point), or one whose inverse overflows: densities of 0.
+    let (inv, root) = if m > 0.0 && inv.is_finite() {
+        (inv, m.sqrt())
+    } else {
+        (0.0, 0.0)
+    };
+    const D: usize = 4;
+    let dim = V::DIM.min(D);
+    let coefficients = |v: V| -> [f32; D] {
+        core::array::from_fn(|k| if k < dim { (v.coord(k) * inv) as f32 } else { 0.0 })
+    };
+    let (a0, a1, a2) = (coefficients(c1), coefficients(b), coefficients(c));
+    let mut g = [0.0f32; M];
+    for (g, &t) in g.iter_mut().zip(ts) {
+        let d1: [f32; D] = core::array::from_fn(|k| a0[k] + (a1[k] + a2[k] * t) * t);
+        let d2: [f32; D] = core::array::from_fn(|k| a1[k] + 2.0 * a2[k] * t);
+        let (mut s2, mut x2) = (0.0f32, 0.0f32);
+        for k in 0..dim {
+            s2 += d1[k] * d1[k];
+            for l in k + 1..dim {
+                let x = d1[k] * d2[l] - d1[l] * d2[k];
+                x2 += x * x;
+            }
+        }
+        *g = (x2 / s2.max(f32::MIN_POSITIVE)).sqrt().sqrt();
+    }
+    (g, root)
 }
 
 /// Flattens a cubic (quadratics come here elevated) in two steps, a plan and a proof.
