@@ -10,6 +10,9 @@ use crate::curve::{
 use crate::path::{Arc, Segment, Subpath};
 use crate::vector::{DVec3, Homogeneous, Vector};
 
+#[cfg(target_arch = "x86_64")]
+mod plane;
+
 /// Gauss-Legendre nodes and weights on [-1, 1], 8 points (Abramowitz and Stegun, Handbook
 /// of Mathematical Functions, table 25.4).
 const GL8: [(f64, f64); 4] = [
@@ -686,7 +689,13 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
     const D: usize = 4;
     let dim = V::DIM.min(D);
     let coefficients = |v: V| -> [f32; D] {
-        core::array::from_fn(|k| if k < dim { (v.coord(k) * inv) as f32 } else { 0.0 })
+        core::array::from_fn(|k| {
+            if k < dim {
+                (v.coord(k) * inv) as f32
+            } else {
+                0.0
+            }
+        })
     };
     let (a0, a1, a2) = (coefficients(c1), coefficients(b), coefficients(c));
     let mut g = [0.0f32; M];
@@ -752,7 +761,11 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
 ///    without conditions.
 ///
 /// The pieces are proven a [`Batch`] at a time: the cut points of the plan into an array,
-/// the nodes evaluated over it, the chords checked over it, each pass free of branches.
+/// the nodes evaluated over it, the chords checked over it, each pass free of branches. With
+/// AVX2, a plane cubic of at most [`BATCH`] pieces in the 16-bin plan goes to
+/// [`plane::flatten`] instead: the same densities and the same bound, with the cuts found by
+/// a binary search in single precision (so they can differ from the portable ones in their
+/// last bits) and the chords proven in registers.
 ///
 /// The tests check the result against exact measures, both ways, on random and on
 /// adversarial cubics (cusps, loops, curves that double back along their chord). Magnitudes
@@ -766,21 +779,30 @@ fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut 
         // `flatten_cubic_avx2` is compiled for.
         return unsafe { flatten_cubic_avx2(cb, tolerance, out) };
     }
-    flatten_cubic_body(cb, tolerance, out)
+    flatten_cubic_body::<V, false>(cb, tolerance, out)
 }
 
 /// [`flatten_cubic_planned`] compiled for AVX2, which computes four pieces per vector
 /// instruction in the plan and the batches: 9 % less time than the SSE2 build at tolerance
 /// 0.1 and 11 % at 0.001 on the flatten bench's cubics (the best of 200 runs of each, in one
-/// process). No fused multiply-add, so the output is the portable build's, bit for bit.
+/// process). No fused multiply-add, so the output is the portable build's, bit for bit, but
+/// for the plane cubics that [`plane::flatten`] takes, whose cuts can differ in their last
+/// bits (the same proof holds for them; `plane`'s tests compare its parts with the portable
+/// ones).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn flatten_cubic_avx2<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
-    flatten_cubic_body(cb, tolerance, out)
+    flatten_cubic_body::<V, true>(cb, tolerance, out)
 }
 
+/// The body of [`flatten_cubic_planned`]; with `AVX2` (only from [`flatten_cubic_avx2`]),
+/// plane curves of few pieces go to [`plane::flatten`].
 #[inline(always)]
-fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
+fn flatten_cubic_body<V: Vector, const AVX2: bool>(
+    cb: &CubicBez<V>,
+    tolerance: f64,
+    out: &mut Vec<V>,
+) {
     let m = cb.points.iter().fold(0.0f64, |m, q| m.max(q.max_abs()));
     if !(1e-100..=1e100).contains(&m) || !(tolerance >= 1e-200) {
         // Squares of such magnitudes overflow or underflow: the scaled exact path.
@@ -799,8 +821,22 @@ fn flatten_cubic_body<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec
         .max((pw.s[0] + pw.s[1]).length_squared())
         .sqrt();
     let upper = PLAN_FACTOR * (s_max / (8.0 * tolerance)).sqrt();
-    let first = (upper <= (4 * coarse) as f64)
-        .then(|| plan::<V, false>(&pw, &mut cum[..=coarse], tolerance));
+    let mut first = None;
+    if upper <= (4 * coarse) as f64 {
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 && V::DIM == 2 {
+            // SAFETY: `AVX2` is true only in `flatten_cubic_avx2`, which runs only where the
+            // processor has AVX2, the feature `plane::flatten` is compiled for.
+            match unsafe { plane::flatten(&pw, cb.points[3], tolerance, &mut cum, out) } {
+                plane::Outcome::Done => return,
+                plane::Outcome::Planned(pieces) => first = Some(pieces),
+                plane::Outcome::Refused => {}
+            }
+        }
+        if first.is_none() {
+            first = Some(plan::<V, false>(&pw, &mut cum[..=coarse], tolerance));
+        }
+    }
     let (n, pieces) = match first {
         Some(pieces) if pieces <= 4 * coarse => (coarse, pieces),
         _ => (PLAN_SAMPLES, plan::<V, true>(&pw, &mut cum, tolerance)),

@@ -1,0 +1,566 @@
+//! The cubic flattener of [`super::flatten_cubic_planned`] for plane curves of 2 to
+//! [`BATCH`] pieces in the 16-bin plan, written with AVX2 vectors (the compiler's own
+//! vectors of the portable code spill and keep scalar loops for the last few pieces).
+//!
+//! - The plan: the chord densities of [`super::densities`] at the bins' midpoints, bit for
+//!   bit, eight per instruction, and their running sums in registers.
+//! - The cuts: where the sums reach `k / pieces` of the total, linearly within the bin (as
+//!   [`super::Cuts`] places them), each cut's bin found by a binary search over the 16 sums,
+//!   in single precision, eight cuts per instruction.
+//! - The proof: [`super::chord_within`]'s bound, the same operations in the same order, four
+//!   chords per instruction; a chord it does not prove is [`halve`]d as in the portable code.
+//!
+//! The tests below compare each part with the portable one. Callgrind, on the flatten
+//! bench's 1000 cubics at tolerance 0.1: 1299 instructions per cubic, against 1697 for the
+//! portable code compiled for AVX2.
+
+use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve};
+use crate::vector::Vector;
+use core::arch::x86_64::*;
+
+/// The bins of the plan: the coarse table of [`super::plan`].
+const BINS: usize = PLAN_SAMPLES / 2;
+
+/// Eight f32 lanes from an array.
+#[inline(always)]
+fn load8(a: &[f32; 8]) -> __m256 {
+    // SAFETY: `a` is 8 readable, initialized f32 (32 bytes); the load is unaligned.
+    unsafe { _mm256_loadu_ps(a.as_ptr()) }
+}
+
+/// The lanes of a vector as an array.
+#[inline(always)]
+fn lanes4(v: __m256d) -> [f64; 4] {
+    let mut a = [0.0; 4];
+    // SAFETY: `a` is 4 writable f64 (32 bytes); the store is unaligned.
+    unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
+    a
+}
+
+/// The lanes of an f32 vector as an array.
+#[inline(always)]
+fn lanes8(v: __m256) -> [f32; 8] {
+    let mut a = [0.0; 8];
+    // SAFETY: `a` is 8 writable f32 (32 bytes); the store is unaligned.
+    unsafe { _mm256_storeu_ps(a.as_mut_ptr(), v) };
+    a
+}
+
+/// `[v3, v0, v1, v2]`: each lane takes the one before it.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn rotate(v: __m256d) -> __m256d {
+    _mm256_permute4x64_pd::<0b10_01_00_11>(v)
+}
+
+/// The lanes before each of `v`'s: `[p3, v0, v1, v2]` from `rotate(p)` and `v`.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn before(rotated_prev: __m256d, v: __m256d) -> __m256d {
+    _mm256_blend_pd::<0b0001>(rotate(v), rotated_prev)
+}
+
+/// Running sums of eight f32 lanes: pairs, then fours (within each half), then the first
+/// half's total added to the second half.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn scan8(g: __m256) -> __m256 {
+    let i = _mm256_castps_si256(g);
+    let x = _mm256_add_ps(g, _mm256_castsi256_ps(_mm256_slli_si256::<4>(i)));
+    let x = _mm256_add_ps(
+        x,
+        _mm256_castsi256_ps(_mm256_slli_si256::<8>(_mm256_castps_si256(x))),
+    );
+    // Lane 3 of the low half into every lane of the high half, zeros below.
+    let low = _mm256_permute2f128_ps::<0x08>(x, x);
+    _mm256_add_ps(x, _mm256_shuffle_ps::<0xFF>(low, low))
+}
+
+/// Entries `idx` (0 to 15) of the 16-entry table `lo` (entries 0-7), `hi` (8-15).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn lookup(lo: __m256, hi: __m256, idx: __m256i) -> __m256 {
+    let a = _mm256_permutevar8x32_ps(lo, idx);
+    let b = _mm256_permutevar8x32_ps(hi, idx);
+    // Bit 3 of the index into the sign bit: the blend takes `hi` from 8 on.
+    _mm256_blendv_ps(a, b, _mm256_castsi256_ps(_mm256_slli_epi32::<28>(idx)))
+}
+
+/// The 16-bin plan of a plane cubic in vectors: the densities of the bins (`g`, bins 0-7
+/// and 8-15), the sums before each bin (`cum`), and their total.
+struct Plan {
+    g: [__m256; 2],
+    cum: [__m256; 2],
+    total: f32,
+    /// The root of the scale the densities are divided by (see [`super::densities`]).
+    root: f64,
+}
+
+impl Plan {
+    /// The plan of `pw` (`V::DIM == 2`), or `None` where its derivatives have no size or
+    /// one whose inverse overflows. The densities are [`super::densities`]' at the
+    /// midpoints of the bins, bit for bit; the sums are added pairwise, then in fours, then
+    /// the halves.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn new<V: Vector>(pw: &Power<V>) -> Option<Plan> {
+        let [_, c1, c2, c3] = pw.c;
+        // P' = c1 + b t + c t^2, P'' = b + 2 c t, divided by their largest coefficient.
+        let (b, c) = (c2 * 2.0, c3 * 3.0);
+        let m = c1.max_abs().max(b.max_abs()).max(c.max_abs());
+        let inv = 1.0 / m;
+        if !(m > 0.0 && inv.is_finite()) {
+            return None;
+        }
+        let f = |v: V, k: usize| _mm256_set1_ps((v.coord(k) * inv) as f32);
+        let (a0x, a0y, a1x, a1y) = (f(c1, 0), f(c1, 1), f(b, 0), f(b, 1));
+        let (a2x, a2y) = (f(c, 0), f(c, 1));
+        let two = _mm256_set1_ps(2.0);
+        let density = |t: __m256| {
+            let d1 = |a0, a1, a2| {
+                _mm256_add_ps(
+                    a0,
+                    _mm256_mul_ps(_mm256_add_ps(a1, _mm256_mul_ps(a2, t)), t),
+                )
+            };
+            let d2 = |a1, a2| _mm256_add_ps(a1, _mm256_mul_ps(_mm256_mul_ps(two, a2), t));
+            let (d1x, d1y) = (d1(a0x, a1x, a2x), d1(a0y, a1y, a2y));
+            let (d2x, d2y) = (d2(a1x, a2x), d2(a1y, a2y));
+            let s2 = _mm256_add_ps(_mm256_mul_ps(d1x, d1x), _mm256_mul_ps(d1y, d1y));
+            let x = _mm256_sub_ps(_mm256_mul_ps(d1x, d2y), _mm256_mul_ps(d1y, d2x));
+            let s2 = _mm256_max_ps(s2, _mm256_set1_ps(f32::MIN_POSITIVE));
+            _mm256_sqrt_ps(_mm256_sqrt_ps(_mm256_div_ps(_mm256_mul_ps(x, x), s2)))
+        };
+        let samples = &super::SAMPLES_MIDDLE;
+        let half = |i: usize| core::array::from_fn(|l| samples[8 * i + l]);
+        let g = [density(load8(&half(0))), density(load8(&half(1)))];
+        // Running sums: `incl` up to and including each bin, `cum` before it.
+        let incl_lo = scan8(g[0]);
+        let last_lo = _mm256_permutevar8x32_ps(incl_lo, _mm256_set1_epi32(7));
+        let incl_hi = _mm256_add_ps(scan8(g[1]), last_lo);
+        let shift = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
+        let before =
+            |incl, first| _mm256_blend_ps::<1>(_mm256_permutevar8x32_ps(incl, shift), first);
+        Some(Plan {
+            g,
+            cum: [
+                before(incl_lo, _mm256_setzero_ps()),
+                before(incl_hi, last_lo),
+            ],
+            total: lanes8(incl_hi)[7],
+            root: m.sqrt(),
+        })
+    }
+
+    /// The parameters of nodes 1 to `pieces` (`pieces <= BATCH`): node `k < pieces` where
+    /// the sums reach `k / pieces` of the total, in the bin that a binary search over the
+    /// sums finds, linearly within it and clamped to it; node `pieces` and the ones past it
+    /// at 1. Nondecreasing, as the sums are.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn cuts(&self, pieces: usize) -> [f32; BATCH + 8] {
+        let [cum_lo, cum_hi] = self.cum;
+        let gap = _mm256_set1_ps(self.total / pieces as f32);
+        let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
+        let last = _mm256_set1_ps(pieces as f32);
+        let lane = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+        let mut t = [1.0f32; BATCH + 8];
+        for (v, chunk) in t.chunks_exact_mut(8).take(pieces.div_ceil(8)).enumerate() {
+            let k = _mm256_add_ps(_mm256_set1_ps((8 * v + 1) as f32), lane);
+            let y = _mm256_mul_ps(k, gap);
+            // The last bin whose sum before it is at most y (bin 0's is 0).
+            let mut j = _mm256_setzero_si256();
+            for step in [8, 4, 2, 1] {
+                let cand = _mm256_add_epi32(j, _mm256_set1_epi32(step));
+                let take = _mm256_cmp_ps::<_CMP_LE_OQ>(lookup(cum_lo, cum_hi, cand), y);
+                j = _mm256_blendv_epi8(j, cand, _mm256_castps_si256(take));
+            }
+            let start = lookup(cum_lo, cum_hi, j);
+            let width = lookup(self.g[0], self.g[1], j);
+            // Clamped to the bin (0/0 in a bin of no density is NaN, which max turns into 0).
+            let frac = _mm256_div_ps(_mm256_sub_ps(y, start), width);
+            let frac = _mm256_min_ps(_mm256_max_ps(frac, zero), one);
+            let cut = _mm256_add_ps(_mm256_cvtepi32_ps(j), frac);
+            let cut = _mm256_mul_ps(cut, _mm256_set1_ps(1.0 / BINS as f32));
+            let cut = _mm256_blendv_ps(cut, one, _mm256_cmp_ps::<_CMP_GE_OQ>(k, last));
+            chunk.copy_from_slice(&lanes8(cut));
+        }
+        t
+    }
+}
+
+/// Flattens the plane cubic `pw` (`V::DIM == 2`), ending exactly at `end`, into `out` as
+/// [`super::flatten_cubic_planned`] does, where its 16-bin plan has 2 to [`BATCH`] pieces;
+/// otherwise writes nothing and leaves the plan in `cum` ([`Outcome`]). For the magnitudes
+/// that [`super::flatten_cubic_body`] lets through (`[1e-100, 1e100]`).
+#[target_feature(enable = "avx2")]
+pub(super) fn flatten<V: Vector>(
+    pw: &Power<V>,
+    end: V,
+    tolerance: f64,
+    cum: &mut [f64; PLAN_SAMPLES + 1],
+    out: &mut Vec<V>,
+) -> Outcome {
+    debug_assert_eq!(V::DIM, 2);
+    let Some(plan) = Plan::new(pw) else {
+        return Outcome::Refused;
+    };
+    let scale = PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt()) * plan.root;
+    let pieces = (plan.total as f64 * scale).ceil();
+    if !(pieces >= 2.0 && pieces <= BATCH as f64) {
+        // The plan for the portable code: the sums, and the pieces as `plan` bounds them.
+        let (lo, hi) = (lanes8(plan.cum[0]), lanes8(plan.cum[1]));
+        for (c, &x) in cum.iter_mut().zip(lo.iter().chain(&hi)) {
+            *c = x as f64;
+        }
+        cum[BINS] = plan.total as f64;
+        let pieces = if pieces.is_finite() {
+            pieces.clamp(1.0, 65_536.0)
+        } else {
+            1.0
+        };
+        return Outcome::Planned(pieces as usize);
+    }
+    let pieces = pieces as usize;
+    let t = plan.cuts(pieces);
+    out.reserve(pieces);
+    let tb = |g: usize| {
+        let four: &[f32; 4] = t[4 * g..4 * g + 4].try_into().unwrap_or(&[1.0; 4]);
+        // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is unaligned.
+        _mm256_cvtps_pd(unsafe { _mm_loadu_ps(four.as_ptr()) })
+    };
+    Kernel::new(pw, end, tolerance).run(pw, tb, pieces, tolerance, out);
+    Outcome::Done
+}
+
+/// What [`flatten`] did.
+pub(super) enum Outcome {
+    /// The curve is flattened.
+    Done,
+    /// Only planned: `cum[..=16]` holds the 16-bin plan's sums, for this many pieces.
+    Planned(usize),
+    /// Nothing: the derivatives have no size, or one whose inverse overflows.
+    Refused,
+}
+
+/// The chords of a plane cubic, four at a time: its coefficients and the bound's constants
+/// in vectors, and the last node proven (in lane 3 of `rotate`d vectors), where the next
+/// group's first chord starts.
+struct Kernel {
+    cx: [__m256d; 4],
+    cy: [__m256d; 4],
+    s: [__m256d; 4],
+    end: [__m256d; 2],
+    room: __m256d,
+    prev: [__m256d; 3],
+}
+
+impl Kernel {
+    /// The kernel of `pw`, ending at `end`, at its start.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn new<V: Vector>(pw: &Power<V>, end: V, tolerance: f64) -> Kernel {
+        let splat = |v: V, k: usize| _mm256_set1_pd(v.coord(k));
+        let c = pw.c;
+        Kernel {
+            cx: core::array::from_fn(|i| splat(c[i], 0)),
+            cy: core::array::from_fn(|i| splat(c[i], 1)),
+            s: [
+                splat(pw.s[0], 0),
+                splat(pw.s[0], 1),
+                splat(pw.s[1], 0),
+                splat(pw.s[1], 1),
+            ],
+            end: [splat(end, 0), splat(end, 1)],
+            room: _mm256_set1_pd(tolerance * tolerance),
+            prev: [
+                rotate(_mm256_setzero_pd()),
+                rotate(splat(c[0], 0)),
+                rotate(splat(c[0], 1)),
+            ],
+        }
+    }
+
+    /// Proves and emits the chords to nodes `1..=nodes` from the start, whose parameters
+    /// `tb(g)` gives four at a time (group `g`: nodes `4g + 1` to `4g + 4`); node `nodes` is
+    /// the end point, exactly, and lanes past it are ignored. Each chord is proven by
+    /// [`super::chord_within`]'s bound, computed with the same operations in the same order
+    /// (so the same chords pass); a chord not proven is [`halve`]d.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn run<V: Vector>(
+        mut self,
+        pw: &Power<V>,
+        tb: impl Fn(usize) -> __m256d,
+        nodes: usize,
+        tolerance: f64,
+        out: &mut Vec<V>,
+    ) {
+        let sign = _mm256_set1_pd(-0.0);
+        let abs = |v: __m256d| _mm256_andnot_pd(sign, v);
+        let [s0x, s0y, s1x, s1y] = self.s;
+        let count = _mm256_set1_pd(nodes as f64);
+        let mut index = _mm256_setr_pd(1.0, 2.0, 3.0, 4.0);
+        let four = _mm256_set1_pd(4.0);
+        for g in 0..nodes.div_ceil(4) {
+            let tb = tb(g);
+            let at_end = _mm256_cmp_pd::<_CMP_EQ_OQ>(index, count);
+            let valid = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(index, count)) as u32;
+            index = _mm256_add_pd(index, four);
+            let horner = |c: &[__m256d; 4]| {
+                let inner = _mm256_add_pd(c[2], _mm256_mul_pd(c[3], tb));
+                let inner = _mm256_add_pd(c[1], _mm256_mul_pd(inner, tb));
+                _mm256_add_pd(c[0], _mm256_mul_pd(inner, tb))
+            };
+            let pbx = _mm256_blendv_pd(horner(&self.cx), self.end[0], at_end);
+            let pby = _mm256_blendv_pd(horner(&self.cy), self.end[1], at_end);
+            let [prev_t, prev_x, prev_y] = self.prev;
+            let ta = before(prev_t, tb);
+            let (pax, pay) = (before(prev_x, pbx), before(prev_y, pby));
+            self.prev = [rotate(tb), rotate(pbx), rotate(pby)];
+            let affine = |s0, s1, t| _mm256_add_pd(s0, _mm256_mul_pd(s1, t));
+            let (sax, say) = (affine(s0x, s1x, ta), affine(s0y, s1y, ta));
+            let (sbx, sby) = (affine(s0x, s1x, tb), affine(s0y, s1y, tb));
+            let (dx, dy) = (_mm256_sub_pd(pbx, pax), _mm256_sub_pd(pby, pay));
+            let dd = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+            let h = _mm256_sub_pd(tb, ta);
+            let h2 = _mm256_mul_pd(h, h);
+            let cross = |sx, sy| _mm256_sub_pd(_mm256_mul_pd(sx, dy), _mm256_mul_pd(sy, dx));
+            let (xa, xb) = (cross(sax, say), cross(sbx, sby));
+            let across = _mm256_mul_pd(
+                h2,
+                _mm256_add_pd(
+                    _mm256_mul_pd(abs(_mm256_add_pd(xa, xb)), _mm256_set1_pd(0.0625)),
+                    _mm256_mul_pd(
+                        _mm256_set1_pd(END_WEIGHT_SPREAD),
+                        abs(_mm256_sub_pd(xa, xb)),
+                    ),
+                ),
+            );
+            let dot = |sx, sy| abs(_mm256_add_pd(_mm256_mul_pd(sx, dx), _mm256_mul_pd(sy, dy)));
+            let (la, lb) = (dot(sax, say), dot(sbx, sby));
+            // `if la >= lb { la } else { lb }`, as in `chord_within`.
+            let along = _mm256_mul_pd(
+                h2,
+                _mm256_blendv_pd(lb, la, _mm256_cmp_pd::<_CMP_GE_OQ>(la, lb)),
+            );
+            let room = _mm256_mul_pd(self.room, dd);
+            let good = _mm256_and_pd(
+                _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_GE_OQ>(room, _mm256_set1_pd(f64::MIN_POSITIVE)),
+                    _mm256_cmp_pd::<_CMP_LE_OQ>(_mm256_mul_pd(across, across), room),
+                ),
+                _mm256_cmp_pd::<_CMP_LE_OQ>(along, _mm256_add_pd(dd, dd)),
+            );
+            let good = _mm256_movemask_pd(good) as u32;
+            let (xs, ys) = (lanes4(pbx), lanes4(pby));
+            let point = |l: usize| V::from_fn(|k| if k == 0 { xs[l] } else { ys[l] });
+            if good & valid == valid {
+                if valid == 0b1111 {
+                    out.extend_from_slice(&[point(0), point(1), point(2), point(3)]);
+                } else {
+                    for l in 0..valid.count_ones() as usize {
+                        out.push(point(l));
+                    }
+                }
+                continue;
+            }
+            // A chord not proven: the group chord by chord.
+            let (tas, tbs, xas, yas) = (lanes4(ta), lanes4(tb), lanes4(pax), lanes4(pay));
+            let node = |t: f64, p: V| Node {
+                t,
+                p,
+                s: pw.s[0] + pw.s[1] * t,
+            };
+            for l in 0..valid.count_ones() as usize {
+                if good >> l & 1 == 1 {
+                    out.push(point(l));
+                } else {
+                    let a = node(tas[l], V::from_fn(|k| if k == 0 { xas[l] } else { yas[l] }));
+                    halve(pw, a, node(tbs[l], point(l)), tolerance, out);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{BATCH, BINS, Kernel, Plan};
+    use crate::bezier::CubicBez;
+    use crate::measure::{Power, SAMPLES_MIDDLE, chord_within, densities, halve};
+    use crate::vector::DVec2;
+
+    /// xorshift64 in [0, 1).
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Random plane cubics of every shape the flattener meets: spread points, points close
+    /// together (cusps, loops), collinear points (straight, doubling back), at sizes from
+    /// 1e-6 to 1e6.
+    fn cubics(n: usize) -> Vec<Power<DVec2>> {
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        (0..n)
+            .map(|i| {
+                let size = 10f64.powi((i % 13) as i32 - 6);
+                let mut p = [DVec2::ZERO; 4];
+                for q in &mut p {
+                    *q = DVec2::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5) * size;
+                }
+                match i % 5 {
+                    // Near cusp: the inner points swapped over.
+                    1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
+                    // Straight, the handles uneven or backwards.
+                    2 => {
+                        let d = p[3] - p[0];
+                        p[1] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
+                        p[2] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
+                    }
+                    _ => {}
+                }
+                Power::new(&CubicBez::new(p[0], p[1], p[2], p[3]))
+            })
+            .collect()
+    }
+
+    fn has_avx2() -> bool {
+        let yes = std::arch::is_x86_feature_detected!("avx2");
+        if !yes {
+            eprintln!("no AVX2 here: the plane kernel is not used, and not tested");
+        }
+        yes
+    }
+
+    #[test]
+    fn plan_densities_are_the_portable_ones_bit_for_bit() {
+        if !has_avx2() {
+            return;
+        }
+        for pw in cubics(5000) {
+            // SAFETY: AVX2 is present (checked above).
+            let Some(plan) = (unsafe { Plan::new(&pw) }) else {
+                continue;
+            };
+            let (lo, hi) = (super::lanes8(plan.g[0]), super::lanes8(plan.g[1]));
+            let (portable, root) = densities(&pw, &SAMPLES_MIDDLE);
+            for (j, (&a, &b)) in lo.iter().chain(&hi).zip(&portable).enumerate() {
+                assert_eq!(a.to_bits(), b.to_bits(), "bin {j}: {a} against {b}");
+            }
+            assert_eq!(plan.root, root);
+        }
+    }
+
+    #[test]
+    fn cuts_are_the_piecewise_linear_inverse_of_the_sums() {
+        if !has_avx2() {
+            return;
+        }
+        let mut checked = 0;
+        for (i, pw) in cubics(5000).iter().enumerate() {
+            // SAFETY: AVX2 is present (checked above).
+            let Some(plan) = (unsafe { Plan::new(pw) }) else {
+                continue;
+            };
+            let g: Vec<f64> = (super::lanes8(plan.g[0]).iter())
+                .chain(&super::lanes8(plan.g[1]))
+                .map(|&x| x as f64)
+                .collect();
+            let total: f64 = g.iter().sum();
+            if !(total > 0.0 && total.is_finite()) {
+                continue;
+            }
+            let pieces = 2 + i % (BATCH - 1);
+            // SAFETY: AVX2 is present (checked above).
+            let t = unsafe { plan.cuts(pieces) };
+            for k in 1..pieces {
+                // The exact inverse, in double precision: the bin where the running sum
+                // passes k / pieces of the total, linearly within it.
+                let y = k as f64 * total / pieces as f64;
+                let (mut j, mut before) = (0, 0.0);
+                while j + 1 < BINS && before + g[j] <= y {
+                    before += g[j];
+                    j += 1;
+                }
+                let exact = (j as f64 + ((y - before) / g[j]).clamp(0.0, 1.0)) / BINS as f64;
+                let got = t[k - 1] as f64;
+                assert!(
+                    (got - exact).abs() <= 1e-5,
+                    "cubic {i}, cut {k} of {pieces}: {got} against {exact}"
+                );
+                assert!(
+                    k == 1 || t[k - 1] >= t[k - 2],
+                    "cubic {i}: cuts out of order"
+                );
+                checked += 1;
+            }
+            assert!(
+                t[pieces - 1..].iter().all(|&x| x == 1.0),
+                "cubic {i}: {t:?}"
+            );
+        }
+        assert!(checked > 50_000, "{checked} cuts checked");
+    }
+
+    #[test]
+    fn kernel_emits_the_chords_that_chord_within_proves() {
+        if !has_avx2() {
+            return;
+        }
+        let mut s = 7u64;
+        let (mut chords, mut failed) = (0, 0);
+        for (i, pw) in cubics(4000).iter().enumerate() {
+            let end = pw.c.iter().fold(DVec2::ZERO, |a, &c| a + c) + DVec2::new(1e-9, 0.0);
+            let nodes = 1 + i % BATCH;
+            // Nodes at random parameters, in order, the last at 1.
+            let mut t: Vec<f32> = (1..nodes).map(|_| rng(&mut s) as f32).collect();
+            t.sort_by(f32::total_cmp);
+            t.resize(BATCH + 8, 1.0);
+            let tolerance = 10f64.powi((i % 9) as i32 - 8) * pw.c[1].length().max(1e-300);
+            let mut got = Vec::new();
+            let tb = |g: usize| {
+                let four: [f64; 4] = core::array::from_fn(|l| t[4 * g + l] as f64);
+                // SAFETY: AVX2 is present (checked above); `four` is 4 readable f64.
+                unsafe { core::arch::x86_64::_mm256_loadu_pd(four.as_ptr()) }
+            };
+            // SAFETY: AVX2 is present (checked above).
+            unsafe { Kernel::new(pw, end, tolerance).run(pw, tb, nodes, tolerance, &mut got) };
+            // The same nodes, chord by chord, through the portable bound.
+            let mut want = Vec::new();
+            let mut a = pw.node(0.0);
+            for k in 1..=nodes {
+                let mut b = pw.node(t[k - 1] as f64);
+                if k == nodes {
+                    b.p = end;
+                }
+                chords += 1;
+                if chord_within(&a, &b, tolerance) {
+                    want.push(b.p);
+                } else {
+                    failed += 1;
+                    halve(pw, a, b, tolerance, &mut want);
+                }
+                a = b;
+            }
+            assert_eq!(
+                got.len(),
+                want.len(),
+                "cubic {i}, {nodes} nodes at tol {tolerance}"
+            );
+            for (g, w) in got.iter().zip(&want) {
+                assert_eq!(
+                    (g.x.to_bits(), g.y.to_bits()),
+                    (w.x.to_bits(), w.y.to_bits())
+                );
+            }
+        }
+        // Both ways of the kernel are taken: chords proven and chords halved.
+        assert!(
+            failed > 1000 && chords - failed > 10_000,
+            "{failed} of {chords} failed"
+        );
+    }
+}
