@@ -8,7 +8,7 @@ use crate::curve::{
     ParamCurveNearest,
 };
 use crate::path::{Arc, Segment, Subpath};
-use crate::vector::{DVec3, Homogeneous, Vector};
+use crate::vector::{DVec2, DVec3, Homogeneous, Vector};
 
 #[cfg(target_arch = "x86_64")]
 mod plane;
@@ -1309,6 +1309,36 @@ fn elevated<V: Vector>(a: V, b: V, c: V) -> [V; 4] {
     [a, a.lerp_to(b, 2.0 / 3.0), c.lerp_to(b, 2.0 / 3.0), c]
 }
 
+/// [`flatten_cubic_planned`], where a cubic of more than two coordinates lies in a plane
+/// of its first two (all its control points share the others, as the 3D points of a 2D
+/// drawing do) through the plane cubic of those two: the same chords as the plane curve's,
+/// the other coordinates the start's. The distances are the plane curve's, and its
+/// flattener is the faster one (its proof four chords per instruction, the 3D one chord by
+/// chord).
+fn flatten_cubic_or_plane<V: Vector>(p: [V; 4], tolerance: f64, out: &mut Vec<V>) {
+    let flat =
+        V::DIM > 2 && (2..V::DIM).all(|k| p[1..].iter().all(|q| q.coord(k) == p[0].coord(k)));
+    if !flat {
+        return flatten_cubic_planned(&CubicBez::new(p[0], p[1], p[2], p[3]), tolerance, out);
+    }
+    thread_local! {
+        /// The plane curve's vertices, kept from call to call.
+        static PLANE: core::cell::RefCell<Vec<DVec2>> = const { core::cell::RefCell::new(Vec::new()) };
+    }
+    let q = p.map(|v| DVec2::new(v.coord(0), v.coord(1)));
+    PLANE.with_borrow_mut(|plane| {
+        plane.clear();
+        flatten_cubic_planned(&CubicBez::new(q[0], q[1], q[2], q[3]), tolerance, plane);
+        out.extend(plane.iter().map(|w| {
+            V::from_fn(|k| match k {
+                0 => w.x,
+                1 => w.y,
+                _ => p[0].coord(k),
+            })
+        }));
+    });
+}
+
 /// Appends to `out` the vertices of a polyline that stays within `tolerance` of the Bezier
 /// curve with control points `points` (the first vertex, `points[0]`, is not appended).
 ///
@@ -1339,11 +1369,8 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
     }
     match *points {
         [_, b] => return out.push(b),
-        [a, b, c] => {
-            let [a, b, c, d] = elevated(a, b, c);
-            return flatten_cubic_planned(&CubicBez::new(a, b, c, d), tolerance, out);
-        }
-        [a, b, c, d] => return flatten_cubic_planned(&CubicBez::new(a, b, c, d), tolerance, out),
+        [a, b, c] => return flatten_cubic_or_plane(elevated(a, b, c), tolerance, out),
+        [a, b, c, d] => return flatten_cubic_or_plane([a, b, c, d], tolerance, out),
         _ => {}
     }
     let Ok(curve) = Bezier::from_slice(points) else {
@@ -2243,5 +2270,31 @@ mod tests {
         assert!(worst_len <= 8.0 * f64::EPSILON, "length off by {worst_len}");
         assert!(worst_angle <= 1e-13, "angle drifted by {worst_angle}");
         println!("length within {worst_len:e} of 1, angle within {worst_angle:e}");
+    }
+
+    #[test]
+    fn a_cubic_in_a_plane_of_3d_flattens_as_the_plane_cubic() {
+        let mut s = 11u64;
+        let (mut two, mut three) = (Vec::new(), Vec::new());
+        for i in 0..3000 {
+            let p: [crate::vector::DVec2; 4] = core::array::from_fn(|_| {
+                crate::vector::DVec2::new(rng(&mut s) * 100.0, rng(&mut s) * 100.0)
+            });
+            let z = rng(&mut s) * 20.0 - 10.0;
+            let tolerance = [0.1, 0.01, 0.3][i % 3];
+            two.clear();
+            three.clear();
+            super::flatten_bezier(&p, tolerance, &mut two);
+            let p3 = p.map(|q| q.extend(z));
+            super::flatten_bezier(&p3, tolerance, &mut three);
+            assert_eq!(two.len(), three.len(), "cubic {i}");
+            for (a, b) in two.iter().zip(&three) {
+                assert_eq!(
+                    (a.x.to_bits(), a.y.to_bits()),
+                    (b.x.to_bits(), b.y.to_bits())
+                );
+                assert_eq!(b.z, z);
+            }
+        }
     }
 }

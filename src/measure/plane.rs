@@ -223,7 +223,8 @@ pub(super) fn flatten<V: Vector>(
     }
     let pieces = pieces as usize;
     let t = plan.cuts(pieces);
-    out.reserve(pieces);
+    // Room for the whole last group of four.
+    out.reserve(pieces + 3);
     let tb = |g: usize| {
         let four: &[f32; 4] = t[4 * g..4 * g + 4].try_into().unwrap_or(&[1.0; 4]);
         // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is unaligned.
@@ -356,12 +357,11 @@ impl Kernel {
             let (xs, ys) = (lanes4(pbx), lanes4(pby));
             let point = |l: usize| V::from_fn(|k| if k == 0 { xs[l] } else { ys[l] });
             if good & valid == valid {
-                if valid == 0b1111 {
-                    out.extend_from_slice(&[point(0), point(1), point(2), point(3)]);
-                } else {
-                    for l in 0..valid.count_ones() as usize {
-                        out.push(point(l));
-                    }
+                // All four points, a copy of fixed size; the ones past the end (only in the
+                // last group) are cut off again.
+                out.extend_from_slice(&[point(0), point(1), point(2), point(3)]);
+                if valid != 0b1111 {
+                    out.truncate(out.len() + valid.count_ones() as usize - 4);
                 }
                 continue;
             }
