@@ -1201,9 +1201,41 @@ impl<const R: usize> Batch<R> {
                 *ok = (good as u64).wrapping_neg();
             }
         } else {
+            // chord_within in 3 or 4 coordinates, a coordinate per array, in its order of
+            // operations: the sizes of `S` across `D` by `sqrt(|S|^2 |D|^2 - (S . D)^2)`.
+            let d = V::DIM.min(R);
+            let (s0, s1) = (pw.s[0], pw.s[1]);
+            let tol2 = tolerance * tolerance;
             for (i, ok) in ok[..n].iter_mut().enumerate() {
-                *ok = (chord_within(&self.node(pw, i), &self.node(pw, i + 1), tolerance) as u64)
-                    .wrapping_neg();
+                let (ta, tb) = (self.t[i], self.t[i + 1]);
+                let mut sa = [0.0; 4];
+                let mut sb = [0.0; 4];
+                let mut dv = [0.0; 4];
+                for k in 0..d {
+                    sa[k] = s0.coord(k) + s1.coord(k) * ta;
+                    sb[k] = s0.coord(k) + s1.coord(k) * tb;
+                    dv[k] = self.p[k][i + 1] - self.p[k][i];
+                }
+                let dot = |u: &[f64; 4], v: &[f64; 4]| {
+                    let mut x = u[0] * v[0];
+                    for k in 1..d {
+                        x += u[k] * v[k];
+                    }
+                    x
+                };
+                let dd = dot(&dv, &dv);
+                let h2 = (tb - ta) * (tb - ta);
+                let size = |v: &[f64; 4]| {
+                    let s = dot(v, &dv);
+                    (dot(v, v) * dd - s * s).max(0.0).sqrt()
+                };
+                let (xa, xb) = (size(&sa), size(&sb));
+                let across = h2 * ((xa + xb) * 0.0625 + END_WEIGHT_SPREAD * (xa - xb).abs());
+                let along = h2 * dot(&sa, &dv).abs().max(dot(&sb, &dv).abs());
+                let room = tol2 * dd;
+                let good =
+                    (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= 2.0 * dd);
+                *ok = (good as u64).wrapping_neg();
             }
         }
         if ok[..n].iter().fold(u64::MAX, |a, &x| a & x) != 0 {
@@ -2296,5 +2328,52 @@ mod tests {
                 assert_eq!(b.z, z);
             }
         }
+    }
+
+    #[test]
+    fn batched_3d_proofs_emit_what_chord_within_proves() {
+        use super::{Batch, Power, chord_within, halve};
+        use crate::bezier::CubicBez;
+        use crate::vector::DVec3;
+        let mut s = 5u64;
+        let (mut chords, mut failed) = (0, 0);
+        for i in 0..3000 {
+            let size = 10f64.powi((i % 7) as i32 - 3);
+            let p: [DVec3; 4] =
+                core::array::from_fn(|_| DVec3::new(rng(&mut s), rng(&mut s), rng(&mut s)) * size);
+            let pw = Power::new(&CubicBez::new(p[0], p[1], p[2], p[3]));
+            let tolerance = size * 10f64.powi(-((i % 5) as i32) - 1);
+            let n = 1 + i % BATCH;
+            let mut t: Vec<f64> = (1..n).map(|_| rng(&mut s)).collect();
+            t.sort_by(f64::total_cmp);
+            t.push(1.0);
+            let mut batch = Batch::<4>::new(p[0]);
+            batch.t[1..=n].copy_from_slice(&t);
+            batch.len = n;
+            let mut got = Vec::new();
+            batch.flush(&pw, tolerance, Some(p[3]), &mut got);
+            let mut want = Vec::new();
+            let mut a = pw.node(0.0);
+            a.p = p[0];
+            for (k, &tb) in t.iter().enumerate() {
+                let mut b = pw.node(tb);
+                if k + 1 == n {
+                    b.p = p[3];
+                }
+                chords += 1;
+                if chord_within(&a, &b, tolerance) {
+                    want.push(b.p);
+                } else {
+                    failed += 1;
+                    halve(&pw, a, b, tolerance, &mut want);
+                }
+                a = b;
+            }
+            assert_eq!(got, want, "cubic {i}, {n} nodes");
+        }
+        assert!(
+            failed > 1000 && chords - failed > 10_000,
+            "{failed} of {chords} failed"
+        );
     }
 }
