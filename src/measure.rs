@@ -639,7 +639,13 @@ fn plan<V: Vector, const EDGES: bool>(pw: &Power<V>, cum: &mut [f64], tolerance:
         }
         base += w[3];
     }
-    let pieces = (cum[n] * scale).ceil();
+    piece_count((cum[n] * scale).ceil())
+}
+
+/// A plan's piece count from the whole number `pieces`: 1 to 65,536, and 1 where it is not
+/// finite.
+#[inline(always)]
+fn piece_count(pieces: f64) -> usize {
     let pieces = if pieces.is_finite() {
         pieces.clamp(1.0, 65_536.0)
     } else {
@@ -2202,7 +2208,7 @@ mod tests {
     use super::{BATCH, Cuts, SLACK, small_sin_cos, turn};
 
     /// xorshift64 in [0, 1).
-    fn rng(state: &mut u64) -> f64 {
+    pub(super) fn rng(state: &mut u64) -> f64 {
         *state ^= *state << 13;
         *state ^= *state >> 7;
         *state ^= *state << 17;

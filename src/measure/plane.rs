@@ -10,11 +10,10 @@
 //! - The proof: [`super::chord_within`]'s bound, the same operations in the same order, four
 //!   chords per instruction; a chord it does not prove is [`halve`]d as in the portable code.
 //!
-//! The tests below compare each part with the portable one. Callgrind, on the flatten
-//! bench's 1000 cubics at tolerance 0.1: 1299 instructions per cubic, against 1697 for the
-//! portable code compiled for AVX2.
+//! The tests below compare each part with the portable one. Its instructions per cubic,
+//! beside lyon's, are in BENCHMARKS.md ("Flattening: where the instructions go").
 
-use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve};
+use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
 use crate::vector::Vector;
 use core::arch::x86_64::*;
 
@@ -208,18 +207,13 @@ pub(super) fn flatten<V: Vector>(
     let scale = PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt()) * plan.root;
     let pieces = (plan.total as f64 * scale).ceil();
     if !(pieces >= 2.0 && pieces <= BATCH as f64) {
-        // The plan for the portable code: the sums, and the pieces as `plan` bounds them.
+        // The plan for the portable code: the sums, and the pieces as `plan` counts them.
         let (lo, hi) = (lanes8(plan.cum[0]), lanes8(plan.cum[1]));
         for (c, &x) in cum.iter_mut().zip(lo.iter().chain(&hi)) {
             *c = x as f64;
         }
         cum[BINS] = plan.total as f64;
-        let pieces = if pieces.is_finite() {
-            pieces.clamp(1.0, 65_536.0)
-        } else {
-            1.0
-        };
-        return Outcome::Planned(pieces as usize);
+        return Outcome::Planned(piece_count(pieces));
     }
     let pieces = pieces as usize;
     let t = plan.cuts(pieces);
@@ -388,16 +382,9 @@ impl Kernel {
 mod tests {
     use super::{BATCH, BINS, Kernel, Plan};
     use crate::bezier::CubicBez;
+    use crate::measure::tests::rng;
     use crate::measure::{Power, SAMPLES_MIDDLE, chord_within, densities, halve};
     use crate::vector::DVec2;
-
-    /// xorshift64 in [0, 1).
-    fn rng(state: &mut u64) -> f64 {
-        *state ^= *state << 13;
-        *state ^= *state >> 7;
-        *state ^= *state << 17;
-        (*state >> 11) as f64 / (1u64 << 53) as f64
-    }
 
     /// Random plane cubics of every shape the flattener meets: spread points, points close
     /// together (cusps, loops), collinear points (straight, doubling back), at sizes from
