@@ -125,7 +125,15 @@ fn flatten(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("flatten 1000 cubics tol {tol}"));
         g.throughput(Throughput::Elements(segs.len() as u64));
         let mut out: Vec<DVec2> = Vec::with_capacity(1 << 20);
+        // The batched call, as a drawing's cubics are flattened, and the call per cubic.
         g.bench_function("batten", |x| {
+            x.iter(|| {
+                out.clear();
+                batten::measure::flatten_cubics(&segs, tol, &mut out, None);
+                out.len()
+            })
+        });
+        g.bench_function("batten per cubic", |x| {
             x.iter(|| {
                 out.clear();
                 for s in &segs {
@@ -179,9 +187,7 @@ fn flatten_mix(c: &mut Criterion) {
             x.iter(|| {
                 out.clear();
                 out3.clear();
-                for s in segs {
-                    batten::measure::flatten_bezier(s, tol, &mut out);
-                }
+                batten::measure::flatten_cubics(segs, tol, &mut out, None);
                 for a in barcs {
                     batten::measure::flatten(a, tol, &mut out3);
                 }

@@ -27,7 +27,7 @@ if command -v valgrind >/dev/null && command -v callgrind_annotate >/dev/null; t
     cargo build -q --release --example profile_kernels
     for tol in 0.1 0.001; do
         segs=$(target/release/examples/profile_kernels flatten "$tol")
-        valgrind --tool=callgrind --toggle-collect='*flatten_bezier*' \
+        valgrind --tool=callgrind --toggle-collect='*flatten_all*' \
             --callgrind-out-file="target/callgrind.flatten.$tol" \
             target/release/examples/profile_kernels flatten "$tol" >/dev/null 2>&1
         profile+="tol $tol segments $segs"$'\n'
@@ -138,8 +138,8 @@ for line in counts.strip().splitlines():
 out.append("")
 if profile.strip():
     out.append("## Flattening: where the instructions go\n")
-    out.append("`valgrind --tool=callgrind --toggle-collect='*flatten_bezier*'` on `cargo run --release")
-    out.append("--example profile_kernels flatten TOL` (the flatten benches' 1000 cubics, 20 times):")
+    out.append("`valgrind --tool=callgrind --toggle-collect='*flatten_all*'` on `cargo run --release")
+    out.append("--example profile_kernels flatten TOL` (1000 cubics through `flatten_cubics`, 20 times):")
     out.append("instructions per emitted segment, in all and in each of the costliest functions (the")
     out.append("plan, the batches and the vector copy are inlined into the first). Instructions, not")
     out.append("time: they do not show how many of them run at once.\n")

@@ -1,9 +1,10 @@
 //! Fixed workloads for instruction-count profiles (`valgrind --tool=callgrind`), one per
 //! argument: split-batten, split-lyon, split-kurbo (1e6 cubic splits), svg-batten,
-//! svg-svgtypes (1 MB of path data), flatten (1000 cubics of [0, 100]^2, 20 times, tolerance
-//! 0.001, or the one given after it), flatten-lyon (the same with lyon_geom's
-//! `for_each_flattened`), flatten-mix (the arcs and conics of the flatten mix bench, 5 times, tolerance 0.001 or the
-//! one given after it). Counts are repeatable where timings are not.
+//! svg-svgtypes (1 MB of path data), flatten (1000 cubics of [0, 100]^2 through
+//! `flatten_cubics`, in `flatten_all`, 20 times, tolerance 0.001, or the one given after
+//! it), flatten-lyon (the same with lyon_geom's `for_each_flattened`), flatten-mix (the arcs
+//! and conics of the flatten mix bench, 5 times, tolerance 0.001 or the one given after
+//! it). Counts are repeatable where timings are not.
 
 use batten::{CubicBez, DVec2};
 use std::hint::black_box;
@@ -79,9 +80,7 @@ fn main() {
             let mut out = Vec::with_capacity(1 << 20);
             for _ in 0..20 {
                 out.clear();
-                for c in &big {
-                    batten::measure::flatten_bezier(c, tolerance, &mut out);
-                }
+                flatten_all(&big, tolerance, &mut out);
                 acc += out.len() as f64;
             }
         }
@@ -131,4 +130,11 @@ fn flatten_mix(mix: &inputs::Mix, tolerance: f64) -> usize {
         batten::measure::flatten(q, tolerance, &mut out);
     }
     out.len() + out3.len()
+}
+
+/// The batten side of the flatten workload, a function of its own so that callgrind can
+/// count it (`--toggle-collect='*flatten_all*'`) whatever is inlined into it.
+#[inline(never)]
+fn flatten_all(cubics: &[[DVec2; 4]], tolerance: f64, out: &mut Vec<DVec2>) {
+    batten::measure::flatten_cubics(cubics, tolerance, out, None);
 }

@@ -1438,6 +1438,53 @@ pub fn flatten_bezier<V: Vector>(points: &[V], tolerance: f64, out: &mut Vec<V>)
     }
 }
 
+/// Flattens many cubics into one buffer: appends to `out` the vertices of each cubic of
+/// `cubics` (control points in order) as [`flatten_bezier`] does, bit for bit and with its
+/// guarantee, one cubic after the other, each without its start. For a chain of cubics,
+/// each starting where the one before ends (a path), that is the path's polyline after its
+/// first point. Where `ends` is given, `out.len()` is pushed to it after each cubic, so
+/// that cubic `i`'s vertices are `out[ends[i - 1]..ends[i]]` (from the length before the
+/// call for the first).
+///
+/// Faster than [`flatten_bezier`] cubic by cubic for plane points on x86-64 processors with
+/// AVX2: the checks and the plan of eight cubics are computed at once, a cubic per vector
+/// lane (see BENCHMARKS.md for the rows that time both).
+///
+/// ```
+/// use batten::DVec2;
+/// use batten::measure::flatten_cubics;
+/// let s = [DVec2::new(0.0, 0.0), DVec2::new(0.0, 10.0), DVec2::new(10.0, 10.0), DVec2::new(10.0, 0.0)];
+/// let t = [s[3], DVec2::new(10.0, -10.0), DVec2::new(20.0, -10.0), DVec2::new(20.0, 0.0)];
+/// let (mut out, mut ends) = (vec![s[0]], Vec::new());
+/// flatten_cubics(&[s, t], 0.01, &mut out, Some(&mut ends));
+/// assert_eq!(ends.len(), 2);
+/// assert_eq!(out[ends[0] - 1], s[3]);
+/// assert_eq!(*out.last().unwrap(), t[3]);
+/// ```
+pub fn flatten_cubics<V: Vector>(
+    cubics: &[[V; 4]],
+    tolerance: f64,
+    out: &mut Vec<V>,
+    mut ends: Option<&mut Vec<usize>>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if V::DIM == 2 && tolerance >= 1e-200 && std::arch::is_x86_feature_detected!("avx2") {
+        for block in cubics.chunks(8) {
+            // SAFETY: the processor has AVX2 (detected just above), the only feature that
+            // `plane::flatten_block` is compiled for; the block holds 1 to 8 plane cubics
+            // and the tolerance is at least 1e-200, as it requires.
+            unsafe { plane::flatten_block(block, tolerance, out, &mut ends) };
+        }
+        return;
+    }
+    for c in cubics {
+        flatten_bezier(c, tolerance, out);
+        if let Some(e) = ends.as_deref_mut() {
+            e.push(out.len());
+        }
+    }
+}
+
 /// Appends the vertices of a polyline within `tolerance` of curve `c` (not its start):
 /// [`ParamCurveFlatten::flatten`]. Bezier curves use [`flatten_bezier`]; rational curves
 /// are halved until their control polygons are flat (the convex hull bound holds for

@@ -10,10 +10,16 @@
 //! - The proof: [`super::chord_within`]'s bound, the same operations in the same order, four
 //!   chords per instruction; a chord it does not prove is [`halve`]d as in the portable code.
 //!
+//! - Blocks ([`flatten_block`], for [`super::flatten_cubics`]): the checks and the plan of
+//!   eight cubics at once, a cubic per lane, with the one-cubic code's operations in its
+//!   order (so each cubic's vertices are [`super::flatten_bezier`]'s, bit for bit), then the
+//!   cuts and the proof cubic by cubic.
+//!
 //! The tests below compare each part with the portable one. Its instructions per cubic,
 //! beside lyon's, are in BENCHMARKS.md ("Flattening: where the instructions go").
 
 use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
+use crate::bezier::CubicBez;
 use crate::vector::Vector;
 use core::arch::x86_64::*;
 
@@ -85,6 +91,30 @@ fn lookup(lo: __m256, hi: __m256, idx: __m256i) -> __m256 {
     _mm256_blendv_ps(a, b, _mm256_castsi256_ps(_mm256_slli_epi32::<28>(idx)))
 }
 
+/// The chord density of [`super::densities`] at `t`, in each lane: `a` holds the lanes'
+/// derivative coefficients `[a0x, a0y, a1x, a1y, a2x, a2y]` (`P' = a0 + a1 t + a2 t^2`,
+/// `P'' = a1 + 2 a2 t`, divided by their largest coefficient), with its operations in its
+/// order, so the same numbers whether the lanes are one cubic's samples or eight cubics'.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn density(a: &[__m256; 6], t: __m256) -> __m256 {
+    let [a0x, a0y, a1x, a1y, a2x, a2y] = *a;
+    let two = _mm256_set1_ps(2.0);
+    let d1 = |a0, a1, a2| {
+        _mm256_add_ps(
+            a0,
+            _mm256_mul_ps(_mm256_add_ps(a1, _mm256_mul_ps(a2, t)), t),
+        )
+    };
+    let d2 = |a1, a2| _mm256_add_ps(a1, _mm256_mul_ps(_mm256_mul_ps(two, a2), t));
+    let (d1x, d1y) = (d1(a0x, a1x, a2x), d1(a0y, a1y, a2y));
+    let (d2x, d2y) = (d2(a1x, a2x), d2(a1y, a2y));
+    let s2 = _mm256_add_ps(_mm256_mul_ps(d1x, d1x), _mm256_mul_ps(d1y, d1y));
+    let x = _mm256_sub_ps(_mm256_mul_ps(d1x, d2y), _mm256_mul_ps(d1y, d2x));
+    let s2 = _mm256_max_ps(s2, _mm256_set1_ps(f32::MIN_POSITIVE));
+    _mm256_sqrt_ps(_mm256_sqrt_ps(_mm256_div_ps(_mm256_mul_ps(x, x), s2)))
+}
+
 /// The 16-bin plan of a plane cubic in vectors: the densities of the bins (`g`, bins 0-7
 /// and 8-15), the sums before each bin (`cum`), and their total.
 struct Plan {
@@ -112,24 +142,8 @@ impl Plan {
             return None;
         }
         let f = |v: V, k: usize| _mm256_set1_ps((v.coord(k) * inv) as f32);
-        let (a0x, a0y, a1x, a1y) = (f(c1, 0), f(c1, 1), f(b, 0), f(b, 1));
-        let (a2x, a2y) = (f(c, 0), f(c, 1));
-        let two = _mm256_set1_ps(2.0);
-        let density = |t: __m256| {
-            let d1 = |a0, a1, a2| {
-                _mm256_add_ps(
-                    a0,
-                    _mm256_mul_ps(_mm256_add_ps(a1, _mm256_mul_ps(a2, t)), t),
-                )
-            };
-            let d2 = |a1, a2| _mm256_add_ps(a1, _mm256_mul_ps(_mm256_mul_ps(two, a2), t));
-            let (d1x, d1y) = (d1(a0x, a1x, a2x), d1(a0y, a1y, a2y));
-            let (d2x, d2y) = (d2(a1x, a2x), d2(a1y, a2y));
-            let s2 = _mm256_add_ps(_mm256_mul_ps(d1x, d1x), _mm256_mul_ps(d1y, d1y));
-            let x = _mm256_sub_ps(_mm256_mul_ps(d1x, d2y), _mm256_mul_ps(d1y, d2x));
-            let s2 = _mm256_max_ps(s2, _mm256_set1_ps(f32::MIN_POSITIVE));
-            _mm256_sqrt_ps(_mm256_sqrt_ps(_mm256_div_ps(_mm256_mul_ps(x, x), s2)))
-        };
+        let a = [f(c1, 0), f(c1, 1), f(b, 0), f(b, 1), f(c, 0), f(c, 1)];
+        let density = |t: __m256| density(&a, t);
         let samples = &super::SAMPLES_MIDDLE;
         let half = |i: usize| core::array::from_fn(|l| samples[8 * i + l]);
         let g = [density(load8(&half(0))), density(load8(&half(1)))];
@@ -149,6 +163,39 @@ impl Plan {
             total: lanes8(incl_hi)[7],
             root: m.sqrt(),
         })
+    }
+
+    /// The plan's number of pieces at `tolerance` (a whole number, not clamped):
+    /// [`PLAN_FACTOR`] times the densities' integral over `sqrt(8 tol)`, as
+    /// [`super::plan`] counts them.
+    #[inline(always)]
+    fn pieces(&self, tolerance: f64) -> f64 {
+        let scale = PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt()) * self.root;
+        (self.total as f64 * scale).ceil()
+    }
+
+    /// Places the cuts of `pieces` pieces (2 to [`BATCH`]) and proves the chords of the
+    /// cubic `pw` between them, ending exactly at `end`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn finish<V: Vector>(
+        &self,
+        pieces: usize,
+        pw: &Power<V>,
+        end: V,
+        tolerance: f64,
+        out: &mut Vec<V>,
+    ) {
+        let t = self.cuts(pieces);
+        // Room for the whole last group of four.
+        out.reserve(pieces + 3);
+        let tb = |g: usize| {
+            let four: &[f32; 4] = t[4 * g..4 * g + 4].try_into().unwrap_or(&[1.0; 4]);
+            // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is
+            // unaligned.
+            _mm256_cvtps_pd(unsafe { _mm_loadu_ps(four.as_ptr()) })
+        };
+        Kernel::new(pw, end, tolerance).run(pw, tb, pieces, tolerance, out);
     }
 
     /// The parameters of nodes 1 to `pieces` (`pieces <= BATCH`): node `k < pieces` where
@@ -204,8 +251,7 @@ pub(super) fn flatten<V: Vector>(
     let Some(plan) = Plan::new(pw) else {
         return Outcome::Refused;
     };
-    let scale = PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt()) * plan.root;
-    let pieces = (plan.total as f64 * scale).ceil();
+    let pieces = plan.pieces(tolerance);
     if !(pieces >= 2.0 && pieces <= BATCH as f64) {
         // The plan for the portable code: the sums, and the pieces as `plan` counts them.
         let (lo, hi) = (lanes8(plan.cum[0]), lanes8(plan.cum[1]));
@@ -215,17 +261,260 @@ pub(super) fn flatten<V: Vector>(
         cum[BINS] = plan.total as f64;
         return Outcome::Planned(piece_count(pieces));
     }
-    let pieces = pieces as usize;
-    let t = plan.cuts(pieces);
-    // Room for the whole last group of four.
-    out.reserve(pieces + 3);
-    let tb = |g: usize| {
-        let four: &[f32; 4] = t[4 * g..4 * g + 4].try_into().unwrap_or(&[1.0; 4]);
-        // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is unaligned.
-        _mm256_cvtps_pd(unsafe { _mm_loadu_ps(four.as_ptr()) })
-    };
-    Kernel::new(pw, end, tolerance).run(pw, tb, pieces, tolerance, out);
+    plan.finish(pieces as usize, pw, end, tolerance, out);
     Outcome::Done
+}
+
+/// Flattens up to eight plane cubics (`V::DIM == 2`) into `out`, one after the other, each
+/// as [`super::flatten_bezier`] flattens it, bit for bit; after each, `out.len()` goes to
+/// `ends` where that is given. For a tolerance of at least `1e-200`.
+///
+/// The checks of [`super::flatten_bezier`] and [`super::flatten_cubic_planned`] (finite
+/// points, their magnitude, the bound on the count), the power form and the 16-bin plan are
+/// computed for the eight cubics at once, a cubic per lane, with the operations of the
+/// one-cubic code in its order ([`density`], and [`scan8`]'s order of additions); the cuts
+/// and the proof are then [`Plan::finish`]'s, cubic by cubic. A cubic that the plane path
+/// does not take (2 to [`BATCH`] planned pieces) goes to [`super::flatten_bezier`].
+#[target_feature(enable = "avx2")]
+pub(super) fn flatten_block<V: Vector>(
+    cubics: &[[V; 4]],
+    tolerance: f64,
+    out: &mut Vec<V>,
+    ends: &mut Option<&mut Vec<usize>>,
+) {
+    debug_assert!(V::DIM == 2 && (1..=8).contains(&cubics.len()) && tolerance >= 1e-200);
+    let n = cubics.len();
+    // Lane `l` holds cubic `l` (`x0 y0 x1 y1 x2 y2 x3 y3`); past the block's end, its last
+    // cubic again.
+    let mut xy = [[0.0; 8]; 8];
+    for (l, row) in xy.iter_mut().enumerate() {
+        let c = &cubics[l.min(n - 1)];
+        *row = core::array::from_fn(|i| c[i / 2].coord(i % 2));
+    }
+    let halves = [half(&xy[..4], tolerance), half(&xy[4..], tolerance)];
+    let finite = halves[0].finite | halves[1].finite << 4;
+    let ok = halves[0].ok | halves[1].ok << 4;
+    // Cubics that the plane path does not take: as flatten_bezier flattens them, through
+    // `flatten_cubic_planned` where it checks nothing more.
+    let other = |c: usize, cubic: &[V; 4], out: &mut Vec<V>| {
+        if finite >> c & 1 == 1 {
+            let [p0, p1, p2, p3] = *cubic;
+            super::flatten_cubic_planned(&CubicBez::new(p0, p1, p2, p3), tolerance, out);
+        } else {
+            super::flatten_bezier(cubic, tolerance, out);
+        }
+    };
+    if ok == 0 {
+        // None planned here (too many pieces for the coarse plan, at small tolerances).
+        for (c, cubic) in cubics.iter().enumerate() {
+            other(c, cubic, out);
+            if let Some(e) = ends.as_deref_mut() {
+                e.push(out.len());
+            }
+        }
+        return;
+    }
+    let join = |i: usize| _mm256_set_m128(halves[1].a[i], halves[0].a[i]);
+    let a: [__m256; 6] = core::array::from_fn(join);
+    // The densities of the 16 bins, a cubic per lane, and their running sums in the order
+    // of `Plan::new`'s: `scan8` over bins 0-7, then over bins 8-15 plus bin 7's sum.
+    let g: [__m256; 16] =
+        core::array::from_fn(|j| density(&a, _mm256_set1_ps(super::SAMPLES_MIDDLE[j])));
+    let zero = _mm256_setzero_ps();
+    let scan = |g: &[__m256]| -> [__m256; 8] {
+        let x: [__m256; 8] =
+            core::array::from_fn(|i| _mm256_add_ps(g[i], if i % 4 == 0 { zero } else { g[i - 1] }));
+        let y: [__m256; 8] =
+            core::array::from_fn(|i| _mm256_add_ps(x[i], if i % 4 < 2 { zero } else { x[i - 2] }));
+        core::array::from_fn(|i| _mm256_add_ps(y[i], if i < 4 { zero } else { y[3] }))
+    };
+    let lo = scan(&g[..8]);
+    let hi = scan(&g[8..]).map(|v| _mm256_add_ps(v, lo[7]));
+    // The sums before each bin: 0, then the sums up to the bin before.
+    let before_lo: [__m256; 8] = core::array::from_fn(|j| if j == 0 { zero } else { lo[j - 1] });
+    let before_hi: [__m256; 8] = core::array::from_fn(|j| if j == 0 { lo[7] } else { hi[j - 1] });
+    let total = hi[7];
+    // The pieces as `Plan::pieces` counts them, and which cubics the plane path takes.
+    let totals = lanes8(total);
+    let mut take = 0u32;
+    let mut pieces = [0.0; 8];
+    for (h, half) in halves.iter().enumerate() {
+        let scale = PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt());
+        let four: &[f32; 4] = totals[4 * h..4 * h + 4].try_into().unwrap_or(&[0.0; 4]);
+        // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is unaligned.
+        let t = unsafe { _mm_loadu_ps(four.as_ptr()) };
+        let p = _mm256_round_pd::<{ _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC }>(_mm256_mul_pd(
+            _mm256_cvtps_pd(t),
+            _mm256_mul_pd(_mm256_set1_pd(scale), half.root),
+        ));
+        let fits = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_set1_pd(2.0)),
+            _mm256_cmp_pd::<_CMP_LE_OQ>(p, _mm256_set1_pd(BATCH as f64)),
+        );
+        take |= (_mm256_movemask_pd(fits) as u32) << (4 * h);
+        pieces[4 * h..4 * h + 4].copy_from_slice(&lanes4(p));
+    }
+    take &= ok;
+    let [g_lo, g_hi] = [transpose8(&g[..8]), transpose8(&g[8..])];
+    let [cum_lo, cum_hi] = [transpose8(&before_lo), transpose8(&before_hi)];
+    for (c, cubic) in cubics.iter().enumerate() {
+        if take >> c & 1 == 1 {
+            let plan = Plan {
+                g: [g_lo[c], g_hi[c]],
+                cum: [cum_lo[c], cum_hi[c]],
+                total: totals[c],
+                root: 0.0,
+            };
+            let [p0, p1, p2, p3] = *cubic;
+            let pw = Power::new(&CubicBez::new(p0, p1, p2, p3));
+            plan.finish(pieces[c] as usize, &pw, p3, tolerance, out);
+        } else {
+            other(c, cubic, out);
+        }
+        if let Some(e) = ends.as_deref_mut() {
+            e.push(out.len());
+        }
+    }
+}
+
+/// Four cubics of a block ([`flatten_block`]), a cubic per lane, in double precision.
+struct Half {
+    /// The lanes whose points are all finite.
+    finite: u32,
+    /// The lanes whose cubic the plane path takes, before the count of its pieces: finite
+    /// points of magnitude 1e-100 to 1e100, the bound on the count (`upper`) at most 64,
+    /// and derivatives of a size with a finite inverse.
+    ok: u32,
+    /// The derivative coefficients over their largest, in single precision (as
+    /// [`density`] takes them).
+    a: [__m128; 6],
+    /// The root of the largest coefficient.
+    root: __m256d,
+}
+
+/// The checks, power form and plan coefficients of cubics `base` to `base + 3`, whose
+/// control point `k`'s coordinate `d` is `coord(lane, k, d)`, with the one-cubic code's
+/// operations in its order: [`super::flatten_bezier`]'s finiteness check,
+/// [`super::flatten_cubic_body`]'s magnitude and `upper`, [`Power::new`], [`Plan::new`]'s
+/// scale.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
+    debug_assert_eq!(xy.len(), 4);
+    // The rows' halves (`x0 y0 x1 y1`, `x2 y2 x3 y3`) transposed, four by four: a coordinate
+    // of a control point per vector.
+    let row = |l: usize, i: usize| {
+        let four: &[f64; 4] = xy[l][4 * i..4 * i + 4].try_into().unwrap_or(&[0.0; 4]);
+        // SAFETY: `four` is 4 readable, initialized f64 (32 bytes); the load is unaligned.
+        unsafe { _mm256_loadu_pd(four.as_ptr()) }
+    };
+    let quarter = |i: usize| {
+        let (a, b, c, d) = (row(0, i), row(1, i), row(2, i), row(3, i));
+        let (ab_lo, ab_hi) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+        let (cd_lo, cd_hi) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+        [
+            _mm256_permute2f128_pd::<0x20>(ab_lo, cd_lo),
+            _mm256_permute2f128_pd::<0x20>(ab_hi, cd_hi),
+            _mm256_permute2f128_pd::<0x31>(ab_lo, cd_lo),
+            _mm256_permute2f128_pd::<0x31>(ab_hi, cd_hi),
+        ]
+    };
+    let [x0, y0, x1, y1] = quarter(0);
+    let [x2, y2, x3, y3] = quarter(1);
+    let p = [[x0, y0], [x1, y1], [x2, y2], [x3, y3]];
+    let sign = _mm256_set1_pd(-0.0);
+    let abs = |v: __m256d| _mm256_andnot_pd(sign, v);
+    let all = |f: &dyn Fn(__m256d) -> __m256d, vs: &[__m256d]| {
+        vs.iter()
+            .skip(1)
+            .fold(f(vs[0]), |m, &v| _mm256_max_pd(m, f(v)))
+    };
+    let coords: [__m256d; 8] = core::array::from_fn(|i| p[i / 2][i % 2]);
+    let finite = coords
+        .iter()
+        .fold(_mm256_castsi256_pd(_mm256_set1_epi64x(-1)), |m, &v| {
+            _mm256_and_pd(
+                m,
+                _mm256_cmp_pd::<_CMP_LT_OQ>(abs(v), _mm256_set1_pd(f64::INFINITY)),
+            )
+        });
+    let m = all(&abs, &coords);
+    let sized = _mm256_and_pd(
+        _mm256_cmp_pd::<_CMP_GE_OQ>(m, _mm256_set1_pd(1e-100)),
+        _mm256_cmp_pd::<_CMP_LE_OQ>(m, _mm256_set1_pd(1e100)),
+    );
+    // Power::new, a coordinate at a time.
+    let (three, two) = (_mm256_set1_pd(3.0), _mm256_set1_pd(2.0));
+    let (sub, add, mul) = (_mm256_sub_pd, _mm256_add_pd, _mm256_mul_pd);
+    let c1: [__m256d; 2] = core::array::from_fn(|d| mul(sub(p[1][d], p[0][d]), three));
+    let c2: [__m256d; 2] =
+        core::array::from_fn(|d| mul(add(sub(p[0][d], mul(p[1][d], two)), p[2][d]), three));
+    let c3: [__m256d; 2] =
+        core::array::from_fn(|d| add(sub(p[3][d], p[0][d]), mul(sub(p[1][d], p[2][d]), three)));
+    let s0 = c2.map(|v| mul(v, two));
+    let s1 = c3.map(|v| mul(v, _mm256_set1_pd(6.0)));
+    // flatten_cubic_body's `upper`: at most 64 for the coarse plan.
+    let square = |v: [__m256d; 2]| add(mul(v[0], v[0]), mul(v[1], v[1]));
+    let s_max = _mm256_sqrt_pd(_mm256_max_pd(
+        square(s0),
+        square([add(s0[0], s1[0]), add(s0[1], s1[1])]),
+    ));
+    let upper = mul(
+        _mm256_set1_pd(PLAN_FACTOR),
+        _mm256_sqrt_pd(_mm256_div_pd(s_max, _mm256_set1_pd(8.0 * tolerance))),
+    );
+    let coarse = _mm256_cmp_pd::<_CMP_LE_OQ>(upper, _mm256_set1_pd(4.0 * BINS as f64));
+    // Plan::new's scale: the derivatives' largest coefficient and its inverse.
+    let b = c2.map(|v| mul(v, two));
+    let c = c3.map(|v| mul(v, three));
+    let m = all(&abs, &[c1[0], c1[1], b[0], b[1], c[0], c[1]]);
+    let inv = _mm256_div_pd(_mm256_set1_pd(1.0), m);
+    let scaled = _mm256_and_pd(
+        _mm256_cmp_pd::<_CMP_GT_OQ>(m, _mm256_setzero_pd()),
+        _mm256_cmp_pd::<_CMP_LT_OQ>(inv, _mm256_set1_pd(f64::INFINITY)),
+    );
+    let ok = _mm256_and_pd(_mm256_and_pd(finite, sized), _mm256_and_pd(coarse, scaled));
+    let f = |v: __m256d| _mm256_cvtpd_ps(mul(v, inv));
+    Half {
+        finite: _mm256_movemask_pd(finite) as u32,
+        ok: _mm256_movemask_pd(ok) as u32,
+        a: [f(c1[0]), f(c1[1]), f(b[0]), f(b[1]), f(c[0]), f(c[1])],
+        root: _mm256_sqrt_pd(m),
+    }
+}
+
+/// The transpose of eight rows of eight f32 lanes: lane `j` of row `i` to lane `i` of row
+/// `j` (pairs, then fours, then halves).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn transpose8(r: &[__m256]) -> [__m256; 8] {
+    debug_assert_eq!(r.len(), 8);
+    let t: [__m256; 8] = core::array::from_fn(|i| {
+        let (a, b) = (r[i / 2 * 2], r[i / 2 * 2 + 1]);
+        if i % 2 == 0 {
+            _mm256_unpacklo_ps(a, b)
+        } else {
+            _mm256_unpackhi_ps(a, b)
+        }
+    });
+    // Rows 0-3 (then 4-7) of columns k and k + 4 in u[k] (u[k + 4]).
+    let u: [__m256; 8] = core::array::from_fn(|i| {
+        let (q, k) = (i / 4, i % 4);
+        let (a, b) = (t[4 * q + k / 2], t[4 * q + 2 + k / 2]);
+        if k % 2 == 0 {
+            _mm256_shuffle_ps::<0x44>(a, b)
+        } else {
+            _mm256_shuffle_ps::<0xEE>(a, b)
+        }
+    });
+    core::array::from_fn(|j| {
+        let (k, high) = (j % 4, j >= 4);
+        if high {
+            _mm256_permute2f128_ps::<0x31>(u[k], u[4 + k])
+        } else {
+            _mm256_permute2f128_ps::<0x20>(u[k], u[4 + k])
+        }
+    })
 }
 
 /// What [`flatten`] did.
@@ -380,11 +669,31 @@ impl Kernel {
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH, BINS, Kernel, Plan};
+    use super::{BATCH, BINS, Kernel, Plan, flatten_block};
     use crate::bezier::CubicBez;
     use crate::measure::tests::rng;
     use crate::measure::{Power, SAMPLES_MIDDLE, chord_within, densities, halve};
     use crate::vector::DVec2;
+
+    /// Random control points in a square of side `size`: spread (`kind` 0 or more than 2),
+    /// near a cusp (1: the inner points swapped over), or straight with the handles uneven
+    /// or backwards (2).
+    fn shape(s: &mut u64, size: f64, kind: usize) -> [DVec2; 4] {
+        let mut p = [DVec2::ZERO; 4];
+        for q in &mut p {
+            *q = DVec2::new(rng(s) - 0.5, rng(s) - 0.5) * size;
+        }
+        match kind {
+            1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
+            2 => {
+                let d = p[3] - p[0];
+                p[1] = p[0] + d * (rng(s) * 3.0 - 1.0);
+                p[2] = p[0] + d * (rng(s) * 3.0 - 1.0);
+            }
+            _ => {}
+        }
+        p
+    }
 
     /// Random plane cubics of every shape the flattener meets: spread points, points close
     /// together (cusps, loops), collinear points (straight, doubling back), at sizes from
@@ -394,21 +703,7 @@ mod tests {
         (0..n)
             .map(|i| {
                 let size = 10f64.powi((i % 13) as i32 - 6);
-                let mut p = [DVec2::ZERO; 4];
-                for q in &mut p {
-                    *q = DVec2::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5) * size;
-                }
-                match i % 5 {
-                    // Near cusp: the inner points swapped over.
-                    1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
-                    // Straight, the handles uneven or backwards.
-                    2 => {
-                        let d = p[3] - p[0];
-                        p[1] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
-                        p[2] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
-                    }
-                    _ => {}
-                }
+                let p = shape(&mut s, size, i % 5);
                 Power::new(&CubicBez::new(p[0], p[1], p[2], p[3]))
             })
             .collect()
@@ -548,6 +843,78 @@ mod tests {
         assert!(
             failed > 1000 && chords - failed > 10_000,
             "{failed} of {chords} failed"
+        );
+    }
+
+    /// Blocks of 1 to 8 plane cubics as control points, of the shapes of `cubics`, each
+    /// block of one size with one tolerance, from 1e-6 to 1 of that size; some cubics that
+    /// the plane path refuses (a NaN, an infinity, a point), and some blocks beyond its
+    /// magnitudes (1e110 and 1e-110 times, their tolerance too).
+    fn blocks(n: usize) -> Vec<(Vec<[DVec2; 4]>, f64)> {
+        let mut s = 0x0123_4567_89AB_CDEFu64;
+        (0..n)
+            .map(|b| {
+                let size = 10f64.powi((b % 13) as i32 - 6);
+                let k = match b % 11 {
+                    3 => 1e110,
+                    7 => 1e-110,
+                    _ => 1.0,
+                };
+                let cubics = (0..1 + b % 8)
+                    .map(|i| {
+                        let mut p = shape(&mut s, size, (b + i) % 7);
+                        match (b * 8 + i) % 97 {
+                            3 => p[1].x = f64::NAN,
+                            5 => p[2].y = f64::INFINITY,
+                            13 => p = [p[0]; 4],
+                            _ => {}
+                        }
+                        p.map(|q| q * k)
+                    })
+                    .collect();
+                (cubics, size * 10f64.powf(-6.0 * rng(&mut s)) * k)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_block_flattens_each_cubic_as_flatten_bezier_does() {
+        if !has_avx2() {
+            return;
+        }
+        let (mut planned, mut others) = (0, 0);
+        for (b, (block, tolerance)) in blocks(1300).iter().enumerate() {
+            let tolerance = *tolerance;
+            let (mut got, mut ends) = (vec![DVec2::ZERO], vec![]);
+            // SAFETY: AVX2 is present (checked above); 1 to 8 plane cubics, tolerance
+            // at least 1e-200.
+            unsafe { flatten_block(block, tolerance, &mut got, &mut Some(&mut ends)) };
+            let mut want = vec![DVec2::ZERO];
+            let mut want_ends = vec![];
+            for c in block {
+                crate::measure::flatten_bezier(c, tolerance, &mut want);
+                want_ends.push(want.len());
+                let pw = Power::new(&CubicBez::new(c[0], c[1], c[2], c[3]));
+                // SAFETY: AVX2 is present (checked above).
+                let plan = unsafe { Plan::new(&pw) };
+                match plan.map(|p| p.pieces(tolerance)) {
+                    Some(k) if (2.0..=BATCH as f64).contains(&k) => planned += 1,
+                    _ => others += 1,
+                }
+            }
+            assert_eq!(ends, want_ends, "block {b}");
+            assert_eq!(got.len(), want.len());
+            for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert!(
+                    g.x.to_bits() == w.x.to_bits() && g.y.to_bits() == w.y.to_bits(),
+                    "block {b}, vertex {k}: {g} against {w}"
+                );
+            }
+        }
+        // Both ways are taken: the block's plan, and flatten_bezier.
+        assert!(
+            planned > 1000 && others > 1000,
+            "{planned} planned, {others} not"
         );
     }
 }
