@@ -780,23 +780,24 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
 #[inline(always)]
 fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2 (detected just above), the only feature that
-        // `flatten_cubic_avx2` is compiled for.
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the processor has AVX2 and FMA (detected just above), the only features
+        // that `flatten_cubic_avx2` is compiled for.
         return unsafe { flatten_cubic_avx2(cb, tolerance, out) };
     }
     flatten_cubic_body::<V, false>(cb, tolerance, out)
 }
 
-/// [`flatten_cubic_planned`] compiled for AVX2, which computes four pieces per vector
-/// instruction in the plan and the batches: 9 % less time than the SSE2 build at tolerance
-/// 0.1 and 11 % at 0.001 on the flatten bench's cubics (the best of 200 runs of each, in one
-/// process). No fused multiply-add, so the output is the portable build's, bit for bit, but
-/// for the plane cubics that [`plane::flatten`] takes, whose cuts can differ in their last
-/// bits (the same proof holds for them; `plane`'s tests compare its parts with the portable
-/// ones).
+/// [`flatten_cubic_planned`] compiled for AVX2 (and FMA, for [`plane`]), which computes four
+/// pieces per vector instruction in the plan and the batches: 9 % less time than the SSE2
+/// build at tolerance 0.1 and 11 % at 0.001 on the flatten bench's cubics (the best of 200
+/// runs of each, in one process). The portable code has no fused multiply-add written in it
+/// (and the compiler fuses none), so its output is the portable build's, bit for bit; the
+/// plane cubics that [`plane::flatten`] takes differ in the last bits of their cuts and
+/// vertices (the kernel evaluates with fused multiply-adds; the same proof holds for them,
+/// and `plane`'s tests compare its parts with the portable ones).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn flatten_cubic_avx2<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
     flatten_cubic_body::<V, true>(cb, tolerance, out)
 }
@@ -832,7 +833,7 @@ fn flatten_cubic_body<V: Vector, const AVX2: bool>(
         #[cfg(target_arch = "x86_64")]
         if AVX2 && V::DIM == 2 {
             // SAFETY: `AVX2` is true only in `flatten_cubic_avx2`, which runs only where the
-            // processor has AVX2, the feature `plane::flatten` is compiled for.
+            // processor has AVX2 and FMA, the features `plane::flatten` is compiled for.
             match unsafe { plane::flatten(&pw, cb.points[3], tolerance, &mut cum, out) } {
                 plane::Outcome::Done => return,
                 plane::Outcome::Planned(pieces) => first = Some(pieces),
@@ -1468,11 +1469,15 @@ pub fn flatten_cubics<V: Vector>(
     mut ends: Option<&mut Vec<usize>>,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if V::DIM == 2 && tolerance >= 1e-200 && std::arch::is_x86_feature_detected!("avx2") {
+    if V::DIM == 2
+        && tolerance >= 1e-200
+        && std::arch::is_x86_feature_detected!("avx2")
+        && std::arch::is_x86_feature_detected!("fma")
+    {
         for block in cubics.chunks(8) {
-            // SAFETY: the processor has AVX2 (detected just above), the only feature that
-            // `plane::flatten_block` is compiled for; the block holds 1 to 8 plane cubics
-            // and the tolerance is at least 1e-200, as it requires.
+            // SAFETY: the processor has AVX2 and FMA (detected just above), the only
+            // features that `plane::flatten_block` is compiled for; the block holds 1 to 8
+            // plane cubics and the tolerance is at least 1e-200, as it requires.
             unsafe { plane::flatten_block(block, tolerance, out, &mut ends) };
         }
         return;

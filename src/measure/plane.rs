@@ -1,5 +1,5 @@
 //! The cubic flattener of [`super::flatten_cubic_planned`] for plane curves of 2 to
-//! [`BATCH`] pieces in the 16-bin plan, written with AVX2 vectors (the compiler's own
+//! [`BATCH`] pieces in the 16-bin plan, written with AVX2 and FMA vectors (the compiler's own
 //! vectors of the portable code spill and keep scalar loops for the last few pieces).
 //!
 //! - The plan: the chord densities of [`super::densities`] at the bins' midpoints, bit for
@@ -7,9 +7,9 @@
 //! - The cuts: where the sums reach `k / pieces` of the total, linearly within the bin (as
 //!   [`super::Cuts`] places them), each cut's bin found by a binary search over the 16 sums,
 //!   in single precision, eight cuts per instruction.
-//! - The proof: [`super::chord_within`]'s bound, the same operations in the same order, four
-//!   chords per instruction; a chord it does not prove is [`halve`]d as in the portable code.
-//!
+//! - The proof: [`super::chord_within`]'s bound, in the form of [`Kernel::group`] (the same
+//!   quantities from fewer products, with fused multiply-adds), four chords per
+//!   instruction; a chord it does not prove is [`halve`]d as in the portable code.
 //! - Blocks ([`flatten_block`], for [`super::flatten_cubics`]): the checks and the plan of
 //!   eight cubics at once, a cubic per lane, with the one-cubic code's operations in its
 //!   order (so each cubic's vertices are [`super::flatten_bezier`]'s, bit for bit), then the
@@ -53,14 +53,14 @@ fn lanes8(v: __m256) -> [f32; 8] {
 
 /// `[v3, v0, v1, v2]`: each lane takes the one before it.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn rotate(v: __m256d) -> __m256d {
     _mm256_permute4x64_pd::<0b10_01_00_11>(v)
 }
 
 /// The lanes before each of `v`'s: `[p3, v0, v1, v2]` from `rotate(p)` and `v`.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn before(rotated_prev: __m256d, v: __m256d) -> __m256d {
     _mm256_blend_pd::<0b0001>(rotate(v), rotated_prev)
 }
@@ -68,7 +68,7 @@ fn before(rotated_prev: __m256d, v: __m256d) -> __m256d {
 /// Running sums of eight f32 lanes: pairs, then fours (within each half), then the first
 /// half's total added to the second half.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn scan8(g: __m256) -> __m256 {
     let i = _mm256_castps_si256(g);
     let x = _mm256_add_ps(g, _mm256_castsi256_ps(_mm256_slli_si256::<4>(i)));
@@ -83,7 +83,7 @@ fn scan8(g: __m256) -> __m256 {
 
 /// Entries `idx` (0 to 15) of the 16-entry table `lo` (entries 0-7), `hi` (8-15).
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn lookup(lo: __m256, hi: __m256, idx: __m256i) -> __m256 {
     let a = _mm256_permutevar8x32_ps(lo, idx);
     let b = _mm256_permutevar8x32_ps(hi, idx);
@@ -96,7 +96,7 @@ fn lookup(lo: __m256, hi: __m256, idx: __m256i) -> __m256 {
 /// `P'' = a1 + 2 a2 t`, divided by their largest coefficient), with its operations in its
 /// order, so the same numbers whether the lanes are one cubic's samples or eight cubics'.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn density(a: &[__m256; 6], t: __m256) -> __m256 {
     let [a0x, a0y, a1x, a1y, a2x, a2y] = *a;
     let two = _mm256_set1_ps(2.0);
@@ -131,7 +131,7 @@ impl Plan {
     /// midpoints of the bins, bit for bit; the sums are added pairwise, then in fours, then
     /// the halves.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn new<V: Vector>(pw: &Power<V>) -> Option<Plan> {
         let [_, c1, c2, c3] = pw.c;
         // P' = c1 + b t + c t^2, P'' = b + 2 c t, divided by their largest coefficient.
@@ -177,7 +177,7 @@ impl Plan {
     /// Places the cuts of `pieces` pieces (2 to [`BATCH`]) and proves the chords of the
     /// cubic `pw` between them, ending exactly at `end`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn finish<V: Vector>(
         &self,
         pieces: usize,
@@ -203,7 +203,7 @@ impl Plan {
     /// sums finds, linearly within it and clamped to it; node `pieces` and the ones past it
     /// at 1. Nondecreasing, as the sums are.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn cuts(&self, pieces: usize) -> [f32; BATCH + 8] {
         let [cum_lo, cum_hi] = self.cum;
         let gap = _mm256_set1_ps(self.total / pieces as f32);
@@ -239,7 +239,7 @@ impl Plan {
 /// [`super::flatten_cubic_planned`] does, where its 16-bin plan has 2 to [`BATCH`] pieces;
 /// otherwise writes nothing and leaves the plan in `cum` ([`Outcome`]). For the magnitudes
 /// that [`super::flatten_cubic_body`] lets through (`[1e-100, 1e100]`).
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) fn flatten<V: Vector>(
     pw: &Power<V>,
     end: V,
@@ -275,7 +275,7 @@ pub(super) fn flatten<V: Vector>(
 /// one-cubic code in its order ([`density`], and [`scan8`]'s order of additions); the cuts
 /// and the proof are then [`Plan::finish`]'s, cubic by cubic. A cubic that the plane path
 /// does not take (2 to [`BATCH`] planned pieces) goes to [`super::flatten_bezier`].
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) fn flatten_block<V: Vector>(
     cubics: &[[V; 4]],
     tolerance: f64,
@@ -398,7 +398,7 @@ struct Half {
 /// [`super::flatten_cubic_body`]'s magnitude and `upper`, [`Power::new`], [`Plan::new`]'s
 /// scale.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
     debug_assert_eq!(xy.len(), 4);
     // The rows' halves (`x0 y0 x1 y1`, `x2 y2 x3 y3`) transposed, four by four: a coordinate
@@ -486,7 +486,7 @@ fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
 /// The transpose of eight rows of eight f32 lanes: lane `j` of row `i` to lane `i` of row
 /// `j` (pairs, then fours, then halves).
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn transpose8(r: &[__m256]) -> [__m256; 8] {
     debug_assert_eq!(r.len(), 8);
     let t: [__m256; 8] = core::array::from_fn(|i| {
@@ -542,7 +542,7 @@ struct Kernel {
 impl Kernel {
     /// The kernel of `pw`, ending at `end`, at its start.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn new<V: Vector>(pw: &Power<V>, end: V, tolerance: f64) -> Kernel {
         let splat = |v: V, k: usize| _mm256_set1_pd(v.coord(k));
         let c = pw.c;
@@ -567,11 +567,12 @@ impl Kernel {
 
     /// Proves and emits the chords to nodes `1..=nodes` from the start, whose parameters
     /// `tb(g)` gives four at a time (group `g`: nodes `4g + 1` to `4g + 4`); node `nodes` is
-    /// the end point, exactly, and lanes past it are ignored. Each chord is proven by
-    /// [`super::chord_within`]'s bound, computed with the same operations in the same order
-    /// (so the same chords pass); a chord not proven is [`halve`]d.
+    /// the end point, exactly, and lanes past it are ignored. The nodes are evaluated by
+    /// Horner's rule with fused multiply-adds, and each chord is proven by
+    /// [`super::chord_within`]'s bound in the form of [`Kernel::group`]; a chord not proven
+    /// is [`halve`]d.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn run<V: Vector>(
         mut self,
         pw: &Power<V>,
@@ -580,88 +581,103 @@ impl Kernel {
         tolerance: f64,
         out: &mut Vec<V>,
     ) {
+        debug_assert!(nodes >= 1);
+        let groups = nodes.div_ceil(4);
+        for g in 0..groups - 1 {
+            self.group::<V, false>(pw, tb(g), 4, tolerance, out);
+        }
+        let last = nodes - 4 * (groups - 1);
+        self.group::<V, true>(pw, tb(groups - 1), last, tolerance, out);
+    }
+
+    /// The chords to four nodes at parameters `tb` (`lanes` of them in the `LAST` group,
+    /// whose node `lanes` is the end point; four in the others).
+    ///
+    /// The bound is [`super::chord_within`]'s, with the offsets across the chord `D` of
+    /// `S = s0 + s1 t` at the ends, `x_a` and `x_b`, taken from `u = s0 x D` and
+    /// `w = s1 x D`: `x_a + x_b = 2u + (t_a + t_b) w` and `x_a - x_b = -h w` (`S` is affine),
+    /// and `S . D` at the ends from `s0 . D + t (s1 . D)`: the same quantities, in fewer
+    /// operations, with fused multiply-adds (so their roundings, not the portable code's;
+    /// `tests::fused_chord_within` is this bound chord by chord).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn group<V: Vector, const LAST: bool>(
+        &mut self,
+        pw: &Power<V>,
+        tb: __m256d,
+        lanes: usize,
+        tolerance: f64,
+        out: &mut Vec<V>,
+    ) {
+        let (add, sub, mul, fma) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_fmadd_pd);
         let sign = _mm256_set1_pd(-0.0);
         let abs = |v: __m256d| _mm256_andnot_pd(sign, v);
+        let horner = |c: &[__m256d; 4]| fma(fma(fma(c[3], tb, c[2]), tb, c[1]), tb, c[0]);
+        let (mut pbx, mut pby) = (horner(&self.cx), horner(&self.cy));
+        let valid = if LAST { (1u32 << lanes) - 1 } else { 0b1111 };
+        if LAST {
+            let index = _mm256_setr_pd(1.0, 2.0, 3.0, 4.0);
+            let at_end = _mm256_cmp_pd::<_CMP_EQ_OQ>(index, _mm256_set1_pd(lanes as f64));
+            pbx = _mm256_blendv_pd(pbx, self.end[0], at_end);
+            pby = _mm256_blendv_pd(pby, self.end[1], at_end);
+        }
+        let [prev_t, prev_x, prev_y] = self.prev;
+        let ta = before(prev_t, tb);
+        let (pax, pay) = (before(prev_x, pbx), before(prev_y, pby));
+        self.prev = [rotate(tb), rotate(pbx), rotate(pby)];
         let [s0x, s0y, s1x, s1y] = self.s;
-        let count = _mm256_set1_pd(nodes as f64);
-        let mut index = _mm256_setr_pd(1.0, 2.0, 3.0, 4.0);
-        let four = _mm256_set1_pd(4.0);
-        for g in 0..nodes.div_ceil(4) {
-            let tb = tb(g);
-            let at_end = _mm256_cmp_pd::<_CMP_EQ_OQ>(index, count);
-            let valid = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(index, count)) as u32;
-            index = _mm256_add_pd(index, four);
-            let horner = |c: &[__m256d; 4]| {
-                let inner = _mm256_add_pd(c[2], _mm256_mul_pd(c[3], tb));
-                let inner = _mm256_add_pd(c[1], _mm256_mul_pd(inner, tb));
-                _mm256_add_pd(c[0], _mm256_mul_pd(inner, tb))
-            };
-            let pbx = _mm256_blendv_pd(horner(&self.cx), self.end[0], at_end);
-            let pby = _mm256_blendv_pd(horner(&self.cy), self.end[1], at_end);
-            let [prev_t, prev_x, prev_y] = self.prev;
-            let ta = before(prev_t, tb);
-            let (pax, pay) = (before(prev_x, pbx), before(prev_y, pby));
-            self.prev = [rotate(tb), rotate(pbx), rotate(pby)];
-            let affine = |s0, s1, t| _mm256_add_pd(s0, _mm256_mul_pd(s1, t));
-            let (sax, say) = (affine(s0x, s1x, ta), affine(s0y, s1y, ta));
-            let (sbx, sby) = (affine(s0x, s1x, tb), affine(s0y, s1y, tb));
-            let (dx, dy) = (_mm256_sub_pd(pbx, pax), _mm256_sub_pd(pby, pay));
-            let dd = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-            let h = _mm256_sub_pd(tb, ta);
-            let h2 = _mm256_mul_pd(h, h);
-            let cross = |sx, sy| _mm256_sub_pd(_mm256_mul_pd(sx, dy), _mm256_mul_pd(sy, dx));
-            let (xa, xb) = (cross(sax, say), cross(sbx, sby));
-            let across = _mm256_mul_pd(
-                h2,
-                _mm256_add_pd(
-                    _mm256_mul_pd(abs(_mm256_add_pd(xa, xb)), _mm256_set1_pd(0.0625)),
-                    _mm256_mul_pd(
-                        _mm256_set1_pd(END_WEIGHT_SPREAD),
-                        abs(_mm256_sub_pd(xa, xb)),
-                    ),
-                ),
-            );
-            let dot = |sx, sy| abs(_mm256_add_pd(_mm256_mul_pd(sx, dx), _mm256_mul_pd(sy, dy)));
-            let (la, lb) = (dot(sax, say), dot(sbx, sby));
-            // `if la >= lb { la } else { lb }`, as in `chord_within`.
-            let along = _mm256_mul_pd(
-                h2,
-                _mm256_blendv_pd(lb, la, _mm256_cmp_pd::<_CMP_GE_OQ>(la, lb)),
-            );
-            let room = _mm256_mul_pd(self.room, dd);
-            let good = _mm256_and_pd(
-                _mm256_and_pd(
-                    _mm256_cmp_pd::<_CMP_GE_OQ>(room, _mm256_set1_pd(f64::MIN_POSITIVE)),
-                    _mm256_cmp_pd::<_CMP_LE_OQ>(_mm256_mul_pd(across, across), room),
-                ),
-                _mm256_cmp_pd::<_CMP_LE_OQ>(along, _mm256_add_pd(dd, dd)),
-            );
-            let good = _mm256_movemask_pd(good) as u32;
-            let (xs, ys) = (lanes4(pbx), lanes4(pby));
-            let point = |l: usize| V::from_fn(|k| if k == 0 { xs[l] } else { ys[l] });
-            if good & valid == valid {
-                // All four points, a copy of fixed size; the ones past the end (only in the
-                // last group) are cut off again.
-                out.extend_from_slice(&[point(0), point(1), point(2), point(3)]);
-                if valid != 0b1111 {
-                    out.truncate(out.len() + valid.count_ones() as usize - 4);
-                }
-                continue;
+        let (dx, dy) = (sub(pbx, pax), sub(pby, pay));
+        let dd = fma(dx, dx, mul(dy, dy));
+        let h = sub(tb, ta);
+        let h2 = mul(h, h);
+        let cross = |sx, sy| _mm256_fmsub_pd(sx, dy, mul(sy, dx));
+        let dot = |sx, sy| fma(sx, dx, mul(sy, dy));
+        let (u, w) = (cross(s0x, s0y), cross(s1x, s1y));
+        let (p, q) = (dot(s0x, s0y), dot(s1x, s1y));
+        let sum = abs(fma(add(ta, tb), w, add(u, u)));
+        let diff = abs(mul(h, w));
+        let across = mul(
+            h2,
+            fma(
+                sum,
+                _mm256_set1_pd(0.0625),
+                mul(_mm256_set1_pd(END_WEIGHT_SPREAD), diff),
+            ),
+        );
+        let along = mul(h2, _mm256_max_pd(abs(fma(ta, q, p)), abs(fma(tb, q, p))));
+        let room = mul(self.room, dd);
+        let good = _mm256_and_pd(
+            _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_GE_OQ>(room, _mm256_set1_pd(f64::MIN_POSITIVE)),
+                _mm256_cmp_pd::<_CMP_LE_OQ>(mul(across, across), room),
+            ),
+            _mm256_cmp_pd::<_CMP_LE_OQ>(along, add(dd, dd)),
+        );
+        let good = _mm256_movemask_pd(good) as u32;
+        let (xs, ys) = (lanes4(pbx), lanes4(pby));
+        let point = |l: usize| V::from_fn(|k| if k == 0 { xs[l] } else { ys[l] });
+        if good & valid == valid {
+            // All four points, a copy of fixed size; the ones past the end (only in the
+            // last group) are cut off again.
+            out.extend_from_slice(&[point(0), point(1), point(2), point(3)]);
+            if LAST && valid != 0b1111 {
+                out.truncate(out.len() + lanes - 4);
             }
-            // A chord not proven: the group chord by chord.
-            let (tas, tbs, xas, yas) = (lanes4(ta), lanes4(tb), lanes4(pax), lanes4(pay));
-            let node = |t: f64, p: V| Node {
-                t,
-                p,
-                s: pw.s[0] + pw.s[1] * t,
-            };
-            for l in 0..valid.count_ones() as usize {
-                if good >> l & 1 == 1 {
-                    out.push(point(l));
-                } else {
-                    let a = node(tas[l], V::from_fn(|k| if k == 0 { xas[l] } else { yas[l] }));
-                    halve(pw, a, node(tbs[l], point(l)), tolerance, out);
-                }
+            return;
+        }
+        // A chord not proven: the group chord by chord.
+        let (tas, tbs, xas, yas) = (lanes4(ta), lanes4(tb), lanes4(pax), lanes4(pay));
+        let node = |t: f64, p: V| Node {
+            t,
+            p,
+            s: pw.s[0] + pw.s[1] * t,
+        };
+        for l in 0..lanes {
+            if good >> l & 1 == 1 {
+                out.push(point(l));
+            } else {
+                let a = node(tas[l], V::from_fn(|k| if k == 0 { xas[l] } else { yas[l] }));
+                halve(pw, a, node(tbs[l], point(l)), tolerance, out);
             }
         }
     }
@@ -669,10 +685,10 @@ impl Kernel {
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH, BINS, Kernel, Plan, flatten_block};
+    use super::{BATCH, BINS, END_WEIGHT_SPREAD, Kernel, Plan, flatten_block};
     use crate::bezier::CubicBez;
     use crate::measure::tests::rng;
-    use crate::measure::{Power, SAMPLES_MIDDLE, chord_within, densities, halve};
+    use crate::measure::{Node, Power, SAMPLES_MIDDLE, chord_within, densities, halve};
     use crate::vector::DVec2;
 
     /// Random control points in a square of side `size`: spread (`kind` 0 or more than 2),
@@ -710,11 +726,47 @@ mod tests {
     }
 
     fn has_avx2() -> bool {
-        let yes = std::arch::is_x86_feature_detected!("avx2");
+        let yes = std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma");
         if !yes {
-            eprintln!("no AVX2 here: the plane kernel is not used, and not tested");
+            eprintln!("no AVX2 and FMA here: the plane kernel is not used, and not tested");
         }
         yes
+    }
+
+    /// The cubic's point at `t` as the kernel evaluates it: Horner's rule with fused
+    /// multiply-adds.
+    fn fused_point(pw: &Power<DVec2>, t: f64) -> DVec2 {
+        let [c0, c1, c2, c3] = pw.c;
+        let horner = |k: usize| {
+            let c = |v: DVec2| v.to_array()[k];
+            c(c3).mul_add(t, c(c2)).mul_add(t, c(c1)).mul_add(t, c(c0))
+        };
+        DVec2::new(horner(0), horner(1))
+    }
+
+    /// The kernel's bound on the chord from `(ta, a)` to `(tb, b)`, chord by chord: the
+    /// operations of `Kernel::group` in its order.
+    fn fused_chord_within(
+        pw: &Power<DVec2>,
+        (ta, a): (f64, DVec2),
+        (tb, b): (f64, DVec2),
+        tol: f64,
+    ) -> bool {
+        let [s0, s1] = pw.s;
+        let d = b - a;
+        let dd = d.x.mul_add(d.x, d.y * d.y);
+        let h = tb - ta;
+        let h2 = h * h;
+        let cross = |s: DVec2| s.x.mul_add(d.y, -(s.y * d.x));
+        let dot = |s: DVec2| s.x.mul_add(d.x, s.y * d.y);
+        let (u, w, p, q) = (cross(s0), cross(s1), dot(s0), dot(s1));
+        let sum = (ta + tb).mul_add(w, u + u).abs();
+        let diff = (h * w).abs();
+        let across = h2 * sum.mul_add(0.0625, END_WEIGHT_SPREAD * diff);
+        let along = h2 * ta.mul_add(q, p).abs().max(tb.mul_add(q, p).abs());
+        let room = tol * tol * dd;
+        room >= f64::MIN_POSITIVE && across * across <= room && along <= dd + dd
     }
 
     #[test]
@@ -793,7 +845,7 @@ mod tests {
             return;
         }
         let mut s = 7u64;
-        let (mut chords, mut failed) = (0, 0);
+        let (mut chords, mut failed, mut agree) = (0, 0, 0);
         for (i, pw) in cubics(4000).iter().enumerate() {
             let end = pw.c.iter().fold(DVec2::ZERO, |a, &c| a + c) + DVec2::new(1e-9, 0.0);
             let nodes = 1 + i % BATCH;
@@ -810,16 +862,22 @@ mod tests {
             };
             // SAFETY: AVX2 is present (checked above).
             unsafe { Kernel::new(pw, end, tolerance).run(pw, tb, nodes, tolerance, &mut got) };
-            // The same nodes, chord by chord, through the portable bound.
+            // The same nodes, chord by chord, through the bound in the kernel's form, which
+            // proves what the portable one proves.
             let mut want = Vec::new();
-            let mut a = pw.node(0.0);
+            let node = |t: f64, p: DVec2| Node {
+                t,
+                p,
+                s: pw.s[0] + pw.s[1] * t,
+            };
+            let mut a = node(0.0, pw.c[0]);
             for k in 1..=nodes {
-                let mut b = pw.node(t[k - 1] as f64);
-                if k == nodes {
-                    b.p = end;
-                }
+                let tb = t[k - 1] as f64;
+                let b = node(tb, if k == nodes { end } else { fused_point(pw, tb) });
                 chords += 1;
-                if chord_within(&a, &b, tolerance) {
+                let fused = fused_chord_within(pw, (a.t, a.p), (b.t, b.p), tolerance);
+                agree += usize::from(fused == chord_within(&a, &b, tolerance));
+                if fused {
                     want.push(b.p);
                 } else {
                     failed += 1;
@@ -844,6 +902,8 @@ mod tests {
             failed > 1000 && chords - failed > 10_000,
             "{failed} of {chords} failed"
         );
+        // The kernel's form of the bound decides as chord_within does but for roundings.
+        assert!(chords - agree <= chords / 1000, "{agree} of {chords} agree");
     }
 
     /// Blocks of 1 to 8 plane cubics as control points, of the shapes of `cubics`, each
