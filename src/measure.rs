@@ -1355,9 +1355,7 @@ fn elevated<V: Vector>(a: V, b: V, c: V) -> [V; 4] {
 /// flattener is the faster one (its proof four chords per instruction, the 3D one chord by
 /// chord).
 fn flatten_cubic_or_plane<V: Vector>(p: [V; 4], tolerance: f64, out: &mut Vec<V>) {
-    let flat =
-        V::DIM > 2 && (2..V::DIM).all(|k| p[1..].iter().all(|q| q.coord(k) == p[0].coord(k)));
-    if !flat {
+    if !in_plane(&p) {
         return flatten_cubic_planned(&CubicBez::new(p[0], p[1], p[2], p[3]), tolerance, out);
     }
     thread_local! {
@@ -1368,14 +1366,24 @@ fn flatten_cubic_or_plane<V: Vector>(p: [V; 4], tolerance: f64, out: &mut Vec<V>
     PLANE.with_borrow_mut(|plane| {
         plane.clear();
         flatten_cubic_planned(&CubicBez::new(q[0], q[1], q[2], q[3]), tolerance, plane);
-        out.extend(plane.iter().map(|w| {
-            V::from_fn(|k| match k {
-                0 => w.x,
-                1 => w.y,
-                _ => p[0].coord(k),
-            })
-        }));
+        out.extend(plane.iter().map(|&w| lift(w, p[0])));
     });
+}
+
+/// Whether the cubic `p` lies in a plane of its first two coordinates: all its control
+/// points share the others (as the 3D points of a 2D drawing do). False in 2D.
+fn in_plane<V: Vector>(p: &[V; 4]) -> bool {
+    V::DIM > 2 && (2..V::DIM).all(|k| p[1..].iter().all(|q| q.coord(k) == p[0].coord(k)))
+}
+
+/// The point of the plane of `start` (its coordinates past the first two) at `w`.
+#[inline(always)]
+fn lift<V: Vector>(w: DVec2, start: V) -> V {
+    V::from_fn(|k| match k {
+        0 => w.x,
+        1 => w.y,
+        _ => start.coord(k),
+    })
 }
 
 /// Appends to `out` the vertices of a polyline that stays within `tolerance` of the Bezier
@@ -1469,16 +1477,50 @@ pub fn flatten_cubics<V: Vector>(
     mut ends: Option<&mut Vec<usize>>,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if V::DIM == 2
-        && tolerance >= 1e-200
+    if tolerance >= 1e-200
         && std::arch::is_x86_feature_detected!("avx2")
         && std::arch::is_x86_feature_detected!("fma")
     {
+        if V::DIM == 2 {
+            for block in cubics.chunks(8) {
+                // SAFETY: the processor has AVX2 and FMA (detected just above), the only
+                // features that `plane::flatten_block` is compiled for; the block holds 1
+                // to 8 plane cubics and the tolerance is at least 1e-200, as it requires.
+                unsafe { plane::flatten_block(block, tolerance, out, &mut ends) };
+            }
+            return;
+        }
+        // More coordinates: blocks in a plane of the first two as their plane cubics, as
+        // flatten_cubic_or_plane flattens each (the other coordinates each cubic's start's).
+        let (mut q, mut plane, mut at) = (Vec::with_capacity(8), Vec::new(), Vec::with_capacity(8));
         for block in cubics.chunks(8) {
-            // SAFETY: the processor has AVX2 and FMA (detected just above), the only
-            // features that `plane::flatten_block` is compiled for; the block holds 1 to 8
-            // plane cubics and the tolerance is at least 1e-200, as it requires.
-            unsafe { plane::flatten_block(block, tolerance, out, &mut ends) };
+            if !block.iter().all(in_plane) {
+                for c in block {
+                    flatten_bezier(c, tolerance, out);
+                    if let Some(e) = ends.as_deref_mut() {
+                        e.push(out.len());
+                    }
+                }
+                continue;
+            }
+            q.clear();
+            q.extend(
+                block
+                    .iter()
+                    .map(|c| c.map(|v| DVec2::new(v.coord(0), v.coord(1)))),
+            );
+            plane.clear();
+            at.clear();
+            // SAFETY: as above; `q` holds 1 to 8 plane cubics.
+            unsafe { plane::flatten_block(&q, tolerance, &mut plane, &mut Some(&mut at)) };
+            let mut from = 0;
+            for (c, &to) in block.iter().zip(&at) {
+                out.extend(plane[from..to].iter().map(|&w| lift(w, c[0])));
+                from = to;
+                if let Some(e) = ends.as_deref_mut() {
+                    e.push(out.len());
+                }
+            }
         }
         return;
     }
@@ -2105,9 +2147,20 @@ impl Subpath {
         if let Some(first) = self.segments.first() {
             out.push(first.start());
         }
+        // Runs of cubics go to flatten_cubics together (the same vertices, bit for bit).
+        let mut run: Vec<[DVec3; 4]> = Vec::new();
         for s in &self.segments {
+            if let Segment::Bezier(b) = s
+                && let &[p0, p1, p2, p3] = b.points()
+            {
+                run.push([p0, p1, p2, p3]);
+                continue;
+            }
+            flatten_cubics(&run, tolerance, &mut out, None);
+            run.clear();
             flatten(s, tolerance, &mut out);
         }
+        flatten_cubics(&run, tolerance, &mut out, None);
         out
     }
 
@@ -2385,6 +2438,101 @@ mod tests {
                 );
                 assert_eq!(b.z, z);
             }
+        }
+    }
+
+    #[test]
+    fn flatten_cubics_is_flatten_bezier_cubic_by_cubic() {
+        use crate::vector::{DVec2, DVec3};
+        let mut s = 23u64;
+        for run in 0..400 {
+            let len = 1 + run % 21;
+            let size = 10f64.powi((run % 9) as i32 - 4);
+            let tolerance = size * 10f64.powf(-4.0 * rng(&mut s));
+            let two: Vec<[DVec2; 4]> = (0..len)
+                .map(|i| {
+                    let mut p: [DVec2; 4] = core::array::from_fn(|_| {
+                        DVec2::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5) * size
+                    });
+                    if (run + i) % 53 == 7 {
+                        p[2].x = f64::NAN;
+                    }
+                    p
+                })
+                .collect();
+            // In a plane of z (a whole block out of it now and then, or one cubic).
+            let z = rng(&mut s) * size;
+            let three: Vec<[DVec3; 4]> = two
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let mut q = p.map(|v| v.extend(z));
+                    if run % 5 == 3 && i == len / 2 {
+                        q[1].z += size * 0.1;
+                    }
+                    q
+                })
+                .collect();
+            fn check<V: super::Vector>(cubics: &[[V; 4]], tolerance: f64, what: &str) {
+                let (mut got, mut ends) = (vec![cubics[0][0]], vec![]);
+                super::flatten_cubics(cubics, tolerance, &mut got, Some(&mut ends));
+                let (mut want, mut want_ends) = (vec![cubics[0][0]], vec![]);
+                for c in cubics {
+                    super::flatten_bezier(c, tolerance, &mut want);
+                    want_ends.push(want.len());
+                }
+                assert_eq!(ends, want_ends, "{what}");
+                let bits = |v: &V| {
+                    (0..V::DIM)
+                        .map(|k| v.coord(k).to_bits())
+                        .collect::<Vec<_>>()
+                };
+                assert!(
+                    got.iter().zip(&want).all(|(g, w)| bits(g) == bits(w)),
+                    "{what}: vertices differ"
+                );
+            }
+            check(&two, tolerance, &format!("run {run}, 2D"));
+            check(&three, tolerance, &format!("run {run}, 3D"));
+        }
+    }
+
+    #[test]
+    fn a_subpath_flattens_its_cubics_as_each_segment_does() {
+        use super::{Segment, Subpath};
+        use crate::bezier::{Bezier, RationalBezier};
+        use crate::vector::DVec3;
+        let mut s = 29u64;
+        for n in 0..200 {
+            let mut at = DVec3::new(0.0, 0.0, 2.5);
+            let mut segments = Vec::new();
+            for i in 0..1 + n % 30 {
+                let mut next =
+                    || at + DVec3::new(rng(&mut s) * 20.0 - 10.0, rng(&mut s) * 20.0 - 10.0, 0.0);
+                let (a, b, c) = (next(), next(), next());
+                segments.push(match (n + i) % 6 {
+                    0 => Segment::Line([at, a]),
+                    1 => Segment::Bezier(Bezier::new(vec![at, a, b]).expect("3 points")),
+                    2 => Segment::Rational(
+                        RationalBezier::new(&[at, a, b], &[1.0, 0.7, 1.0]).expect("3 points"),
+                    ),
+                    _ => Segment::Bezier(Bezier::new(vec![at, a, b, c]).expect("4 points")),
+                });
+                at = segments.last().map_or(at, Segment::end);
+            }
+            let sub = Subpath::new(segments, false);
+            let tolerance = [0.1, 0.003, 1.0][n % 3];
+            let mut want = vec![sub.segments[0].start()];
+            for seg in &sub.segments {
+                super::flatten(seg, tolerance, &mut want);
+            }
+            let got = sub.flatten(tolerance);
+            assert_eq!(got.len(), want.len(), "subpath {n}");
+            assert!(
+                got.iter()
+                    .zip(&want)
+                    .all(|(g, w)| g.to_array().map(f64::to_bits) == w.to_array().map(f64::to_bits))
+            );
         }
     }
 
