@@ -186,7 +186,8 @@ impl Plan {
         tolerance: f64,
         out: &mut Vec<V>,
     ) {
-        let t = self.cuts(pieces);
+        let mut t = [0.0; BATCH + 8];
+        self.cuts(pieces, &mut t);
         // Room for the whole last group of four.
         out.reserve(pieces + 3);
         let tb = |g: usize| {
@@ -198,19 +199,19 @@ impl Plan {
         Kernel::new(pw, end, tolerance).run(pw, tb, pieces, tolerance, out);
     }
 
-    /// The parameters of nodes 1 to `pieces` (`pieces <= BATCH`): node `k < pieces` where
-    /// the sums reach `k / pieces` of the total, in the bin that a binary search over the
-    /// sums finds, linearly within it and clamped to it; node `pieces` and the ones past it
-    /// at 1. Nondecreasing, as the sums are.
+    /// Writes to `t` the parameters of nodes 1 to `pieces` (`pieces <= BATCH`): node
+    /// `k < pieces` where the sums reach `k / pieces` of the total, in the bin that a binary
+    /// search over the sums finds, linearly within it and clamped to it; node `pieces` and
+    /// the ones past it at 1. Nondecreasing, as the sums are.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    fn cuts(&self, pieces: usize) -> [f32; BATCH + 8] {
+    fn cuts(&self, pieces: usize, t: &mut [f32; BATCH + 8]) {
         let [cum_lo, cum_hi] = self.cum;
         let gap = _mm256_set1_ps(self.total / pieces as f32);
         let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
         let last = _mm256_set1_ps(pieces as f32);
         let lane = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
-        let mut t = [1.0f32; BATCH + 8];
+        t.fill(1.0);
         for (v, chunk) in t.chunks_exact_mut(8).take(pieces.div_ceil(8)).enumerate() {
             let k = _mm256_add_ps(_mm256_set1_ps((8 * v + 1) as f32), lane);
             let y = _mm256_mul_ps(k, gap);
@@ -231,7 +232,6 @@ impl Plan {
             let cut = _mm256_blendv_ps(cut, one, _mm256_cmp_ps::<_CMP_GE_OQ>(k, last));
             chunk.copy_from_slice(&lanes8(cut));
         }
-        t
     }
 }
 
@@ -367,7 +367,8 @@ pub(super) fn flatten_block<V: Vector>(
             };
             let [p0, p1, p2, p3] = *cubic;
             let pw = Power::new(&CubicBez::new(p0, p1, p2, p3));
-            plan.finish(pieces[c] as usize, &pw, p3, tolerance, out);
+            // A whole number from 2 to BATCH (the lane is taken).
+            plan.finish(super::whole_index(pieces[c]), &pw, p3, tolerance, out);
         } else {
             other(c, cubic, out);
         }
@@ -809,7 +810,8 @@ mod tests {
             }
             let pieces = 2 + i % (BATCH - 1);
             // SAFETY: AVX2 is present (checked above).
-            let t = unsafe { plan.cuts(pieces) };
+            let mut t = [0.0; BATCH + 8];
+            unsafe { plan.cuts(pieces, &mut t) };
             for k in 1..pieces {
                 // The exact inverse, in double precision: the bin where the running sum
                 // passes k / pieces of the total, linearly within it.
