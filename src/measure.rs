@@ -788,14 +788,14 @@ fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut 
     flatten_cubic_body::<V, false>(cb, tolerance, out)
 }
 
-/// [`flatten_cubic_planned`] compiled for AVX2 (and FMA, for [`plane`]), which computes four
-/// pieces per vector instruction in the plan and the batches: 9 % less time than the SSE2
-/// build at tolerance 0.1 and 11 % at 0.001 on the flatten bench's cubics (the best of 200
-/// runs of each, in one process). The portable code has no fused multiply-add written in it
-/// (and the compiler fuses none), so its output is the portable build's, bit for bit; the
-/// plane cubics that [`plane::flatten`] takes differ in the last bits of their cuts and
-/// vertices (the kernel evaluates with fused multiply-adds; the same proof holds for them,
-/// and `plane`'s tests compare its parts with the portable ones).
+/// [`flatten_cubic_planned`] compiled for AVX2 and FMA, which computes four pieces per vector
+/// instruction in the plan and the batches: 9 % less time than the SSE2 build at tolerance
+/// 0.1 and 11 % at 0.001 on the flatten bench's cubics (the best of 200 runs of each, in one
+/// process). Plane cubics are evaluated and proven with fused multiply-adds, in
+/// [`plane::flatten`] and in the batches (the same bound; 8.6 % fewer instructions per cubic
+/// at 0.001 than unfused), so their vertices differ from the portable build's in the last
+/// bits, as do the cuts of [`plane::flatten`]; in 3 or 4 coordinates the output is the
+/// portable build's, bit for bit (the compiler fuses nothing that is not written fused).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn flatten_cubic_avx2<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
@@ -867,16 +867,16 @@ fn flatten_cubic_body<V: Vector, const AVX2: bool>(
     out.reserve(pieces);
     // A coordinate array per dimension, two for curves in the plane: less to clear.
     if V::DIM <= 2 {
-        proofs::<V, 2>(&pw, &cum[..=n], pieces, tolerance, cb, out);
+        proofs::<V, 2, AVX2>(&pw, &cum[..=n], pieces, tolerance, cb, out);
     } else {
-        proofs::<V, 4>(&pw, &cum[..=n], pieces, tolerance, cb, out);
+        proofs::<V, 4, AVX2>(&pw, &cum[..=n], pieces, tolerance, cb, out);
     }
 }
 
 /// [`prove`] with the table of `cum` (16 bins or 32) and a [`Batch`] of `R` coordinate
 /// arrays.
 #[inline(always)]
-fn proofs<V: Vector, const R: usize>(
+fn proofs<V: Vector, const R: usize, const FMA: bool>(
     pw: &Power<V>,
     cum: &[f64],
     pieces: usize,
@@ -887,16 +887,16 @@ fn proofs<V: Vector, const R: usize>(
     let mut batch = Batch::<R>::new(cb.points[0]);
     let end = cb.points[3];
     if cum.len() <= PLAN_SAMPLES / 2 + 1 {
-        prove::<V, 4, 16, R>(pw, cum, pieces, tolerance, end, &mut batch, out);
+        prove::<V, 4, 16, R, FMA>(pw, cum, pieces, tolerance, end, &mut batch, out);
     } else {
-        prove::<V, 8, 32, R>(pw, cum, pieces, tolerance, end, &mut batch, out);
+        prove::<V, 8, 32, R, FMA>(pw, cum, pieces, tolerance, end, &mut batch, out);
     }
 }
 
 /// Places the cuts of a plan ([`Cuts`]) a batch at a time, and proves each batch
 /// ([`Batch::flush`]), the last one joined by the cubic's end point `end`.
 #[inline(always)]
-fn prove<V: Vector, const K: usize, const N: usize, const R: usize>(
+fn prove<V: Vector, const K: usize, const N: usize, const R: usize, const FMA: bool>(
     pw: &Power<V>,
     cum: &[f64],
     pieces: usize,
@@ -911,7 +911,7 @@ fn prove<V: Vector, const K: usize, const N: usize, const R: usize>(
         cuts.fill_once(&mut batch.t);
         batch.t[pieces] = 1.0;
         batch.len = pieces;
-        return batch.flush(pw, tolerance, Some(end), out);
+        return batch.flush::<V, FMA>(pw, tolerance, Some(end), out);
     }
     loop {
         let n = cuts.fill(&mut batch.t);
@@ -919,10 +919,10 @@ fn prove<V: Vector, const K: usize, const N: usize, const R: usize>(
             // The last batch, which the end joins.
             batch.t[n + 1] = 1.0;
             batch.len = n + 1;
-            return batch.flush(pw, tolerance, Some(end), out);
+            return batch.flush::<V, FMA>(pw, tolerance, Some(end), out);
         }
         batch.len = n;
-        batch.flush(pw, tolerance, None, out);
+        batch.flush::<V, FMA>(pw, tolerance, None, out);
         // The cuts placed past the batch move to its start.
         for l in 0..SLACK {
             batch.t[1 + l] = batch.t[1 + BATCH + l];
@@ -1106,7 +1106,9 @@ const BATCH: usize = 32;
 /// The planned nodes of a cubic, a batch at a time, a coordinate per array: the points are
 /// evaluated in one pass over the parameters and the chords are checked in another (the
 /// second derivatives recomputed from the parameters there), both without branches, so
-/// that the compiler computes two pieces per vector instruction. Node 0 is the last node of
+/// that the compiler computes two pieces per vector instruction (four with AVX2). In the
+/// plane, the check is [`chord_within`]'s bound in the form of the plane kernel
+/// (`plane::Kernel::group`), fused where the build has FMA. Node 0 is the last node of
 /// the previous batch (or the start). Small, since it is filled anew for every cubic.
 struct Batch<const R: usize> {
     /// Nodes `1..=len` are waiting to be proven.
@@ -1145,7 +1147,7 @@ impl<const R: usize> Batch<R> {
     /// the others), and keeps the last node as node 0. Points of more than four
     /// coordinates go node by node.
     #[inline(always)]
-    fn flush<V: Vector>(
+    fn flush<V: Vector, const FMA: bool>(
         &mut self,
         pw: &Power<V>,
         tolerance: f64,
@@ -1170,11 +1172,18 @@ impl<const R: usize> Batch<R> {
             self.len = 0;
             return;
         }
+        // In the plane with FMA, the plane kernel's form: fused multiply-adds (one rounding).
+        let fused = FMA && V::DIM == 2;
+        let fma = |a: f64, b: f64, c: f64| if fused { a.mul_add(b, c) } else { a * b + c };
         let ts = &self.t[1..=n];
         for k in 0..V::DIM {
             let [c0, c1, c2, c3] = pw.c.map(|c| c.coord(k));
             for (p, &t) in self.p[k][1..=n].iter_mut().zip(ts) {
-                *p = c0 + (c1 + (c2 + c3 * t) * t) * t;
+                *p = if fused {
+                    fma(fma(fma(c3, t, c2), t, c1), t, c0)
+                } else {
+                    c0 + (c1 + (c2 + c3 * t) * t) * t
+                };
             }
             if let Some(e) = end {
                 self.p[k][n] = e.coord(k);
@@ -1183,28 +1192,30 @@ impl<const R: usize> Batch<R> {
         // Per chord, all ones where proven: masks, which a vector compare writes as is.
         let mut ok = [0u64; BATCH];
         if V::DIM == 2 {
-            // chord_within, a coordinate per array.
+            // chord_within's bound in the plane kernel's form (`plane::Kernel::group`: the
+            // offsets of S across D from u = s0 x D and w = s1 x D, S . D from s0 . D and
+            // s1 . D), a coordinate per array; fused where FMA, as there.
             let (px, py) = (&self.p[0], &self.p[1]);
             let (s0, s1) = (pw.s[0], pw.s[1]);
             let (s0x, s0y, s1x, s1y) = (s0.coord(0), s0.coord(1), s1.coord(0), s1.coord(1));
             let tol2 = tolerance * tolerance;
             for (i, ok) in ok[..n].iter_mut().enumerate() {
                 let (ta, tb) = (self.t[i], self.t[i + 1]);
-                let (sax, say) = (s0x + s1x * ta, s0y + s1y * ta);
-                let (sbx, sby) = (s0x + s1x * tb, s0y + s1y * tb);
                 let (dx, dy) = (px[i + 1] - px[i], py[i + 1] - py[i]);
-                let dd = dx * dx + dy * dy;
-                let h2 = (tb - ta) * (tb - ta);
-                let xa = sax * dy - say * dx;
-                let xb = sbx * dy - sby * dx;
-                let across = h2 * ((xa + xb).abs() * 0.0625 + END_WEIGHT_SPREAD * (xa - xb).abs());
-                let la = (sax * dx + say * dy).abs();
-                let lb = (sbx * dx + sby * dy).abs();
+                let dd = fma(dx, dx, dy * dy);
+                let h = tb - ta;
+                let h2 = h * h;
+                let (u, w) = (fma(s0x, dy, -(s0y * dx)), fma(s1x, dy, -(s1y * dx)));
+                let (p, q) = (fma(s0x, dx, s0y * dy), fma(s1x, dx, s1y * dy));
+                let sum = fma(ta + tb, w, u + u).abs();
+                let diff = (h * w).abs();
+                let across = h2 * fma(sum, 0.0625, END_WEIGHT_SPREAD * diff);
+                let (la, lb) = (fma(ta, q, p).abs(), fma(tb, q, p).abs());
                 let along = h2 * if la >= lb { la } else { lb };
                 // As in chord_within: the right side a normal number, not an underflow.
                 let room = tol2 * dd;
                 let good =
-                    (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= 2.0 * dd);
+                    (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= dd + dd);
                 *ok = (good as u64).wrapping_neg();
             }
         } else {
@@ -2310,7 +2321,8 @@ fn approximate(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH, Cuts, SLACK, small_sin_cos, turn};
+    use super::{BATCH, Cuts, END_WEIGHT_SPREAD, SLACK, small_sin_cos, turn};
+    use crate::vector::DVec2;
 
     /// xorshift64 in [0, 1).
     pub(super) fn rng(state: &mut u64) -> f64 {
@@ -2536,38 +2548,131 @@ mod tests {
         }
     }
 
+    /// The cubic's point at `t` as the kernel evaluates it: Horner's rule with fused
+    /// multiply-adds.
+    pub(super) fn fused_point(pw: &super::Power<DVec2>, t: f64) -> DVec2 {
+        let [c0, c1, c2, c3] = pw.c;
+        let horner = |k: usize| {
+            let c = |v: DVec2| v.to_array()[k];
+            c(c3).mul_add(t, c(c2)).mul_add(t, c(c1)).mul_add(t, c(c0))
+        };
+        DVec2::new(horner(0), horner(1))
+    }
+
+    /// The kernel's bound on the chord from `(ta, a)` to `(tb, b)`, chord by chord: the
+    /// operations of `plane::Kernel::group` in its order (and of the plane batch's with FMA).
+    pub(super) fn fused_chord_within(
+        pw: &super::Power<DVec2>,
+        (ta, a): (f64, DVec2),
+        (tb, b): (f64, DVec2),
+        tol: f64,
+    ) -> bool {
+        let [s0, s1] = pw.s;
+        let d = b - a;
+        let dd = d.x.mul_add(d.x, d.y * d.y);
+        let h = tb - ta;
+        let h2 = h * h;
+        let cross = |s: DVec2| s.x.mul_add(d.y, -(s.y * d.x));
+        let dot = |s: DVec2| s.x.mul_add(d.x, s.y * d.y);
+        let (u, w, p, q) = (cross(s0), cross(s1), dot(s0), dot(s1));
+        let sum = (ta + tb).mul_add(w, u + u).abs();
+        let diff = (h * w).abs();
+        let across = h2 * sum.mul_add(0.0625, END_WEIGHT_SPREAD * diff);
+        let along = h2 * ta.mul_add(q, p).abs().max(tb.mul_add(q, p).abs());
+        let room = tol * tol * dd;
+        room >= f64::MIN_POSITIVE && across * across <= room && along <= dd + dd
+    }
+
+    /// The portable flattener (what machines without AVX2 and FMA run, which this one does
+    /// not otherwise) stays within its tolerance, in 2D and 3D, with about the chords of the
+    /// vector one.
     #[test]
-    fn batched_3d_proofs_emit_what_chord_within_proves() {
-        use super::{Batch, Power, chord_within, halve};
-        use crate::bezier::CubicBez;
+    fn the_portable_flattener_stays_within_its_tolerance() {
+        use super::{CubicBez, distance_to_polyline, flatten_cubic_body};
         use crate::vector::DVec3;
-        let mut s = 5u64;
+        let mut s = 43u64;
+        let (mut portable, mut vector) = (0, 0);
+        for i in 0..1500 {
+            let p: [DVec3; 4] = core::array::from_fn(|_| {
+                DVec3::new(
+                    rng(&mut s),
+                    rng(&mut s),
+                    if i % 2 == 0 { 0.0 } else { rng(&mut s) },
+                ) * 100.0
+            });
+            let tolerance = 10f64.powf(-3.0 * rng(&mut s));
+            let c = CubicBez::new(p[0], p[1], p[2], p[3]);
+            let mut out = vec![p[0]];
+            flatten_cubic_body::<DVec3, false>(&c, tolerance, &mut out);
+            let q = p.map(|v| v.truncate());
+            let mut plane = vec![q[0]];
+            flatten_cubic_body::<DVec2, false>(
+                &CubicBez::new(q[0], q[1], q[2], q[3]),
+                tolerance,
+                &mut plane,
+            );
+            let lifted: Vec<DVec3> = plane.iter().map(|v| v.extend(0.0)).collect();
+            let flat = |v: DVec3| v.truncate().extend(0.0);
+            for (poly, flat_only) in [(&out, false), (&lifted, true)] {
+                let at = |v: DVec3| if flat_only { flat(v) } else { v };
+                assert_eq!(poly.last(), Some(&at(p[3])), "cubic {i}");
+                for k in 0..=400 {
+                    let d = distance_to_polyline(at(c.eval(k as f64 / 400.0)), poly);
+                    assert!(
+                        d <= tolerance * (1.0 + 1e-9),
+                        "cubic {i}: {d} over {tolerance}"
+                    );
+                }
+            }
+            portable += plane.len() - 1;
+            let mut fast = vec![q[0]];
+            super::flatten_bezier(&q, tolerance, &mut fast);
+            vector += fast.len() - 1;
+        }
+        assert!(
+            (portable as f64 - vector as f64).abs() <= 0.01 * vector as f64,
+            "{portable} chords against {vector}"
+        );
+    }
+
+    /// 3000 random cubics (sizes 1e-3 to 1e3) with random nodes through [`super::Batch`]'s
+    /// flush, against the chords that `within` proves (and `halve`s the others) on the nodes
+    /// that `point` evaluates, chord by chord, bit for bit.
+    fn batch_matches<V: super::Vector, const R: usize, const FMA: bool>(
+        seed: u64,
+        random: impl Fn(&mut u64) -> V,
+        point: impl Fn(&super::Power<V>, f64) -> V,
+        within: impl Fn(&super::Power<V>, &super::Node<V>, &super::Node<V>, f64) -> bool,
+    ) {
+        use super::{Batch, Node, Power, halve};
+        use crate::bezier::CubicBez;
+        let mut s = seed;
         let (mut chords, mut failed) = (0, 0);
         for i in 0..3000 {
             let size = 10f64.powi((i % 7) as i32 - 3);
-            let p: [DVec3; 4] =
-                core::array::from_fn(|_| DVec3::new(rng(&mut s), rng(&mut s), rng(&mut s)) * size);
+            let p: [V; 4] = core::array::from_fn(|_| random(&mut s) * size);
             let pw = Power::new(&CubicBez::new(p[0], p[1], p[2], p[3]));
             let tolerance = size * 10f64.powi(-((i % 5) as i32) - 1);
             let n = 1 + i % BATCH;
             let mut t: Vec<f64> = (1..n).map(|_| rng(&mut s)).collect();
             t.sort_by(f64::total_cmp);
             t.push(1.0);
-            let mut batch = Batch::<4>::new(p[0]);
+            let mut batch = Batch::<R>::new(p[0]);
             batch.t[1..=n].copy_from_slice(&t);
             batch.len = n;
             let mut got = Vec::new();
-            batch.flush(&pw, tolerance, Some(p[3]), &mut got);
+            batch.flush::<V, FMA>(&pw, tolerance, Some(p[3]), &mut got);
             let mut want = Vec::new();
-            let mut a = pw.node(0.0);
-            a.p = p[0];
+            let node = |t: f64, p: V| Node {
+                t,
+                p,
+                s: pw.s[0] + pw.s[1] * t,
+            };
+            let mut a = node(0.0, p[0]);
             for (k, &tb) in t.iter().enumerate() {
-                let mut b = pw.node(tb);
-                if k + 1 == n {
-                    b.p = p[3];
-                }
+                let b = node(tb, if k + 1 == n { p[3] } else { point(&pw, tb) });
                 chords += 1;
-                if chord_within(&a, &b, tolerance) {
+                if within(&pw, &a, &b, tolerance) {
                     want.push(b.p);
                 } else {
                     failed += 1;
@@ -2580,6 +2685,27 @@ mod tests {
         assert!(
             failed > 1000 && chords - failed > 10_000,
             "{failed} of {chords} failed"
+        );
+    }
+
+    #[test]
+    fn batched_plane_proofs_with_fma_emit_what_the_kernel_form_proves() {
+        batch_matches::<DVec2, 2, true>(
+            41,
+            |s| DVec2::new(rng(s), rng(s)),
+            fused_point,
+            |pw, a, b, tol| fused_chord_within(pw, (a.t, a.p), (b.t, b.p), tol),
+        );
+    }
+
+    #[test]
+    fn batched_3d_proofs_emit_what_chord_within_proves() {
+        use crate::vector::DVec3;
+        batch_matches::<DVec3, 4, false>(
+            5,
+            |s| DVec3::new(rng(s), rng(s), rng(s)),
+            |pw, t| pw.node(t).p,
+            |_, a, b, tol| super::chord_within(a, b, tol),
         );
     }
 }

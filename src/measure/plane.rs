@@ -686,9 +686,9 @@ impl Kernel {
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH, BINS, END_WEIGHT_SPREAD, Kernel, Plan, flatten_block};
+    use super::{BATCH, BINS, Kernel, Plan, flatten_block};
     use crate::bezier::CubicBez;
-    use crate::measure::tests::rng;
+    use crate::measure::tests::{fused_chord_within, fused_point, rng};
     use crate::measure::{Node, Power, SAMPLES_MIDDLE, chord_within, densities, halve};
     use crate::vector::DVec2;
 
@@ -733,41 +733,6 @@ mod tests {
             eprintln!("no AVX2 and FMA here: the plane kernel is not used, and not tested");
         }
         yes
-    }
-
-    /// The cubic's point at `t` as the kernel evaluates it: Horner's rule with fused
-    /// multiply-adds.
-    fn fused_point(pw: &Power<DVec2>, t: f64) -> DVec2 {
-        let [c0, c1, c2, c3] = pw.c;
-        let horner = |k: usize| {
-            let c = |v: DVec2| v.to_array()[k];
-            c(c3).mul_add(t, c(c2)).mul_add(t, c(c1)).mul_add(t, c(c0))
-        };
-        DVec2::new(horner(0), horner(1))
-    }
-
-    /// The kernel's bound on the chord from `(ta, a)` to `(tb, b)`, chord by chord: the
-    /// operations of `Kernel::group` in its order.
-    fn fused_chord_within(
-        pw: &Power<DVec2>,
-        (ta, a): (f64, DVec2),
-        (tb, b): (f64, DVec2),
-        tol: f64,
-    ) -> bool {
-        let [s0, s1] = pw.s;
-        let d = b - a;
-        let dd = d.x.mul_add(d.x, d.y * d.y);
-        let h = tb - ta;
-        let h2 = h * h;
-        let cross = |s: DVec2| s.x.mul_add(d.y, -(s.y * d.x));
-        let dot = |s: DVec2| s.x.mul_add(d.x, s.y * d.y);
-        let (u, w, p, q) = (cross(s0), cross(s1), dot(s0), dot(s1));
-        let sum = (ta + tb).mul_add(w, u + u).abs();
-        let diff = (h * w).abs();
-        let across = h2 * sum.mul_add(0.0625, END_WEIGHT_SPREAD * diff);
-        let along = h2 * ta.mul_add(q, p).abs().max(tb.mul_add(q, p).abs());
-        let room = tol * tol * dd;
-        room >= f64::MIN_POSITIVE && across * across <= room && along <= dd + dd
     }
 
     #[test]
