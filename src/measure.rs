@@ -874,7 +874,7 @@ fn flatten_cubic_body<V: Vector, const AVX2: bool>(
 }
 
 /// [`prove`] with the table of `cum` (16 bins or 32) and a [`Batch`] of `R` coordinate
-/// arrays.
+/// arrays; `FMA` where the build has fused multiply-adds ([`flatten_cubic_avx2`]'s).
 #[inline(always)]
 fn proofs<V: Vector, const R: usize, const FMA: bool>(
     pw: &Power<V>,

@@ -274,7 +274,8 @@ pub(super) fn flatten<V: Vector>(
 /// computed for the eight cubics at once, a cubic per lane, with the operations of the
 /// one-cubic code in its order ([`density`], and [`scan8`]'s order of additions); the cuts
 /// and the proof are then [`Plan::finish`]'s, cubic by cubic. A cubic that the plane path
-/// does not take (2 to [`BATCH`] planned pieces) goes to [`super::flatten_bezier`].
+/// does not take (2 to [`BATCH`] planned pieces) goes where [`super::flatten_bezier`] sends
+/// it: [`super::flatten_cubic_planned`] if its points are finite.
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn flatten_block<V: Vector>(
     cubics: &[[V; 4]],
@@ -393,11 +394,10 @@ struct Half {
     root: __m256d,
 }
 
-/// The checks, power form and plan coefficients of cubics `base` to `base + 3`, whose
-/// control point `k`'s coordinate `d` is `coord(lane, k, d)`, with the one-cubic code's
-/// operations in its order: [`super::flatten_bezier`]'s finiteness check,
-/// [`super::flatten_cubic_body`]'s magnitude and `upper`, [`Power::new`], [`Plan::new`]'s
-/// scale.
+/// The checks, power form and plan coefficients of four cubics, a row of `xy` each
+/// (`x0 y0 x1 y1 x2 y2 x3 y3`), with the one-cubic code's operations in its order:
+/// [`super::flatten_bezier`]'s finiteness check, [`super::flatten_cubic_body`]'s magnitude
+/// and `upper`, [`Power::new`], [`Plan::new`]'s scale.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
