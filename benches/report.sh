@@ -140,9 +140,9 @@ if profile.strip():
     out.append("## Flattening: where the instructions go\n")
     out.append("`valgrind --tool=callgrind --toggle-collect='*flatten_all*'` on `cargo run --release")
     out.append("--example profile_kernels flatten TOL` (1000 cubics through `flatten_cubics`, 20 times):")
-    out.append("instructions per emitted segment, in all and in each of the costliest functions (the")
-    out.append("plan, the batches and the vector copy are inlined into the first). Instructions, not")
-    out.append("time: they do not show how many of them run at once.\n")
+    out.append("instructions per emitted segment, in all and in each of the costliest functions (with")
+    out.append("what is inlined into them). Instructions, not time: they do not show how many of them")
+    out.append("run at once.\n")
     out.append("| tolerance | function | instructions per segment |")
     out.append("|---|---|---|")
     segs = None
