@@ -490,6 +490,25 @@ fn flatten_checked<V: batten::Vector>(points: &[V], tol: f64) {
     }
     let mut out = vec![points[0]];
     batten::measure::flatten_bezier(points, tol, &mut out);
+    if let &[a, b, c, d] = points {
+        // Many cubics at once (three blocks' lanes of the same cubic): each as one.
+        let (mut many, mut ends) = (vec![a], Vec::new());
+        batten::measure::flatten_cubics(&[[a, b, c, d]; 11], tol, &mut many, Some(&mut ends));
+        let bits = |p: &V| {
+            (0..V::DIM)
+                .map(|k| p.coord(k).to_bits())
+                .collect::<Vec<_>>()
+        };
+        let one = &out[1..];
+        assert_eq!(ends.len(), 11);
+        for (i, &end) in ends.iter().enumerate() {
+            let got = &many[1 + i * one.len()..end];
+            assert!(
+                got.len() == one.len() && got.iter().zip(one).all(|(g, w)| bits(g) == bits(w)),
+                "flatten_cubics differs from flatten_bezier on cubic {i}: {points:?} at {tol}"
+            );
+        }
+    }
     let last = *points.last().expect("points");
     assert!(out.len() >= 2, "the end point is always appended");
     // The work stays within the estimate at every magnitude and tolerance.
