@@ -1179,11 +1179,8 @@ impl<const R: usize> Batch<R> {
         for k in 0..V::DIM {
             let [c0, c1, c2, c3] = pw.c.map(|c| c.coord(k));
             for (p, &t) in self.p[k][1..=n].iter_mut().zip(ts) {
-                *p = if fused {
-                    fma(fma(fma(c3, t, c2), t, c1), t, c0)
-                } else {
-                    c0 + (c1 + (c2 + c3 * t) * t) * t
-                };
+                // Unfused, the operations of `c0 + (c1 + (c2 + c3 t) t) t` in their order.
+                *p = fma(fma(fma(c3, t, c2), t, c1), t, c0);
             }
             if let Some(e) = end {
                 self.p[k][n] = e.coord(k);
@@ -1506,12 +1503,7 @@ pub fn flatten_cubics<V: Vector>(
         let (mut q, mut plane, mut at) = (Vec::with_capacity(8), Vec::new(), Vec::with_capacity(8));
         for block in cubics.chunks(8) {
             if !block.iter().all(in_plane) {
-                for c in block {
-                    flatten_bezier(c, tolerance, out);
-                    if let Some(e) = ends.as_deref_mut() {
-                        e.push(out.len());
-                    }
-                }
+                one_by_one(block, tolerance, out, ends.as_deref_mut());
                 continue;
             }
             q.clear();
@@ -1535,6 +1527,16 @@ pub fn flatten_cubics<V: Vector>(
         }
         return;
     }
+    one_by_one(cubics, tolerance, out, ends);
+}
+
+/// [`flatten_cubics`] by [`flatten_bezier`], cubic by cubic.
+fn one_by_one<V: Vector>(
+    cubics: &[[V; 4]],
+    tolerance: f64,
+    out: &mut Vec<V>,
+    mut ends: Option<&mut Vec<usize>>,
+) {
     for c in cubics {
         flatten_bezier(c, tolerance, out);
         if let Some(e) = ends.as_deref_mut() {

@@ -115,6 +115,13 @@ fn density(a: &[__m256; 6], t: __m256) -> __m256 {
     _mm256_sqrt_ps(_mm256_sqrt_ps(_mm256_div_ps(_mm256_mul_ps(x, x), s2)))
 }
 
+/// The pieces per unit of the densities' sum at `tolerance`, but for the root of the
+/// plan's scale ([`Plan::root`]): [`PLAN_FACTOR`] over the bins and `sqrt(8 tol)`.
+#[inline(always)]
+fn count_scale(tolerance: f64) -> f64 {
+    PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt())
+}
+
 /// The 16-bin plan of a plane cubic in vectors: the densities of the bins (`g`, bins 0-7
 /// and 8-15), the sums before each bin (`cum`), and their total.
 struct Plan {
@@ -170,8 +177,7 @@ impl Plan {
     /// [`super::plan`] counts them.
     #[inline(always)]
     fn pieces(&self, tolerance: f64) -> f64 {
-        let scale = PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt()) * self.root;
-        (self.total as f64 * scale).ceil()
+        (self.total as f64 * (count_scale(tolerance) * self.root)).ceil()
     }
 
     /// Places the cuts of `pieces` pieces (2 to [`BATCH`]) and proves the chords of the
@@ -339,8 +345,8 @@ pub(super) fn flatten_block<V: Vector>(
     let totals = lanes8(total);
     let mut take = 0u32;
     let mut pieces = [0.0; 8];
+    let scale = count_scale(tolerance);
     for (h, half) in halves.iter().enumerate() {
-        let scale = PLAN_FACTOR / (BINS as f64 * (8.0 * tolerance).sqrt());
         let four: &[f32; 4] = totals[4 * h..4 * h + 4].try_into().unwrap_or(&[0.0; 4]);
         // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is unaligned.
         let t = unsafe { _mm_loadu_ps(four.as_ptr()) };
