@@ -474,6 +474,58 @@ fn chord_within<V: Vector>(a: &Node<V>, b: &Node<V>, tolerance: f64) -> bool {
     room >= f64::MIN_POSITIVE && across * across <= room && along <= 2.0 * dd
 }
 
+/// [`chord_within`] for the chord of a plane cubic (`S = s0 + s1 t`, `s` holding
+/// `[s0x, s0y, s1x, s1y]`) from `(t_a, x_a, y_a)` to `(t_b, x_b, y_b)`, in the form of the
+/// plane kernel (`plane::Kernel::group`) and of [`Batch::flush`] in the plane: `S`'s
+/// offsets across `D` at the ends from `u = s0 x D` and `w = s1 x D`
+/// (`x_a + x_b = 2u + (t_a + t_b) w`, `x_a - x_b = -h w`, `S` being affine), `S . D` at the
+/// ends from `s0 . D + t (s1 . D)`. The same quantities in fewer operations, with fused
+/// multiply-adds where `FUSED` (one rounding each) and otherwise each product rounded. The
+/// plane batches check step 3 by [`lean`] first; a chord left open there is decided here.
+#[inline(always)]
+fn plane_within<const FUSED: bool>(
+    s: [f64; 4],
+    (ta, ax, ay): (f64, f64, f64),
+    (tb, bx, by): (f64, f64, f64),
+    tol2: f64,
+) -> bool {
+    let fma = |a: f64, b: f64, c: f64| if FUSED { a.mul_add(b, c) } else { a * b + c };
+    let [s0x, s0y, s1x, s1y] = s;
+    let (dx, dy) = (bx - ax, by - ay);
+    let dd = fma(dx, dx, dy * dy);
+    let h = tb - ta;
+    let h2 = h * h;
+    let (u, w) = (fma(s0x, dy, -(s0y * dx)), fma(s1x, dy, -(s1y * dx)));
+    let (p, q) = (fma(s0x, dx, s0y * dy), fma(s1x, dx, s1y * dy));
+    let sum = fma(ta + tb, w, u + u).abs();
+    let diff = (h * w).abs();
+    let across = h2 * fma(sum, 0.0625, END_WEIGHT_SPREAD * diff);
+    let (la, lb) = (fma(ta, q, p).abs(), fma(tb, q, p).abs());
+    let along = h2 * if la >= lb { la } else { lb };
+    // As in chord_within: the right side a normal number, not an underflow.
+    let room = tol2 * dd;
+    (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= dd + dd)
+}
+
+/// The constant of the plane batches' quick check of step 3 of [`flatten_cubic_planned`],
+/// `h^4 lean <= |D|^2` with `|D|^2` a normal number: `max |S|^2 / 3.99` over `[0, 1]`
+/// (`S` is affine, so `|S|` is largest at an end).
+///
+/// Step 3 asks `h^2 M <= 2 |D|`, `M` the larger of `|S . D| / |D|` at the chord's ends, at
+/// most `max |S|`. The quick check gives `h^2 max |S| <= 1.9975 |D|`, so
+/// `h^2 |S . D| <= 1.9975 |D|^2` at both ends, and the full check as computed
+/// ([`plane_within`]'s `along <= 2 dd`) holds too: its roundings are some `1e-15` of these
+/// terms (`|s0|, |s1| <= 2 max |S|`, `t` in `[0, 1]`; relative, with `|D|^2` normal),
+/// against a margin of `1.25e-3`. So a chord that passes the quick check and the check
+/// across passes [`plane_within`], and one that fails it is decided by [`plane_within`]:
+/// the chords emitted are the full check's. The quick check takes 2 products where the
+/// full one takes 7.
+#[inline(always)]
+fn lean<V: Vector>(pw: &Power<V>) -> f64 {
+    let [s0, s1] = pw.s;
+    s0.length_squared().max((s0 + s1).length_squared()) / 3.99
+}
+
 /// Whether the chord between two nodes is proven with step 3 of [`flatten_cubic_planned`]
 /// in its exact form: the offset across `D` within `tolerance` (step 2), and
 /// `s(t) = (P(t) - P(t_a)) . D` nondecreasing over the piece, so that it runs from 0 to
@@ -767,8 +819,10 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
 ///    without conditions.
 ///
 /// The pieces are proven a [`Batch`] at a time: the cut points of the plan into an array,
-/// the nodes evaluated over it, the chords checked over it, each pass free of branches. With
-/// AVX2, a plane cubic of at most [`BATCH`] pieces in the 16-bin plan goes to
+/// the nodes evaluated over it, the chords checked over it, each pass free of branches. In
+/// the plane, step 3 is checked there first by a quicker sufficient condition ([`lean`]),
+/// and the few chords it leaves open by the full one, so that the chords proven are the
+/// same. With AVX2, a plane cubic of at most [`BATCH`] pieces in the 16-bin plan goes to
 /// [`plane::flatten`] instead: the same densities and the same bound, with the cuts found by
 /// a binary search in single precision (so they can differ from the portable ones in their
 /// last bits) and the chords proven in registers.
@@ -1189,13 +1243,13 @@ impl<const R: usize> Batch<R> {
         // Per chord, all ones where proven: masks, which a vector compare writes as is.
         let mut ok = [0u64; BATCH];
         if V::DIM == 2 {
-            // chord_within's bound in the plane kernel's form (`plane::Kernel::group`: the
-            // offsets of S across D from u = s0 x D and w = s1 x D, S . D from s0 . D and
-            // s1 . D), a coordinate per array; fused where FMA, as there.
+            // chord_within's bound across in the plane kernel's form ([`plane_within`]), a
+            // coordinate per array, and step 3 by the quick check of [`lean`].
             let (px, py) = (&self.p[0], &self.p[1]);
             let (s0, s1) = (pw.s[0], pw.s[1]);
             let (s0x, s0y, s1x, s1y) = (s0.coord(0), s0.coord(1), s1.coord(0), s1.coord(1));
             let tol2 = tolerance * tolerance;
+            let lean = lean(pw);
             for (i, ok) in ok[..n].iter_mut().enumerate() {
                 let (ta, tb) = (self.t[i], self.t[i + 1]);
                 let (dx, dy) = (px[i + 1] - px[i], py[i + 1] - py[i]);
@@ -1203,16 +1257,15 @@ impl<const R: usize> Batch<R> {
                 let h = tb - ta;
                 let h2 = h * h;
                 let (u, w) = (fma(s0x, dy, -(s0y * dx)), fma(s1x, dy, -(s1y * dx)));
-                let (p, q) = (fma(s0x, dx, s0y * dy), fma(s1x, dx, s1y * dy));
                 let sum = fma(ta + tb, w, u + u).abs();
                 let diff = (h * w).abs();
                 let across = h2 * fma(sum, 0.0625, END_WEIGHT_SPREAD * diff);
-                let (la, lb) = (fma(ta, q, p).abs(), fma(tb, q, p).abs());
-                let along = h2 * if la >= lb { la } else { lb };
-                // As in chord_within: the right side a normal number, not an underflow.
                 let room = tol2 * dd;
-                let good =
-                    (room >= f64::MIN_POSITIVE) & (across * across <= room) & (along <= dd + dd);
+                let quick = h2 * h2 * lean;
+                let good = (room >= f64::MIN_POSITIVE)
+                    & (across * across <= room)
+                    & (quick <= dd)
+                    & (dd >= f64::MIN_POSITIVE);
                 *ok = (good as u64).wrapping_neg();
             }
         } else {
@@ -1259,9 +1312,20 @@ impl<const R: usize> Batch<R> {
             let points: [V; BATCH] = core::array::from_fn(|i| V::from_fn(|k| self.p[k][i + 1]));
             out.extend_from_slice(&points[..n]);
         } else {
+            let s = [
+                pw.s[0].coord(0),
+                pw.s[0].coord(1),
+                pw.s[1].coord(0),
+                pw.s[1].coord(1),
+            ];
+            let tol2 = tolerance * tolerance;
+            // In the plane, a chord not proven by the quick check is decided by the full one
+            // (called here, not in a closure, so that it is inlined with the processor's
+            // multiply-adds).
+            let end = |j: usize| (self.t[j], self.p[0][j], self.p[1][j]);
             for (i, &ok) in ok[..n].iter().enumerate() {
                 let b = self.node(pw, i + 1);
-                if ok != 0 {
+                if ok != 0 || (V::DIM == 2 && plane_within::<FMA>(s, end(i), end(i + 1), tol2)) {
                     out.push(b.p);
                 } else {
                     halve(pw, self.node(pw, i), b, tolerance, out);
@@ -2323,7 +2387,7 @@ fn approximate(seg: &Segment, tolerance: f64) -> (Vec<Segment>, f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH, Cuts, END_WEIGHT_SPREAD, SLACK, small_sin_cos, turn};
+    use super::{BATCH, Cuts, SLACK, small_sin_cos, turn};
     use crate::vector::DVec2;
 
     /// xorshift64 in [0, 1).
@@ -2562,7 +2626,7 @@ mod tests {
     }
 
     /// The kernel's bound on the chord from `(ta, a)` to `(tb, b)`, chord by chord: the
-    /// operations of `plane::Kernel::group` in its order (and of the plane batch's with FMA).
+    /// full check of the plane kernel and of the plane batches with FMA.
     pub(super) fn fused_chord_within(
         pw: &super::Power<DVec2>,
         (ta, a): (f64, DVec2),
@@ -2570,19 +2634,66 @@ mod tests {
         tol: f64,
     ) -> bool {
         let [s0, s1] = pw.s;
-        let d = b - a;
-        let dd = d.x.mul_add(d.x, d.y * d.y);
-        let h = tb - ta;
-        let h2 = h * h;
-        let cross = |s: DVec2| s.x.mul_add(d.y, -(s.y * d.x));
-        let dot = |s: DVec2| s.x.mul_add(d.x, s.y * d.y);
-        let (u, w, p, q) = (cross(s0), cross(s1), dot(s0), dot(s1));
-        let sum = (ta + tb).mul_add(w, u + u).abs();
-        let diff = (h * w).abs();
-        let across = h2 * sum.mul_add(0.0625, END_WEIGHT_SPREAD * diff);
-        let along = h2 * ta.mul_add(q, p).abs().max(tb.mul_add(q, p).abs());
-        let room = tol * tol * dd;
-        room >= f64::MIN_POSITIVE && across * across <= room && along <= dd + dd
+        let s = [s0.x, s0.y, s1.x, s1.y];
+        super::plane_within::<true>(s, (ta, a.x, a.y), (tb, b.x, b.y), tol * tol)
+    }
+
+    /// The batches' quick check of step 3 ([`super::lean`]) is a sufficient condition for
+    /// the full one as computed, fused and not: chords of random cubics (spread, near a
+    /// cusp, straight with uneven handles), of every width, at sizes from 1e-60 to 1e60,
+    /// with the check across out of the way (a tolerance that makes the room as large as it
+    /// gets). Both
+    /// outcomes of the quick check occur, and chords near its limit are among those tried.
+    #[test]
+    fn the_quick_check_along_the_chord_implies_the_full_one() {
+        use super::{CubicBez, Power, lean, plane_within};
+        let mut s = 0x5DEE_CE66_D1CE_4E5Bu64;
+        let (mut quick, mut open, mut near) = (0, 0, 0);
+        for i in 0..20_000 {
+            let size = 10f64.powi((i % 13) * 10 - 60);
+            let mut p: [DVec2; 4] =
+                core::array::from_fn(|_| DVec2::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5) * size);
+            match i % 3 {
+                1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
+                2 => {
+                    let d = p[3] - p[0];
+                    p[1] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
+                    p[2] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
+                }
+                _ => {}
+            }
+            let pw = Power::new(&CubicBez::new(p[0], p[1], p[2], p[3]));
+            let k = lean(&pw);
+            let sv = [pw.s[0].x, pw.s[0].y, pw.s[1].x, pw.s[1].y];
+            let ta = rng(&mut s);
+            let tb = (ta + rng(&mut s).powi(4)).min(1.0);
+            let (a, b) = (fused_point(&pw, ta), fused_point(&pw, tb));
+            let (dx, dy) = (b.x - a.x, b.y - a.y);
+            let dd = dx.mul_add(dx, dy * dy);
+            let h2 = (tb - ta) * (tb - ta);
+            let q = h2 * h2 * k;
+            if !(dd >= f64::MIN_POSITIVE) {
+                continue;
+            }
+            // The room `tol2 dd` about f64::MAX / 4, so that only step 3 can fail.
+            let tol2 = f64::MAX / 4.0 / dd;
+            if q <= dd {
+                quick += 1;
+                near += usize::from(q > 0.5 * dd);
+                let (ea, eb) = ((ta, a.x, a.y), (tb, b.x, b.y));
+                assert!(
+                    plane_within::<true>(sv, ea, eb, tol2)
+                        && plane_within::<false>(sv, ea, eb, tol2),
+                    "cubic {i}: {p:?}, chord {ta} to {tb}"
+                );
+            } else {
+                open += 1;
+            }
+        }
+        assert!(
+            quick > 5000 && open > 2000 && near > 500,
+            "{quick} {open} {near}"
+        );
     }
 
     /// The portable flattener (what machines without AVX2 and FMA run, which this one does

@@ -600,12 +600,12 @@ impl Kernel {
     /// The chords to four nodes at parameters `tb` (`lanes` of them in the `LAST` group,
     /// whose node `lanes` is the end point; four in the others).
     ///
-    /// The bound is [`super::chord_within`]'s, with the offsets across the chord `D` of
-    /// `S = s0 + s1 t` at the ends, `x_a` and `x_b`, taken from `u = s0 x D` and
-    /// `w = s1 x D`: `x_a + x_b = 2u + (t_a + t_b) w` and `x_a - x_b = -h w` (`S` is affine),
-    /// and `S . D` at the ends from `s0 . D + t (s1 . D)`: the same quantities, in fewer
-    /// operations, with fused multiply-adds (so their roundings, not the portable code's;
-    /// `tests::fused_chord_within` is this bound chord by chord).
+    /// The bound is [`super::plane_within`]'s, fused, in its order of operations, four
+    /// chords at a time (`tests::fused_chord_within` is it chord by chord). Step 3 is checked
+    /// in full here, not by the quick check of [`super::lean`] first as in the batches: at
+    /// the tolerances of the plans that come here (2 to [`BATCH`] pieces) the quick check
+    /// leaves about 8 % of the chords to the full one, where it leaves 0.5 % at 0.001 (the
+    /// flatten bench's cubics at tolerance 0.1), and that costs more than it saves.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     fn group<V: Vector, const LAST: bool>(
