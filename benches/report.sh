@@ -21,23 +21,29 @@ if [ -n "${BATTEN_PY:-}" ]; then
     pybench=$("$BATTEN_PY" python/benches/bench.py)
 fi
 # Where cubic flattening spends its instructions (callgrind, when valgrind is installed):
-# per tolerance, the segments the workload emits, then callgrind_annotate's top functions.
+# per tolerance, the segments the workload emits, then callgrind_annotate's top functions,
+# and the conditional branches and their mispredictions in callgrind's branch simulator
+# (batten's, then lyon's).
 profile=""
 if command -v valgrind >/dev/null && command -v callgrind_annotate >/dev/null; then
     cargo build -q --release --example profile_kernels
     for tol in 0.1 0.001; do
         segs=$(target/release/examples/profile_kernels flatten "$tol")
-        valgrind --tool=callgrind --toggle-collect='*flatten_all*' \
+        valgrind --tool=callgrind --branch-sim=yes --toggle-collect='*flatten_all*' \
             --callgrind-out-file="target/callgrind.flatten.$tol" \
             target/release/examples/profile_kernels flatten "$tol" >/dev/null 2>&1
         profile+="tol $tol segments $segs"$'\n'
-        profile+=$(callgrind_annotate "target/callgrind.flatten.$tol" | grep -E '^ *[0-9,]+ \(' | head -7)$'\n'
+        profile+=$(callgrind_annotate --show=Ir "target/callgrind.flatten.$tol" | grep -E '^ *[0-9,]+ \(' | head -7)$'\n'
         # The same cubics through lyon_geom, for instructions per cubic beside batten's.
-        valgrind --tool=callgrind --toggle-collect='*for_each_flattened*' \
+        valgrind --tool=callgrind --branch-sim=yes --toggle-collect='*for_each_flattened*' \
             --callgrind-out-file="target/callgrind.flatten-lyon.$tol" \
             target/release/examples/profile_kernels flatten-lyon "$tol" >/dev/null 2>&1
-        lyon=$(callgrind_annotate "target/callgrind.flatten-lyon.$tol" | grep 'PROGRAM TOTALS' | grep -oE '^ *[0-9,]+' | tr -d ' ,')
+        lyon=$(callgrind_annotate --show=Ir "target/callgrind.flatten-lyon.$tol" | grep 'PROGRAM TOTALS' | grep -oE '^ *[0-9,]+' | tr -d ' ,')
         profile+="tol $tol lyon $lyon"$'\n'
+        for who in flatten flatten-lyon; do
+            branches=$(callgrind_annotate --show=Bc,Bcm "target/callgrind.$who.$tol" | grep 'PROGRAM TOTALS' | grep -oE '[0-9,]+ \(' | tr -d ' ,(' | tr '\n' ' ')
+            profile+="tol $tol branches $who $branches"$'\n'
+        done
     done
 fi
 python3 - "$counts" "$families" "$pybench" "$scale" "$profile" <<'PY'
@@ -147,6 +153,7 @@ if profile.strip():
     out.append("|---|---|---|")
     segs = None
     per_cubic = []
+    branches = {}
     for line in profile.strip().splitlines():
         m = re.match(r"tol (\S+) segments (\d+)", line)
         if m:
@@ -155,6 +162,10 @@ if profile.strip():
         m = re.match(r"tol (\S+) lyon (\d+)", line)
         if m:
             per_cubic.append((m.group(1), batten_total, int(m.group(2))))
+            continue
+        m = re.match(r"tol (\S+) branches (\S+) (\d+) (\d+)", line)
+        if m:
+            branches[(m.group(1), m.group(2))] = (int(m.group(3)), int(m.group(4)))
             continue
         m = re.match(r"\s*([\d,]+) \([^)]*\)\s+.*PROGRAM TOTALS", line)
         if m:
@@ -176,6 +187,16 @@ if profile.strip():
         out.append("|---|---|---|---|")
         for tol, b, l in per_cubic:
             out.append(f"| {tol} | {b / 20000:.0f} | {l / 20000:.0f} | {b / l:.2f}x |")
+        out.append("")
+    if branches:
+        out.append("Conditional branches and mispredictions per cubic in callgrind's branch simulator")
+        out.append("(`--branch-sim=yes`, the same runs), a model, not the processor's predictor:\n")
+        out.append("| tolerance | batten branches | batten mispredicted | lyon branches | lyon mispredicted |")
+        out.append("|---|---|---|---|---|")
+        for tol in dict.fromkeys(t for t, _ in branches):
+            b = branches.get((tol, "flatten"), (0, 0))
+            l = branches.get((tol, "flatten-lyon"), (0, 0))
+            out.append(f"| {tol} | {b[0] / 20000:.0f} | {b[1] / 20000:.1f} | {l[0] / 20000:.0f} | {l[1] / 20000:.1f} |")
         out.append("")
 out.append("## Fitting at the noise floor: generated scans\n")
 out.append("`cargo test --release --test fit_families -- --include-ignored --nocapture`: every family of")

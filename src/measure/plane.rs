@@ -602,10 +602,10 @@ impl Kernel {
     ///
     /// The bound is [`super::plane_within`]'s, fused, in its order of operations, four
     /// chords at a time (`tests::fused_chord_within` is it chord by chord). Step 3 is checked
-    /// in full here, not by the quick check of [`super::lean`] first as in the batches: at
-    /// the tolerances of the plans that come here (2 to [`BATCH`] pieces) the quick check
-    /// leaves about 8 % of the chords to the full one, where it leaves 0.5 % at 0.001 (the
-    /// flatten bench's cubics at tolerance 0.1), and that costs more than it saves.
+    /// in full here, not by the quick check of [`super::lean`] first as in the batches: on
+    /// the flatten bench's cubics, the quick check leaves about 8 % of the chords to the full
+    /// one at tolerance 0.1 (where the plans of 2 to [`BATCH`] pieces that come here are
+    /// made), against 0.5 % at 0.001, and here that cost 4.7 % more time than it saved.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     fn group<V: Vector, const LAST: bool>(
