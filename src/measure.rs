@@ -1242,13 +1242,15 @@ impl<const R: usize> Batch<R> {
         }
         // Per chord, all ones where proven: masks, which a vector compare writes as is.
         let mut ok = [0u64; BATCH];
+        // In the plane: S's coefficients as plane_within takes them.
+        let [s0, s1] = pw.s;
+        let s = [s0.coord(0), s0.coord(1), s1.coord(0), s1.coord(1)];
+        let tol2 = tolerance * tolerance;
         if V::DIM == 2 {
             // chord_within's bound across in the plane kernel's form ([`plane_within`]), a
             // coordinate per array, and step 3 by the quick check of [`lean`].
             let (px, py) = (&self.p[0], &self.p[1]);
-            let (s0, s1) = (pw.s[0], pw.s[1]);
-            let (s0x, s0y, s1x, s1y) = (s0.coord(0), s0.coord(1), s1.coord(0), s1.coord(1));
-            let tol2 = tolerance * tolerance;
+            let [s0x, s0y, s1x, s1y] = s;
             let lean = lean(pw);
             for (i, ok) in ok[..n].iter_mut().enumerate() {
                 let (ta, tb) = (self.t[i], self.t[i + 1]);
@@ -1272,8 +1274,6 @@ impl<const R: usize> Batch<R> {
             // chord_within in 3 or 4 coordinates, a coordinate per array, in its order of
             // operations: the sizes of `S` across `D` by `sqrt(|S|^2 |D|^2 - (S . D)^2)`.
             let d = V::DIM.min(R);
-            let (s0, s1) = (pw.s[0], pw.s[1]);
-            let tol2 = tolerance * tolerance;
             for (i, ok) in ok[..n].iter_mut().enumerate() {
                 let (ta, tb) = (self.t[i], self.t[i + 1]);
                 let mut sa = [0.0; 4];
@@ -1312,13 +1312,6 @@ impl<const R: usize> Batch<R> {
             let points: [V; BATCH] = core::array::from_fn(|i| V::from_fn(|k| self.p[k][i + 1]));
             out.extend_from_slice(&points[..n]);
         } else {
-            let s = [
-                pw.s[0].coord(0),
-                pw.s[0].coord(1),
-                pw.s[1].coord(0),
-                pw.s[1].coord(1),
-            ];
-            let tol2 = tolerance * tolerance;
             // In the plane, a chord not proven by the quick check is decided by the full one
             // (called here, not in a closure, so that it is inlined with the processor's
             // multiply-adds).
@@ -2642,8 +2635,8 @@ mod tests {
     /// the full one as computed, fused and not: chords of random cubics (spread, near a
     /// cusp, straight with uneven handles), of every width, at sizes from 1e-60 to 1e60,
     /// with the check across out of the way (a tolerance that makes the room as large as it
-    /// gets). Both
-    /// outcomes of the quick check occur, and chords near its limit are among those tried.
+    /// gets). Both outcomes of the quick check occur, and chords near its limit are among
+    /// those tried.
     #[test]
     fn the_quick_check_along_the_chord_implies_the_full_one() {
         use super::{CubicBez, Power, lean, plane_within};
