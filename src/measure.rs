@@ -1309,6 +1309,13 @@ impl<const R: usize> Batch<R> {
         if ok[..n].iter().fold(u64::MAX, |a, &x| a & x) != 0 {
             // All the batch's points interleaved at once (a fixed count, which the compiler
             // turns into shuffles), then the ones queued copied out.
+            #[cfg(target_arch = "x86_64")]
+            if let (true, Some(o)) = (FMA, (out as &mut dyn core::any::Any).downcast_mut::<Vec<DVec2>>()) {
+                // SAFETY: FMA is true only in the batches of flatten_cubic_avx2, which runs
+                // only where the processor has AVX2 and FMA.
+                unsafe { plane::append(&self.p[0][1..=n], &self.p[1][1..=n], o) };
+                return self.keep_last(n);
+            }
             let points: [V; BATCH] = core::array::from_fn(|i| V::from_fn(|k| self.p[k][i + 1]));
             out.extend_from_slice(&points[..n]);
         } else {
@@ -1325,8 +1332,14 @@ impl<const R: usize> Batch<R> {
                 }
             }
         }
+        self.keep_last(n)
+    }
+
+    /// Makes node `n`, the batch's last, node 0 of the next batch, and empties the batch.
+    #[inline(always)]
+    fn keep_last(&mut self, n: usize) {
         self.t[0] = self.t[n];
-        for k in 0..V::DIM {
+        for k in 0..R {
             self.p[k][0] = self.p[k][n];
         }
         self.len = 0;

@@ -20,7 +20,7 @@
 
 use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
 use crate::bezier::CubicBez;
-use crate::vector::Vector;
+use crate::vector::{DVec2, Vector};
 use core::arch::x86_64::*;
 
 /// The bins of the plan: the coarse table of [`super::plan`].
@@ -522,6 +522,43 @@ fn transpose8(r: &[__m256]) -> [__m256; 8] {
             _mm256_permute2f128_ps::<0x20>(u[k], u[4 + k])
         }
     })
+}
+
+/// Appends the points `(xs[i], ys[i])` to `out`, four at a time: two vector loads, an
+/// interleave and two vector stores, where building the points one by one took about
+/// twice the instructions (see the batches' [`super::Batch::flush`]).
+///
+/// # Safety
+///
+/// The processor must have AVX2. Not compiled for it itself, so that it inlines into its
+/// caller, which is.
+#[inline(always)]
+pub(super) unsafe fn append(xs: &[f64], ys: &[f64], out: &mut Vec<DVec2>) {
+    let n = xs.len().min(ys.len());
+    out.reserve(n);
+    let len = out.len();
+    let spare = &mut out.spare_capacity_mut()[..n];
+    let dst = spare.as_mut_ptr().cast::<f64>();
+    let mut i = 0;
+    while i + 4 <= n {
+        // SAFETY: the processor has AVX2 (the caller's promise). The loads read
+        // `xs[i..i + 4]` and `ys[i..i + 4]`, in bounds as `i + 4 <= n`; the stores write
+        // `spare[i..i + 4]`, in bounds too, whose points are `#[repr(C)]` pairs of f64
+        // (glam's DVec2), so 8 f64 from `dst + 2 i`.
+        unsafe {
+            let x = _mm256_loadu_pd(xs.as_ptr().add(i));
+            let y = _mm256_loadu_pd(ys.as_ptr().add(i));
+            let (lo, hi) = (_mm256_unpacklo_pd(x, y), _mm256_unpackhi_pd(x, y));
+            _mm256_storeu_pd(dst.add(2 * i), _mm256_permute2f128_pd::<0x20>(lo, hi));
+            _mm256_storeu_pd(dst.add(2 * i + 4), _mm256_permute2f128_pd::<0x31>(lo, hi));
+        }
+        i += 4;
+    }
+    for (slot, (&x, &y)) in spare.iter_mut().zip(xs.iter().zip(ys)).skip(i) {
+        slot.write(DVec2::new(x, y));
+    }
+    // SAFETY: the `n` points past `len` are written (the capacity reserved above).
+    unsafe { out.set_len(len + n) };
 }
 
 /// What [`flatten`] did.
