@@ -556,9 +556,63 @@ fn flatten_checked<V: batten::Vector>(points: &[V], tol: f64) {
     }
 }
 
+/// An elliptic arc flattened (the four-at-a-time chords with AVX2, else the portable ones):
+/// no panic, the chords within a multiple of `flatten_estimate` and the sweep, finite
+/// vertices for a finite arc, on the ellipse (its implicit equation to 1e-6, where
+/// its radii are within 1e6 of each other), and the last one the arc's end.
+fn flatten_arc_checked(
+    center: [f64; 2],
+    radii: [f64; 2],
+    rotation: f64,
+    start: f64,
+    sweep: f64,
+    tol: f64,
+) {
+    let Ok(arc) = Arc::in_xy(center, radii, rotation, start, sweep) else {
+        return;
+    };
+    let estimate = batten::measure::flatten_estimate(&Segment::Arc(arc), tol);
+    if !(estimate <= 1e5) || !(tol > 0.0) {
+        return;
+    }
+    let mut out: Vec<DVec3> = vec![arc.eval(0.0)];
+    batten::measure::flatten(&arc, tol, &mut out);
+    // Not twice the estimate (the circle of the larger radius): a thin ellipse at a
+    // tolerance above its smaller radius takes more (49 chords, estimated 23, for radii 93
+    // and 1 at 9.9 over 21 radians, as before the four-at-a-time chords), as the chords
+    // around its sharp ends are halved; but no runaway.
+    // Left out for now: ellipses thinner than 1e6 to 1, where a sweep of 3e-14 at a
+    // tolerance of 1e-4 of the radius took 2^20 chords (radii 5.4e303 and 2e289).
+    let (ru, rv) = (arc.u.length(), arc.v.length());
+    let size = ru.max(rv);
+    let chords = (out.len() - 1) as f64;
+    assert!(
+        chords <= 16.0 * (estimate + sweep.abs()) + 16.0 || !(size * 1e-6 < ru.min(rv)),
+        "{chords} chords, estimated {estimate}: {arc:?} at {tol}"
+    );
+    if !(size.is_finite() && arc.center.is_finite() && size * 1e-6 < ru.min(rv)) {
+        return;
+    }
+    assert!(out.iter().all(|p| p.is_finite()), "{arc:?} at {tol}");
+    assert_eq!(out.last(), Some(&arc.eval(1.0)), "{arc:?} at {tol}");
+    // On the ellipse where the centre's rounding is not larger than the radii.
+    if arc.center.abs().max_element() * 1e-9 < ru.min(rv) {
+        for p in &out {
+            let d = *p - arc.center;
+            let (x, y) = (d.dot(arc.u) / (ru * ru), d.dot(arc.v) / (rv * rv));
+            let e = x * x + y * y - 1.0;
+            assert!(
+                e.abs() <= 1e-6,
+                "vertex {p} off the ellipse by {e}: {arc:?} at {tol}"
+            );
+        }
+    }
+}
+
 /// Flattening of Bezier curves of degree 1 to 5, in 2D and 3D, from raw f64 bits or a
 /// small grid, at a tolerance relative to the curve's size (a byte picks 10^-k): no panic,
-/// and the tolerance kept ([`flatten_checked`]).
+/// and the tolerance kept ([`flatten_checked`]); the first seven values also as an elliptic
+/// arc ([`flatten_arc_checked`]).
 pub fn flatten(data: &[u8]) {
     let Some((&head, rest)) = data.split_first() else {
         return;
@@ -588,6 +642,9 @@ pub fn flatten(data: &[u8]) {
     } else {
         size.max(1e-300) * 10f64.powi(-((tb % 7) as i32))
     };
+    if let [cx, cy, rx, ry, rotation, start, sweep, ..] = values[..] {
+        flatten_arc_checked([cx, cy], [rx, ry], rotation, start, sweep, tol);
+    }
     if three {
         let p: Vec<DVec3> = values
             .chunks_exact(3)

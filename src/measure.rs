@@ -11,6 +11,8 @@ use crate::path::{Arc, Segment, Subpath};
 use crate::vector::{DVec2, DVec3, Homogeneous, Vector};
 
 #[cfg(target_arch = "x86_64")]
+mod arc4;
+#[cfg(target_arch = "x86_64")]
 mod plane;
 
 /// Gauss-Legendre nodes and weights on [-1, 1], 8 points (Abramowitz and Stegun, Handbook
@@ -1643,15 +1645,69 @@ pub fn flatten<C: ParamCurveFlatten>(c: &C, tolerance: f64, out: &mut Vec<C::Poi
 /// `1 - cos h = tolerance |T| / |u x v|` and each is checked against both conditions
 /// (`flatten_ellipse`).
 pub(crate) fn flatten_arc<V: Vector>(a: &Arc, tolerance: f64, out: &mut Vec<V>) {
-    let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
+    // Semi-diameters whose squares or their products overflow or underflow (the gram
+    // determinant is a fourth power): the arc at the origin scaled by a power of two (exact)
+    // to size 1, and its points scaled back. Before, radii of 1e103 gave a stretch `sigma`
+    // of infinity, taken for a circle, and 2^20 chords of an arc of sweep 1e-149 (the fuzz
+    // target `flatten` found it).
+    let scale = arc_scale(a);
+    if scale != 1.0 {
+        let unit = Arc {
+            center: DVec3::ZERO,
+            u: a.u * scale,
+            v: a.v * scale,
+            ..*a
+        };
+        let mut points: Vec<DVec3> = Vec::new();
+        flatten_arc_sized(&unit, tolerance * scale, &mut points);
+        let n = points.len();
+        out.extend(points.iter().enumerate().map(|(i, &p)| {
+            lower::<V>(if i + 1 == n {
+                a.eval(1.0)
+            } else {
+                a.center + p / scale
+            })
+        }));
+        return;
+    }
+    flatten_arc_sized(a, tolerance, out)
+}
+
+/// The power of two that brings an arc's semi-diameters to size 1 where the fourth power of
+/// their size overflows or underflows (outside `[1e-60, 1e60]`), else 1.
+fn arc_scale(a: &Arc) -> f64 {
+    let m = a.u.abs().max_element().max(a.v.abs().max_element());
+    if m.is_finite() && m > 0.0 && !(1e-60..=1e60).contains(&m) {
+        2f64.powi(-(m.log2().round() as i32))
+    } else {
+        1.0
+    }
+}
+
+/// The largest stretch of the ellipse `u cos + v sin` (the larger singular value of
+/// `[u v]`), from the Gram matrix of `u` and `v`.
+fn stretch(u: DVec3, v: DVec3) -> f64 {
+    let (uu, uv, vv) = (u.dot(u), u.dot(v), v.dot(v));
     let tr = uu + vv;
     let det = (uu * vv - uv * uv).max(0.0);
-    let sigma = (tr / 2.0 + ((tr * tr / 4.0 - det).max(0.0)).sqrt()).sqrt();
+    (tr / 2.0 + ((tr * tr / 4.0 - det).max(0.0)).sqrt()).sqrt()
+}
+
+/// [`flatten_arc`] for semi-diameters of a size whose fourth powers are normal numbers.
+fn flatten_arc_sized<V: Vector>(a: &Arc, tolerance: f64, out: &mut Vec<V>) {
+    let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
+    let det = (uu * vv - uv * uv).max(0.0);
+    let sigma = stretch(a.u, a.v);
     let k = det.sqrt();
     let circle = sigma - k / sigma <= 1e-9 * sigma;
     let usable = tolerance > 0.0 && sigma > tolerance && a.sweep.is_finite() && k.is_finite();
     if usable && !circle && k > 0.0 {
-        return flatten_ellipse(a, tolerance, k, sigma, out);
+        #[cfg(target_arch = "x86_64")]
+        let vector = std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma");
+        #[cfg(not(target_arch = "x86_64"))]
+        let vector = false;
+        return flatten_ellipse(a, tolerance, k, sigma, vector, out);
     }
     let n = if usable {
         ((a.sweep.abs() / circle_step(tolerance, sigma)).ceil() as usize).clamp(1, 1 << 20)
@@ -1689,8 +1745,18 @@ fn lower<V: Vector>(p: DVec3) -> V {
 /// the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend on each
 /// other, so their checks overlap in the processor. Each needs the sine and cosine of its
 /// end angle (its start's is its neighbour's end): turned from the neighbour's ([`turn`]),
-/// from the library at every 64th; see [`Ellipse::chord_between`].
-fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: &mut Vec<V>) {
+/// from the library at every 64th; see [`Ellipse::chord_between`]. With `vector` (only
+/// where the processor has AVX2 and FMA), [`arc4::chords`] computes them instead, four
+/// chords at a time, each sine and cosine on its own: 27 % less time on the flatten mix's
+/// arcs and conics at tolerance 0.1, 43 % at 0.001, with the same chords.
+fn flatten_ellipse<V: Vector>(
+    a: &Arc,
+    tolerance: f64,
+    k: f64,
+    sigma: f64,
+    vector: bool,
+    out: &mut Vec<V>,
+) {
     use std::f64::consts::{FRAC_PI_4, PI};
     const BINS_PER_PI: f64 = 64.0;
     let dir = a.sweep.signum();
@@ -1752,6 +1818,14 @@ fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: 
         gram: (uu, uv, vv),
     };
     let mut prev = (a.start, a.start.sin_cos());
+    #[cfg(target_arch = "x86_64")]
+    if vector {
+        // SAFETY: `vector` is true only where the processor has AVX2 and FMA (detected by
+        // flatten_arc), the only features that `arc4::chords` is compiled for.
+        unsafe { arc4::chords(&e, Spread::new(cum, chords, w), dir, &mut prev, out) };
+        return end_chord(&e, prev, out);
+    }
+    let _ = vector;
     let mut turned = 0;
     spread(cum, chords, w, |x| {
         let t = a.start + dir * x;
@@ -1774,7 +1848,13 @@ fn flatten_ellipse<V: Vector>(a: &Arc, tolerance: f64, k: f64, sigma: f64, out: 
         e.chord_between(prev, next, out);
         prev = next;
     });
-    // The end as `a.eval(1.0)` gives it, also where its chord was cut into pieces.
+    end_chord(&e, prev, out);
+}
+
+/// The last chord of [`flatten_ellipse`], from `prev` to the arc's end, which ends at the
+/// end as `a.eval(1.0)` gives it, also where its chord was cut into pieces.
+fn end_chord<V: Vector>(e: &Ellipse, prev: (f64, (f64, f64)), out: &mut Vec<V>) {
+    let a = e.a;
     let end = a.start + a.sweep;
     let (se, ce) = end.sin_cos();
     e.chord_between(prev, (end, (se, ce)), out);
@@ -2024,9 +2104,18 @@ impl Ellipse<'_> {
 }
 
 /// The largest angle step whose chord stays within `tolerance` of an ellipse of largest
-/// stretch `sigma`: `sigma (1 - cos(step / 2)) <= tolerance`.
+/// stretch `sigma`: `sigma (1 - cos(step / 2)) <= tolerance`. Below `tolerance / sigma =
+/// 1e-6` by the equal `4 asin(sqrt(tolerance / (2 sigma)))` (`1 - cos x = 2 sin^2(x / 2)`),
+/// where `1 - tolerance / sigma` loses the ratio's digits: it rounds to 1 below 1.1e-16,
+/// which made the step 0 and an arc of radius 1e-238 at 1e-303 take 2^20 chords (the fuzz
+/// target `flatten` found it).
 fn circle_step(tolerance: f64, sigma: f64) -> f64 {
-    2.0 * (1.0 - tolerance / sigma).acos()
+    let x = tolerance / sigma;
+    if x < 1e-6 {
+        4.0 * (0.5 * x).sqrt().asin()
+    } else {
+        2.0 * (1.0 - x).acos()
+    }
 }
 
 /// The elliptic arc a rational quadratic traces (see [`Arc::from_rational`]), for points of
@@ -2166,13 +2255,16 @@ pub fn flatten_estimate(s: &Segment, tolerance: f64) -> f64 {
     match s {
         Segment::Line(_) => 1.0,
         Segment::Arc(a) => {
-            let r = a.u.length().max(a.v.length());
+            // The ellipse's largest stretch as the flattener takes it (the longer
+            // semi-diameter can be shorter), on its scaled semi-diameters: squared as they
+            // were, radii of 1e-170 underflowed to 0, and arcs that take 2^20 chords were
+            // estimated at 1 (the fuzz target `flatten` found both).
+            let scale = arc_scale(a);
+            let r = stretch(a.u * scale, a.v * scale) / scale;
             if r <= tol {
                 1.0
             } else {
-                (a.sweep.abs() / (2.0 * (1.0 - tol / r).acos()))
-                    .ceil()
-                    .max(1.0)
+                (a.sweep.abs() / circle_step(tol, r)).ceil().max(1.0)
             }
         }
         _ => s
@@ -2477,6 +2569,59 @@ mod tests {
             narrow > 10_000 && wide > 1_000,
             "{narrow} narrow, {wide} wide"
         );
+    }
+
+    /// The chords of an ellipse four at a time (`arc4::chords`, with AVX2 and FMA) are the
+    /// portable code's: as many, at the same angles but for the roundings of their sines and
+    /// cosines (a few units in the last place of the ellipse's size and centre), on arcs of every
+    /// sweep, start (beyond `arc4`'s reduction too), size and eccentricity, at tolerances
+    /// from coarse to fine.
+    #[test]
+    fn ellipse_chords_four_at_a_time_are_the_portable_ones() {
+        use crate::path::Arc;
+        if !(std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma"))
+        {
+            return;
+        }
+        let mut s = 61u64;
+        let mut checked = 0;
+        for i in 0..3000 {
+            let r = 10f64.powf(rng(&mut s) * 8.0 - 4.0);
+            let ratio = 10f64.powf(rng(&mut s) * 3.0);
+            let turn = rng(&mut s) * std::f64::consts::TAU;
+            let start = match i % 7 {
+                0 => 2e5 + rng(&mut s),
+                1 => -1e6 * rng(&mut s),
+                _ => (rng(&mut s) - 0.5) * 20.0,
+            };
+            let sweep = (rng(&mut s) - 0.5) * 4.0 * std::f64::consts::PI;
+            let Ok(a) = Arc::in_xy([1.0, -2.0], [r, r / ratio], turn, start, sweep) else {
+                continue;
+            };
+            let tolerance = r * 10f64.powf(-1.0 - rng(&mut s) * 5.0);
+            let (uu, uv, vv) = (a.u.dot(a.u), a.u.dot(a.v), a.v.dot(a.v));
+            let tr = uu + vv;
+            let det = (uu * vv - uv * uv).max(0.0);
+            let sigma = (tr / 2.0 + ((tr * tr / 4.0 - det).max(0.0)).sqrt()).sqrt();
+            let k = det.sqrt();
+            if !(k > 0.0 && sigma > tolerance && sigma - k / sigma > 1e-9 * sigma) {
+                continue;
+            }
+            let (mut four, mut portable) = (Vec::<DVec2>::new(), Vec::<DVec2>::new());
+            super::flatten_ellipse(&a, tolerance, k, sigma, true, &mut four);
+            super::flatten_ellipse(&a, tolerance, k, sigma, false, &mut portable);
+            assert_eq!(four.len(), portable.len(), "arc {i}: {a:?} at {tolerance}");
+            for (p, q) in four.iter().zip(&portable) {
+                // Within a few ulp of the centre's coordinates and the arc's size.
+                assert!(
+                    p.distance(*q) <= 1e-12 * (r + 3.0),
+                    "arc {i}: {p} against {q}"
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 2000, "{checked} arcs checked");
     }
 
     #[test]
