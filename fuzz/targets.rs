@@ -585,12 +585,13 @@ fn flatten_arc_checked(
     // tolerance of 1e-4 of the radius took 2^20 chords (radii 5.4e303 and 2e289).
     let (ru, rv) = (arc.u.length(), arc.v.length());
     let size = ru.max(rv);
+    let round = size * 1e-6 < ru.min(rv);
     let chords = (out.len() - 1) as f64;
     assert!(
-        chords <= 16.0 * (estimate + sweep.abs()) + 16.0 || !(size * 1e-6 < ru.min(rv)),
+        chords <= 16.0 * (estimate + sweep.abs()) + 16.0 || !round,
         "{chords} chords, estimated {estimate}: {arc:?} at {tol}"
     );
-    if !(size.is_finite() && arc.center.is_finite() && size * 1e-6 < ru.min(rv)) {
+    if !(round && size.is_finite() && arc.center.is_finite()) {
         return;
     }
     assert!(out.iter().all(|p| p.is_finite()), "{arc:?} at {tol}");

@@ -2579,9 +2579,7 @@ mod tests {
     #[test]
     fn ellipse_chords_four_at_a_time_are_the_portable_ones() {
         use crate::path::Arc;
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
+        if !super::plane::tests::has_avx2() {
             return;
         }
         let mut s = 61u64;

@@ -5,17 +5,9 @@
 //! chords per instruction. A chord the test does not prove goes to
 //! [`super::Ellipse::chord`], as in the portable code.
 
+use super::plane::{before, lanes4 as lanes, rotate};
 use super::{Ellipse, Spread, Vector, lower};
 use core::arch::x86_64::*;
-
-/// The lanes of a vector as an array.
-#[inline(always)]
-fn lanes(v: __m256d) -> [f64; 4] {
-    let mut a = [0.0; 4];
-    // SAFETY: `a` is 4 writable f64 (32 bytes); the store is unaligned.
-    unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
-    a
-}
 
 /// `pi / 2` in three parts (Cody and Waite's reduction): `P1` is `pi / 2` rounded to 33
 /// bits (as is `P2`), so that `n P1` is exact for `|n| < 2^20`, and `P1 + P2 + P3` is
@@ -97,14 +89,6 @@ fn sin_cos4(t: __m256d) -> (__m256d, __m256d) {
     (s, c)
 }
 
-/// `[p3, v0, v1, v2]`: the lane before each of `v`'s, lane 3 of `p` before lane 0.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn before(p: __m256d, v: __m256d) -> __m256d {
-    let rotated = |x| _mm256_permute4x64_pd::<0b10_01_00_11>(x);
-    _mm256_blend_pd::<0b0001>(rotated(v), rotated(p))
-}
-
 /// The chords of [`super::flatten_ellipse`] to the cuts of `cuts` (angles `start + dir x`
 /// from the plan's), from `prev` (angle, (sine, cosine)) on, which ends at the last cut.
 /// Each chord is [`Ellipse::chord_between`]'s: its end point where the test proves it,
@@ -168,7 +152,11 @@ pub(super) fn chords<V: Vector>(
                     _mm256_setr_pd(sc[0].1, sc[1].1, sc[2].1, sc[3].1),
                 )
             };
-            let (ta, sa, ca) = (before(pt, t), before(ps, sb), before(pc, cb));
+            let (ta, sa, ca) = (
+                before(rotate(pt), t),
+                before(rotate(ps), sb),
+                before(rotate(pc), cb),
+            );
             // chord_between's test.
             let (ex, ey) = (_mm256_add_pd(ca, cb), _mm256_add_pd(sa, sb));
             let (fx, fy) = (_mm256_sub_pd(cb, ca), _mm256_sub_pd(sb, sa));
@@ -203,14 +191,13 @@ pub(super) fn chords<V: Vector>(
 #[cfg(test)]
 mod tests {
     use super::{REDUCED, lanes, sin_cos4};
+    use crate::measure::plane::tests::has_avx2;
     use crate::measure::tests::rng;
     use core::arch::x86_64::*;
 
     #[test]
     fn sin_cos4_is_within_a_few_ulp_of_the_library() {
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
+        if !has_avx2() {
             return;
         }
         let mut s = 0x2545_F491_4F6C_DD1Du64;

@@ -35,7 +35,7 @@ fn load8(a: &[f32; 8]) -> __m256 {
 
 /// The lanes of a vector as an array.
 #[inline(always)]
-fn lanes4(v: __m256d) -> [f64; 4] {
+pub(super) fn lanes4(v: __m256d) -> [f64; 4] {
     let mut a = [0.0; 4];
     // SAFETY: `a` is 4 writable f64 (32 bytes); the store is unaligned.
     unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
@@ -54,14 +54,14 @@ fn lanes8(v: __m256) -> [f32; 8] {
 /// `[v3, v0, v1, v2]`: each lane takes the one before it.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn rotate(v: __m256d) -> __m256d {
+pub(super) fn rotate(v: __m256d) -> __m256d {
     _mm256_permute4x64_pd::<0b10_01_00_11>(v)
 }
 
 /// The lanes before each of `v`'s: `[p3, v0, v1, v2]` from `rotate(p)` and `v`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn before(rotated_prev: __m256d, v: __m256d) -> __m256d {
+pub(super) fn before(rotated_prev: __m256d, v: __m256d) -> __m256d {
     _mm256_blend_pd::<0b0001>(rotate(v), rotated_prev)
 }
 
@@ -728,7 +728,7 @@ impl Kernel {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::{BATCH, BINS, Kernel, Plan, flatten_block};
     use crate::bezier::CubicBez;
     use crate::measure::tests::{fused_chord_within, fused_point, rng};
@@ -769,11 +769,13 @@ mod tests {
             .collect()
     }
 
-    fn has_avx2() -> bool {
+    /// Whether the processor has AVX2 and FMA, which the vector paths of `measure` need
+    /// (they are not used, and not tested, without them).
+    pub(in crate::measure) fn has_avx2() -> bool {
         let yes = std::arch::is_x86_feature_detected!("avx2")
             && std::arch::is_x86_feature_detected!("fma");
         if !yes {
-            eprintln!("no AVX2 and FMA here: the plane kernel is not used, and not tested");
+            eprintln!("no AVX2 and FMA here: the vector paths are not used, and not tested");
         }
         yes
     }
