@@ -231,12 +231,26 @@ fn arcs() {
         );
         rows.push(("ellipse 20 x 5, NURBS".to_string(), tol, n, min, w));
     }
+    // A thin ellipse, at tolerances below and above its smaller radius (above it, a chord
+    // of sweep near pi, tip to tip, is within the tolerance).
+    for tol in [0.5, 9.9] {
+        let arc = Arc {
+            center: DVec3::ZERO,
+            u: DVec3::X * 93.0,
+            v: DVec3::Y,
+            start: 0.0,
+            sweep: 21.0,
+        };
+        let min = fewest(&|t| xy(arc.eval(t)), tol);
+        let (n, w) = flat2(&|o| flatten_arc_2d(&arc, tol, o), &|t| xy(arc.eval(t)), tol);
+        rows.push(("ellipse 93 x 1, 21 rad, Arc".to_string(), tol, n, min, w));
+    }
     println!();
     println!("| curve | tol | batten chords | fewest chords | ratio | worst deviation / tol |");
     println!("|---|---|---|---|---|---|");
     for (name, tol, n, min, w) in rows {
         println!(
-            "| {name} | {tol} | {n} | {min} | {:.2} | {w:.4} |",
+            "| {name} | {tol} | {n} | {min} | {:.2} | {w:.6} |",
             n as f64 / min as f64
         );
     }

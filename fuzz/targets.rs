@@ -580,15 +580,15 @@ fn flatten_arc_checked(
     // Not twice the estimate (the circle of the larger radius): a thin ellipse at a
     // tolerance above its smaller radius takes more (49 chords, estimated 23, for radii 93
     // and 1 at 9.9 over 21 radians, as before the four-at-a-time chords), as the chords
-    // around its sharp ends are halved; but no runaway.
-    // Left out for now: ellipses thinner than 1e6 to 1, where a sweep of 3e-14 at a
-    // tolerance of 1e-4 of the radius took 2^20 chords (radii 5.4e303 and 2e289).
+    // around its sharp ends are halved; but no runaway, however thin the ellipse (one of
+    // radii 4.7e-10 and 2.3e-23 took 2^20 chords where one does, until the plan's tangent
+    // lengths were kept above the least one).
     let (ru, rv) = (arc.u.length(), arc.v.length());
     let size = ru.max(rv);
     let round = size * 1e-6 < ru.min(rv);
     let chords = (out.len() - 1) as f64;
     assert!(
-        chords <= 16.0 * (estimate + sweep.abs()) + 16.0 || !round,
+        chords <= 16.0 * (estimate + sweep.abs()) + 16.0,
         "{chords} chords, estimated {estimate}: {arc:?} at {tol}"
     );
     if !(round && size.is_finite() && arc.center.is_finite()) {

@@ -1640,10 +1640,14 @@ pub fn flatten<C: ParamCurveFlatten>(c: &C, tolerance: f64, out: &mut Vec<C::Poi
 /// chord is the image of the circle's, at `theta_m`, at the distance
 /// `(1 - cos h) |u x v| / |T(theta_m)|` (`T = -u sin + v cos`, the tangent, parallel to the
 /// chord). Where both end tangents point forward along the chord, the arc (convex, turning
-/// by less than pi) projects onto the chord inside it, so that distance is the Hausdorff
-/// distance both ways. The chords are planned from the half-angle `h <= pi/4` with
-/// `1 - cos h = tolerance |T| / |u x v|` and each is checked against both conditions
-/// (`flatten_ellipse`).
+/// by less than pi for a sweep under pi) projects onto the chord inside it, so that distance
+/// is the Hausdorff distance both ways. Where one points backward (the arc passes that end
+/// before it turns to the other, around a sharp end of a thin ellipse), the points beyond
+/// that end lie within `back` of it along the chord and within that distance across, so
+/// the Hausdorff distance is at most `sqrt(back^2 + distance^2)` (`Ellipse::proven`). The
+/// chords are planned from the half-angle `h` with `1 - cos h = tolerance |T| / |u x v|`
+/// (at most pi/4, or pi/2 where the tolerance is near the bend) and each is checked
+/// against these conditions (`flatten_ellipse`).
 pub(crate) fn flatten_arc<V: Vector>(a: &Arc, tolerance: f64, out: &mut Vec<V>) {
     // Semi-diameters whose squares or their products overflow or underflow (the gram
     // determinant is a fourth power): the arc at the origin scaled by a power of two (exact)
@@ -1736,13 +1740,25 @@ fn lower<V: Vector>(p: DVec3) -> V {
 /// **Plan.** The half-angle the tolerance allows at `theta` is `h` with
 /// `1 - cos h = tol |T| / k`; the chords per radian, `1 / (2h)`, are summed over bins (twice
 /// as many as chords at the mean tangent length, at least 4 and at most 64 per pi; `|T|^2` is a
-/// sinusoid in `2 theta`, stepped by rotation, so the bins take no trigonometric call), and
-/// 1 % more chords than the sum are spread evenly in it.
+/// sinusoid in `2 theta`, stepped by rotation, so the bins take no trigonometric call, kept
+/// above its least value `(k / sigma)^2`), and 1 % more chords than the sum are spread
+/// evenly in it. `h` is at most pi/4 by a series, or, where the tolerance allows more
+/// somewhere (`1 - cos h` over 0.29), up to pi/2 exactly.
+///
+/// **Near the bend** (`1 - cos h` over 0.1 somewhere: the tolerance over a tenth of the
+/// smaller radius, about), a plan from the chords centred at each angle does not see the
+/// chords that pass a sharp end and come back within the tolerance, and its cuts near the
+/// ends fail; there, where it plans at most 256 chords, each chord is instead the longest
+/// proven one from the end of the one before ([`Ellipse::greedy`]): 14 chords for radii
+/// 93 and 1 over 21 radians at tolerance 0.5, the fewest a greedy search by sampling
+/// finds, where the plan and its refinement took 44 before.
 ///
 /// **Proof.** Each chord is emitted only when the exact conditions hold (the distance
 /// `(1 - cos h) k / |T(theta_m)|` within the tolerance, both end tangents forward along the
-/// chord); otherwise it is halved, up to 8 times, and then cut into equal steps proven by
-/// the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend on each
+/// chord or the arc past the backward one within the tolerance of it; see [`flatten_arc`]);
+/// otherwise it is cut in two, where the arc turns back along it if it does
+/// ([`Ellipse::turning`]) or else at its middle, up to 8 times, and then into equal steps
+/// proven by the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend on each
 /// other, so their checks overlap in the processor. Each needs the sine and cosine of its
 /// end angle (its start's is its neighbour's end): turned from the neighbour's ([`turn`]),
 /// from the library at every 64th; see [`Ellipse::chord_between`]. With `vector` (only
@@ -1769,6 +1785,8 @@ fn flatten_ellipse<V: Vector>(
     // below the exact value, by less than 2e-4 of it up to r = 0.293 where the exact one
     // reaches pi / 4 (a plan needs no more), and without a branch.
     let aim_k = aim / k;
+    const WIDE: f64 = 0.29;
+    const NEAR: f64 = 0.1;
     let half = |l2: f64| {
         let r = l2.max(0.0).sqrt() * aim_k;
         ((2.0 * r).sqrt() * (1.0 + r * (1.0 / 12.0 + r * (3.0 / 160.0)))).min(FRAC_PI_4)
@@ -1793,12 +1811,35 @@ fn flatten_ellipse<V: Vector>(
     };
     // The squared tangent lengths first (a chain of rotations), then the chords per bin
     // (independent: their square roots and divisions overlap), then their sums.
+    // Not below the least squared tangent length (the smaller stretch squared): in an
+    // ellipse thinner than about 1e8 to 1, the sinusoid's terms round at the size of the
+    // larger one, and near its sharp ends it came out as a fraction of the smaller one's
+    // square or as 0, which planned 2^20 chords for an arc that takes 1 (the fuzz target `flatten`
+    // found it: radii 4.7e-10 and 2.3e-23).
+    let least = (k / sigma) * (k / sigma);
+    let mut most = least;
     for l2 in &mut cum[1..] {
-        *l2 = mean + amp_c * c2 - uv * s2;
+        *l2 = (mean + amp_c * c2 - uv * s2).max(least);
+        most = most.max(*l2);
         (s2, c2) = (s2 * cr + c2 * sr, c2 * cr - s2 * sr);
     }
-    for x in &mut cum[1..] {
-        *x = w / (2.0 * half(*x));
+    let wide = most.sqrt() * aim_k > WIDE;
+    if !wide {
+        for x in &mut cum[1..] {
+            *x = w / (2.0 * half(*x));
+        }
+    } else {
+        // A tolerance near the bend somewhere: half-angles to pi / 2 (a chord of sweep pi
+        // turns by pi, the most the proof allows), exactly where the series is capped.
+        for x in &mut cum[1..] {
+            let r = x.sqrt() * aim_k;
+            let h = if r <= WIDE {
+                half(*x)
+            } else {
+                (1.0 - r.min(1.0)).acos()
+            };
+            *x = w / (2.0 * h);
+        }
     }
     for j in 1..=bins {
         cum[j] += cum[j - 1];
@@ -1818,6 +1859,11 @@ fn flatten_ellipse<V: Vector>(
         gram: (uu, uv, vv),
     };
     let mut prev = (a.start, a.start.sin_cos());
+    if most.sqrt() * aim_k > NEAR && chords <= 256 {
+        // Few chords, at a tolerance near the bend: each the longest proven one.
+        let prev = e.greedy(a.start, dir, 2 * chords + 8, out);
+        return end_chord(&e, prev, out);
+    }
     #[cfg(target_arch = "x86_64")]
     if vector {
         // SAFETY: `vector` is true only where the processor has AVX2 and FMA (detected by
@@ -2012,7 +2058,9 @@ impl Ellipse<'_> {
     /// Whether the chord between the angles with sines and cosines `(sa, ca)` and
     /// `(sb, cb)` (a half-angle `h` apart), of midpoint angle `(sm, cm)` and
     /// `sin^2(h / 2) = sq2`, is within the tolerance: the distance `2 sin^2(h / 2) k /
-    /// |T(theta_m)|` and both end tangents forward along the chord.
+    /// |T(theta_m)|` across, and both end tangents forward along the chord or, where one
+    /// is backward, the arc past that end within the tolerance of it (for sweeps under pi,
+    /// which [`Ellipse::provable`] checks).
     #[inline(always)]
     fn proven(
         &self,
@@ -2023,7 +2071,42 @@ impl Ellipse<'_> {
     ) -> bool {
         let mid = (sm, cm);
         let tm = self.tangent_dot(mid, mid).max(0.0).sqrt();
-        2.0 * sq2 * self.k <= self.tolerance * tm && self.ends_forward(mid, (sa, ca), (sb, cb))
+        let across = 2.0 * sq2 * self.k;
+        if !(across <= self.tolerance * tm) {
+            return false;
+        }
+        let (forward_a, forward_b) = (
+            self.tangent_dot((sa, ca), mid) >= 0.0,
+            self.tangent_dot((sb, cb), mid) >= 0.0,
+        );
+        if forward_a && forward_b {
+            return true;
+        }
+        if forward_a == forward_b {
+            return false;
+        }
+        // One end backward (the other is then forward: the tangent turns by less than pi):
+        // the arc passes that end before it turns to the other, by `back` along the chord at
+        // most, within the distance `across / tm` of its line, so within
+        // `sqrt(back^2 + (across / tm)^2)` of that end. Along `D = B - A`, the arc's points
+        // less the centre are `(u . D) cos + (v . D) sin`, a sinusoid of amplitude
+        // `R |D| = |(u . D, v . D)|`, whose least value is passed at A's side by
+        // `back |D| = R |D| + (A - c) . D` and whose greatest at B's by `R |D| - (B - c) . D`.
+        let (uu, uv, vv) = self.gram;
+        let (dc, ds) = (cb - ca, sb - sa);
+        let (ud, vd) = (uu * dc + uv * ds, uv * dc + vv * ds);
+        let dd = dc * ud + ds * vd;
+        let r = (ud * ud + vd * vd).sqrt();
+        let back = if forward_b {
+            r + (ca * ud + sa * vd)
+        } else {
+            r - (cb * ud + sb * vd)
+        };
+        // With the rounding of the difference of `r` and a term of its size.
+        let back = back.max(0.0) + 4.0 * f64::EPSILON * r;
+        let tol2 = self.tolerance * self.tolerance;
+        let d2 = (across / tm) * (across / tm);
+        dd > 0.0 && back * back <= (tol2 - d2) * dd
     }
 
     /// Whether both end tangents point forward along the tangent at `mid` (which may be
@@ -2079,19 +2162,14 @@ impl Ellipse<'_> {
     /// bound.
     fn chord<V: Vector>(&self, ta: f64, tb: f64, depth: u32, out: &mut Vec<V>) {
         let a = self.a;
-        let h = 0.5 * (tb - ta);
-        let (sm, cm) = (ta + h).sin_cos();
-        let (sq, cq) = (0.5 * h).sin_cos();
-        // sin h, cos h; the angle sum and difference give theta_m + h and theta_m - h.
-        let (sh, ch) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
-        let (sb, cb) = (sm * ch + cm * sh, cm * ch - sm * sh);
-        let (sa, ca) = (sm * ch - cm * sh, cm * ch + sm * sh);
-        if self.proven((sm, cm), sq * sq, (sa, ca), (sb, cb)) {
+        if let Some((sb, cb)) = self.provable(ta, tb) {
             return out.push(lower(a.center + a.u * cb + a.v * sb));
         }
+        let h = 0.5 * (tb - ta);
         if depth < 8 && h.abs() > 0.0 {
-            self.chord(ta, ta + h, depth + 1, out);
-            self.chord(ta + h, tb, depth + 1, out);
+            let m = self.turning(ta, tb).unwrap_or(ta + h);
+            self.chord(ta, m, depth + 1, out);
+            self.chord(m, tb, depth + 1, out);
             return;
         }
         let step = circle_step(self.tolerance, self.sigma);
@@ -2100,6 +2178,90 @@ impl Ellipse<'_> {
             let (st, ct) = (ta + (tb - ta) * s as f64 / n as f64).sin_cos();
             out.push(lower(a.center + a.u * ct + a.v * st));
         }
+    }
+}
+
+impl Ellipse<'_> {
+    /// The sine and cosine of `tb` (from those of the midpoint angle and the half-angle,
+    /// as the proof takes them) where the chord from angle `ta` to `tb` is proven
+    /// ([`Ellipse::proven`]; sweeps under pi, where the arc turns by less than pi).
+    fn provable(&self, ta: f64, tb: f64) -> Option<(f64, f64)> {
+        let h = 0.5 * (tb - ta);
+        if !(h.abs() < std::f64::consts::FRAC_PI_2) {
+            return None;
+        }
+        let (sm, cm) = (ta + h).sin_cos();
+        let (sq, cq) = (0.5 * h).sin_cos();
+        // sin h, cos h; the angle sum and difference give theta_m + h and theta_m - h.
+        let (sh, ch) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
+        let (sb, cb) = (sm * ch + cm * sh, cm * ch - sm * sh);
+        let (sa, ca) = (sm * ch - cm * sh, cm * ch + sm * sh);
+        self.proven((sm, cm), sq * sq, (sa, ca), (sb, cb))
+            .then_some((sb, cb))
+    }
+
+    /// The chords of the arc from angle `t` on, each the longest proven one from the end of
+    /// the one before (to 32 halvings of the sweep left to try, at most a half turn), for at
+    /// most `most` chords; returns the angle and its sine and cosine where it stopped (the
+    /// end, or where no chord was proven or `most` were emitted), for [`end_chord`].
+    ///
+    /// For plans of tolerances near the bend ([`flatten_ellipse`]), where a chord around
+    /// a sharp end of a thin ellipse can pass it and come back within the tolerance, which
+    /// a plan from the chords centred at each angle does not see: an ellipse of radii 93
+    /// and 1 over 21 radians takes 19 planned and refined chords at tolerance 0.5 where 14
+    /// suffice (`examples/flatten_counts.rs`).
+    fn greedy<V: Vector>(
+        &self,
+        mut t: f64,
+        dir: f64,
+        most: usize,
+        out: &mut Vec<V>,
+    ) -> (f64, (f64, f64)) {
+        let a = self.a;
+        let end = a.start + a.sweep;
+        let mut last = t.sin_cos();
+        for _ in 0..most {
+            if self.provable(t, end).is_some() {
+                break;
+            }
+            let turn = t + dir * (std::f64::consts::PI * (1.0 - 1e-9));
+            let far = if dir > 0.0 {
+                turn.min(end)
+            } else {
+                turn.max(end)
+            };
+            let (mut lo, mut hi, mut at) = (t, far, None);
+            for _ in 0..32 {
+                let m = 0.5 * (lo + hi);
+                match self.provable(t, m) {
+                    Some(sc) => (lo, at) = (m, Some(sc)),
+                    None => hi = m,
+                }
+            }
+            let Some((s, c)) = at else { break };
+            out.push(lower(a.center + a.u * c + a.v * s));
+            (t, last) = (lo, (s, c));
+        }
+        (t, last)
+    }
+
+    /// The angle strictly between `ta` and `tb` where the arc turns back along its chord
+    /// (its tangent across the chord), if there is one: where the arc passes an end of
+    /// its chord before turning to the other (a chord over a sharp end of a thin ellipse),
+    /// the two pieces it cuts have no such end. The arc along `D` is
+    /// `(u . D) cos + (v . D) sin` (less the centre's), stationary where
+    /// `tan theta = (v . D) / (u . D)`, every pi.
+    fn turning(&self, ta: f64, tb: f64) -> Option<f64> {
+        use std::f64::consts::PI;
+        let ((sa, ca), (sb, cb)) = (ta.sin_cos(), tb.sin_cos());
+        let (uu, uv, vv) = self.gram;
+        let (dc, ds) = (cb - ca, sb - sa);
+        let (ud, vd) = (uu * dc + uv * ds, uv * dc + vv * ds);
+        let theta = vd.atan2(ud);
+        let (lo, hi) = (ta.min(tb), ta.max(tb));
+        let t = theta + ((lo - theta) / PI).ceil() * PI;
+        let margin = 1e-6 * (hi - lo);
+        (t > lo + margin && t < hi - margin).then_some(t)
     }
 }
 

@@ -605,6 +605,97 @@ fn arcs_flatten_within_tolerance_with_the_fewest_chords() {
     }
 }
 
+/// Thin ellipses (10:1 to 1000:1) at tolerances from a fifth of their smaller radius to
+/// five times it, where a chord around a sharp end can pass it and come back: within the
+/// tolerance both ways, and below the smaller radius with at most 1.1 times the chords of
+/// a greedy search by sampling (each chord the longest whose 400 samples are within the
+/// tolerance of it; optimal on convex arcs, where a shorter piece of an admissible chord's
+/// arc is admissible too).
+#[test]
+fn thin_ellipses_near_their_smaller_radius_take_the_fewest_chords() {
+    let chord_error = |arc: &Arc, t0: f64, t1: f64| {
+        let (a, b) = (arc.eval(t0), arc.eval(t1));
+        let d = b - a;
+        (0..=400)
+            .map(|k| {
+                let p = arc.eval(t0 + (t1 - t0) * k as f64 / 400.0);
+                let s =
+                    ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+                p.distance(a + d * s)
+            })
+            .fold(0.0, f64::max)
+    };
+    let fewest = |arc: &Arc, tol: f64| {
+        let (mut t, mut n) = (0.0, 0);
+        while t < 1.0 {
+            n += 1;
+            if chord_error(arc, t, 1.0) <= tol {
+                break;
+            }
+            let (mut lo, mut hi) = (t, 1.0);
+            for _ in 0..40 {
+                let m = 0.5 * (lo + hi);
+                if chord_error(arc, t, m) <= tol {
+                    lo = m
+                } else {
+                    hi = m
+                }
+            }
+            t = lo;
+        }
+        n
+    };
+    let mut rng = Rng(17);
+    for i in 0..24 {
+        let a = rng.range(5.0, 100.0);
+        let b = a / 10f64.powf(rng.range(1.0, 3.0));
+        let rotation = rng.range(-3.0, 3.0);
+        let sweep = rng.range(2.0, 20.0) * if i % 2 == 0 { 1.0 } else { -1.0 };
+        let arc = Arc::in_xy([1.0, -2.0], [a, b], rotation, rng.range(-4.0, 4.0), sweep).unwrap();
+        let tol = b * 10f64.powf(rng.range(-0.7, 0.7));
+        let mut poly = vec![arc.eval(0.0)];
+        flatten(&arc, tol, &mut poly);
+        for k in 0..=20_000 {
+            let d = batten::measure::distance_to_polyline(arc.eval(k as f64 / 20_000.0), &poly);
+            assert!(
+                d <= tol * (1.0 + 1e-9),
+                "{arc:?} at {tol}: curve point {d} away"
+            );
+        }
+        for w in poly.windows(2) {
+            for f in [0.25, 0.5, 0.75] {
+                let q = w[0].lerp(w[1], f);
+                // The nearest of 20,000 samples, then a golden-section search beside it.
+                let dist = |t: f64| arc.eval(t).distance(q);
+                let k = (0..=20_000)
+                    .min_by(|&i, &j| dist(i as f64 / 2e4).total_cmp(&dist(j as f64 / 2e4)))
+                    .unwrap_or(0) as f64;
+                let (mut lo, mut hi) = ((k - 1.0).max(0.0) / 2e4, (k + 1.0).min(2e4) / 2e4);
+                for _ in 0..100 {
+                    let (m1, m2) = (lo + (hi - lo) * 0.382, lo + (hi - lo) * 0.618);
+                    if dist(m1) < dist(m2) {
+                        hi = m2
+                    } else {
+                        lo = m1
+                    }
+                }
+                let d = dist(lo).min(dist(k / 2e4));
+                assert!(
+                    d <= tol * (1.0 + 1e-9),
+                    "{arc:?} at {tol}: chord point {d} away"
+                );
+            }
+        }
+        if tol < b {
+            let (n, min) = (poly.len() - 1, fewest(&arc, tol));
+            assert!(
+                n as f64 <= 1.1 * min as f64,
+                "{arc:?} at {tol}: {n} chords, {min} suffice"
+            );
+        }
+    }
+}
+
 /// A straight cubic, evenly or unevenly parameterized, plans one piece (no density across
 /// its tangent) and comes out as its chord; a cubic that is a point, as its end.
 #[test]
