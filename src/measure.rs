@@ -1758,8 +1758,8 @@ fn lower<V: Vector>(p: DVec3) -> V {
 /// chord or the arc past the backward one within the tolerance of it; see [`flatten_arc`]);
 /// otherwise it is cut in two, where the arc turns back along it if it does
 /// ([`Ellipse::turning`]) or else at its middle, up to 8 times, and then into equal steps
-/// proven by the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend on each
-/// other, so their checks overlap in the processor. Each needs the sine and cosine of its
+/// proven by the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend
+/// on each other, so their checks overlap in the processor. Each needs the sine and cosine of its
 /// end angle (its start's is its neighbour's end): turned from the neighbour's ([`turn`]),
 /// from the library at every 64th; see [`Ellipse::chord_between`]. With `vector` (only
 /// where the processor has AVX2 and FMA), [`arc4::chords`] computes them instead, four
@@ -1814,8 +1814,8 @@ fn flatten_ellipse<V: Vector>(
     // Not below the least squared tangent length (the smaller stretch squared): in an
     // ellipse thinner than about 1e8 to 1, the sinusoid's terms round at the size of the
     // larger one, and near its sharp ends it came out as a fraction of the smaller one's
-    // square or as 0, which planned 2^20 chords for an arc that takes 1 (the fuzz target `flatten`
-    // found it: radii 4.7e-10 and 2.3e-23).
+    // square or as 0, which planned 2^20 chords for an arc that takes 1 (the fuzz target
+    // `flatten` found it: radii 4.7e-10 and 2.3e-23).
     let least = (k / sigma) * (k / sigma);
     let mut most = least;
     for l2 in &mut cum[1..] {
@@ -2179,9 +2179,7 @@ impl Ellipse<'_> {
             out.push(lower(a.center + a.u * ct + a.v * st));
         }
     }
-}
 
-impl Ellipse<'_> {
     /// The sine and cosine of `tb` (from those of the midpoint angle and the half-angle,
     /// as the proof takes them) where the chord from angle `ta` to `tb` is proven
     /// ([`Ellipse::proven`]; sweeps under pi, where the arc turns by less than pi).
