@@ -1861,7 +1861,7 @@ fn flatten_ellipse<V: Vector>(
     let mut prev = (a.start, a.start.sin_cos());
     if most.sqrt() * aim_k > NEAR && chords <= 256 {
         // Few chords, at a tolerance near the bend: each the longest proven one.
-        let prev = e.greedy(a.start, dir, 2 * chords + 8, out);
+        let prev = e.greedy(a.start, dir, sweep / chords as f64, 2 * chords + 8, out);
         return end_chord(&e, prev, out);
     }
     #[cfg(target_arch = "x86_64")]
@@ -2198,10 +2198,14 @@ impl Ellipse<'_> {
             .then_some((sb, cb))
     }
 
-    /// The chords of the arc from angle `t` on, each the longest proven one from the end of
-    /// the one before (to 32 halvings of the sweep left to try, at most a half turn), for at
-    /// most `most` chords; returns the angle and its sine and cosine where it stopped (the
-    /// end, or where no chord was proven or `most` were emitted), for [`end_chord`].
+    /// The chords of the arc from angle `t` on, each about the longest proven one from the
+    /// end of the one before (a sweep of at most pi), for at most `most` chords; returns
+    /// the angle and its sine and cosine where it stopped (the end, or where no chord was
+    /// proven or `most` were emitted), for [`end_chord`]. Each search starts from the sweep
+    /// before (the first from `guess`), doubles or halves it to a bracket and narrows that
+    /// to a thousandth of it: about 11 proofs per chord (55 for the 5 chords of radii 93
+    /// and 1 over 6.2 radians at tolerance 0.5, 2.4 us where the plan took 0.9 us for 13;
+    /// 5.5 us by bisection over the half turn), and a chord is emitted only where proven.
     ///
     /// For plans of tolerances near the bend ([`flatten_ellipse`]), where a chord around
     /// a sharp end of a thin ellipse can pass it and come back within the tolerance, which
@@ -2212,6 +2216,7 @@ impl Ellipse<'_> {
         &self,
         mut t: f64,
         dir: f64,
+        mut guess: f64,
         most: usize,
         out: &mut Vec<V>,
     ) -> (f64, (f64, f64)) {
@@ -2222,23 +2227,44 @@ impl Ellipse<'_> {
             if self.provable(t, end).is_some() {
                 break;
             }
-            let turn = t + dir * (std::f64::consts::PI * (1.0 - 1e-9));
-            let far = if dir > 0.0 {
-                turn.min(end)
+            let limit = (end - t).abs().min(std::f64::consts::PI * (1.0 - 1e-9));
+            let at = |x: f64| t + dir * x;
+            // `lo` proven (or 0), `hi` not (or the limit).
+            let (mut lo, mut hi, mut found) = (0.0, limit, None);
+            let first = guess.min(limit);
+            if let Some(sc) = self.provable(t, at(first)) {
+                (lo, found) = (first, Some(sc));
+                while lo < limit {
+                    let x = (2.0 * lo).min(limit);
+                    match self.provable(t, at(x)) {
+                        Some(sc) => (lo, found) = (x, Some(sc)),
+                        None => {
+                            hi = x;
+                            break;
+                        }
+                    }
+                }
             } else {
-                turn.max(end)
-            };
-            let (mut lo, mut hi, mut at) = (t, far, None);
-            for _ in 0..32 {
+                hi = first;
+                for _ in 0..60 {
+                    let x = 0.5 * hi;
+                    if let Some(sc) = self.provable(t, at(x)) {
+                        (lo, found) = (x, Some(sc));
+                        break;
+                    }
+                    hi = x;
+                }
+            }
+            while hi - lo > 1e-3 * hi {
                 let m = 0.5 * (lo + hi);
-                match self.provable(t, m) {
-                    Some(sc) => (lo, at) = (m, Some(sc)),
+                match self.provable(t, at(m)) {
+                    Some(sc) => (lo, found) = (m, Some(sc)),
                     None => hi = m,
                 }
             }
-            let Some((s, c)) = at else { break };
+            let Some((s, c)) = found else { break };
             out.push(lower(a.center + a.u * c + a.v * s));
-            (t, last) = (lo, (s, c));
+            (t, last, guess) = (at(lo), (s, c), lo);
         }
         (t, last)
     }
