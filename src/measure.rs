@@ -2255,6 +2255,10 @@ impl Ellipse<'_> {
                     hi = x;
                 }
             }
+            if found.is_none() {
+                // No chord proven at any length tried: the rest to end_chord's refinement.
+                break;
+            }
             while hi - lo > 1e-3 * hi {
                 let m = 0.5 * (lo + hi);
                 match self.provable(t, at(m)) {
