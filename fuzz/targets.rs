@@ -577,12 +577,10 @@ fn flatten_arc_checked(
     }
     let mut out: Vec<DVec3> = vec![arc.eval(0.0)];
     batten::measure::flatten(&arc, tol, &mut out);
-    // Not twice the estimate (the circle of the larger radius): a thin ellipse at a
-    // tolerance above its smaller radius takes more (49 chords, estimated 23, for radii 93
-    // and 1 at 9.9 over 21 radians, as before the four-at-a-time chords), as the chords
-    // around its sharp ends are halved; but no runaway, however thin the ellipse (one of
-    // radii 4.7e-10 and 2.3e-23 took 2^20 chords where one does, until the plan's tangent
-    // lengths were kept above the least one).
+    // A generous multiple of the estimate (the circle of the larger radius), with room for
+    // chords halved around the sharp ends of thin ellipses; but no runaway, however thin
+    // the ellipse (one of radii 4.7e-10 and 2.3e-23 took 2^20 chords where one does, until
+    // the plan's tangent lengths were kept above the least one).
     let (ru, rv) = (arc.u.length(), arc.v.length());
     let size = ru.max(rv);
     let round = size * 1e-6 < ru.min(rv);

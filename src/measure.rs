@@ -1759,12 +1759,12 @@ fn lower<V: Vector>(p: DVec3) -> V {
 /// otherwise it is cut in two, where the arc turns back along it if it does
 /// ([`Ellipse::turning`]) or else at its middle, up to 8 times, and then into equal steps
 /// proven by the circle bound `sigma (1 - cos(step / 2)) <= tol`. The chords do not depend
-/// on each other, so their checks overlap in the processor. Each needs the sine and cosine of its
-/// end angle (its start's is its neighbour's end): turned from the neighbour's ([`turn`]),
-/// from the library at every 64th; see [`Ellipse::chord_between`]. With `vector` (only
-/// where the processor has AVX2 and FMA), [`arc4::chords`] computes them instead, four
-/// chords at a time, each sine and cosine on its own: 27 % less time on the flatten mix's
-/// arcs and conics at tolerance 0.1, 43 % at 0.001, with the same chords.
+/// on each other, so their checks overlap in the processor. Each needs the sine and cosine
+/// of its end angle (its start's is its neighbour's end): turned from the neighbour's
+/// ([`turn`]), from the library at every 64th; see [`Ellipse::chord_between`]. With
+/// `vector` (only where the processor has AVX2 and FMA), [`arc4::chords`] computes them
+/// instead, four chords at a time, each sine and cosine on its own: 27 % less time on the
+/// flatten mix's arcs and conics at tolerance 0.1, 43 % at 0.001, with the same chords.
 fn flatten_ellipse<V: Vector>(
     a: &Arc,
     tolerance: f64,
@@ -1823,8 +1823,9 @@ fn flatten_ellipse<V: Vector>(
         most = most.max(*l2);
         (s2, c2) = (s2 * cr + c2 * sr, c2 * cr - s2 * sr);
     }
-    let wide = most.sqrt() * aim_k > WIDE;
-    if !wide {
+    // The largest `1 - cos h` the tolerance allows (where the tangent is longest).
+    let reach = most.sqrt() * aim_k;
+    if reach <= WIDE {
         for x in &mut cum[1..] {
             *x = w / (2.0 * half(*x));
         }
@@ -1859,7 +1860,7 @@ fn flatten_ellipse<V: Vector>(
         gram: (uu, uv, vv),
     };
     let mut prev = (a.start, a.start.sin_cos());
-    if most.sqrt() * aim_k > NEAR && chords <= 256 {
+    if reach > NEAR && chords <= 256 {
         // Few chords, at a tolerance near the bend: each the longest proven one.
         let prev = e.greedy(a.start, dir, sweep / chords as f64, 2 * chords + 8, out);
         return end_chord(&e, prev, out);
@@ -2092,10 +2093,8 @@ impl Ellipse<'_> {
         // less the centre are `(u . D) cos + (v . D) sin`, a sinusoid of amplitude
         // `R |D| = |(u . D, v . D)|`, whose least value is passed at A's side by
         // `back |D| = R |D| + (A - c) . D` and whose greatest at B's by `R |D| - (B - c) . D`.
-        let (uu, uv, vv) = self.gram;
-        let (dc, ds) = (cb - ca, sb - sa);
-        let (ud, vd) = (uu * dc + uv * ds, uv * dc + vv * ds);
-        let dd = dc * ud + ds * vd;
+        let (ud, vd) = self.along_chord((sa, ca), (sb, cb));
+        let dd = (cb - ca) * ud + (sb - sa) * vd;
         let r = (ud * ud + vd * vd).sqrt();
         let back = if forward_b {
             r + (ca * ud + sa * vd)
@@ -2114,6 +2113,15 @@ impl Ellipse<'_> {
     #[inline(always)]
     fn ends_forward(&self, mid: (f64, f64), a: (f64, f64), b: (f64, f64)) -> bool {
         self.tangent_dot(a, mid) >= 0.0 && self.tangent_dot(b, mid) >= 0.0
+    }
+
+    /// `(u . D, v . D)` for the chord `D` from the angle with sine and cosine `(sa, ca)` to
+    /// the one with `(sb, cb)`, from the products of `u` and `v`.
+    #[inline(always)]
+    fn along_chord(&self, (sa, ca): (f64, f64), (sb, cb): (f64, f64)) -> (f64, f64) {
+        let (uu, uv, vv) = self.gram;
+        let (dc, ds) = (cb - ca, sb - sa);
+        (uu * dc + uv * ds, uv * dc + vv * ds)
     }
 
     /// `T(s1, c1) . T(s2, c2)` from the products of `u` and `v`, where `T(s, c) = v c - u s`.
@@ -2255,18 +2263,16 @@ impl Ellipse<'_> {
                     hi = x;
                 }
             }
-            if found.is_none() {
-                // No chord proven at any length tried: the rest to end_chord's refinement.
-                break;
-            }
+            // No chord proven at any length tried: the rest to end_chord's refinement.
+            let Some(mut proven) = found else { break };
             while hi - lo > 1e-3 * hi {
                 let m = 0.5 * (lo + hi);
                 match self.provable(t, at(m)) {
-                    Some(sc) => (lo, found) = (m, Some(sc)),
+                    Some(sc) => (lo, proven) = (m, sc),
                     None => hi = m,
                 }
             }
-            let Some((s, c)) = found else { break };
+            let (s, c) = proven;
             out.push(lower(a.center + a.u * c + a.v * s));
             (t, last, guess) = (at(lo), (s, c), lo);
         }
@@ -2281,10 +2287,7 @@ impl Ellipse<'_> {
     /// `tan theta = (v . D) / (u . D)`, every pi.
     fn turning(&self, ta: f64, tb: f64) -> Option<f64> {
         use std::f64::consts::PI;
-        let ((sa, ca), (sb, cb)) = (ta.sin_cos(), tb.sin_cos());
-        let (uu, uv, vv) = self.gram;
-        let (dc, ds) = (cb - ca, sb - sa);
-        let (ud, vd) = (uu * dc + uv * ds, uv * dc + vv * ds);
+        let (ud, vd) = self.along_chord(ta.sin_cos(), tb.sin_cos());
         let theta = vd.atan2(ud);
         let (lo, hi) = (ta.min(tb), ta.max(tb));
         let t = theta + ((lo - theta) / PI).ceil() * PI;
