@@ -133,7 +133,9 @@ out.append("## Flattening: segment counts and deviation\n")
 out.append("`cargo run --release --example flatten_counts`: the flatten benches' 1000 cubics and")
 out.append("their mix of cubics, arcs and conics (deviation by dense sampling); then arcs, rational")
 out.append("quadratics and NURBS circles against the fewest chords that meet the tolerance (for a")
-out.append("circle `ceil(sweep / (2 acos(1 - tol / r)))`, for the ellipse a greedy search by sampling):\n")
+out.append("circle `ceil(sweep / (2 acos(1 - tol / r)))`, for the ellipses a greedy search by sampling,")
+out.append("each chord the longest that traces its piece in order within the tolerance: the")
+out.append("distance alone would admit a chord from tip to tip over turns of the thin ellipse):\n")
 for line in counts.strip().splitlines():
     if line.startswith("|"):
         out.append(line)

@@ -81,35 +81,52 @@ fn main() {
     arcs();
 }
 
-/// The largest distance from `eval` at 400 samples between `t0` and `t1` to the chord
-/// between its ends.
-fn chord_error(eval: &dyn Fn(f64) -> DVec2, t0: f64, t1: f64) -> f64 {
+/// Whether the chord between `eval(t0)` and `eval(t1)` traces the curve between them within
+/// `tol`: a point moving along the chord, never backward, stays within `tol` of the curve's
+/// point at 400 samples in order (the Frechet distance of the piece and its chord, sampled).
+/// Each sample admits the chord positions `s` in an interval (the chord's line cut by the
+/// disk of radius `tol` around it); the point takes the least position it can.
+///
+/// The distance alone (each curve point within `tol` of some chord point) admits chords
+/// that fold over turns of the curve: across an ellipse 93 x 1 at tolerance 9.9, one chord
+/// from tip to tip is within 9.9 of 2.5 turns, though no polyline that follows the curve
+/// skips a tip. Where the pieces' chords project forward (small convex pieces), both tests
+/// agree.
+fn chord_traces(eval: &dyn Fn(f64) -> DVec2, t0: f64, t1: f64, tol: f64) -> bool {
     let (a, b) = (eval(t0), eval(t1));
-    (0..=400)
-        .map(|k| {
-            let p = eval(t0 + (t1 - t0) * k as f64 / 400.0);
-            let d = b - a;
-            let s = ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-            p.distance(a + d * s)
-        })
-        .fold(0.0, f64::max)
+    let d = b - a;
+    let dd = d.length_squared().max(f64::MIN_POSITIVE);
+    let mut s = 0.0f64;
+    (0..=400).all(|k| {
+        let p = eval(t0 + (t1 - t0) * k as f64 / 400.0) - a;
+        let along = p.dot(d) / dd;
+        let across2 = (p.length_squared() - along * along * dd).max(0.0);
+        let room = tol * tol - across2;
+        if room < 0.0 {
+            return false;
+        }
+        let half = (room / dd).sqrt();
+        s = s.max(along - half);
+        s <= (along + half).min(1.0)
+    })
 }
 
-/// The fewest chords within `tol` of a convex curve, independently of batten's flattener:
-/// greedily, each chord the longest (by bisection on its end parameter) whose sampled
-/// error is within `tol`; greedy is optimal where a shorter piece of an admissible chord's
-/// arc is admissible too, as on convex arcs.
+/// The fewest chords that trace a convex curve within `tol` ([`chord_traces`]),
+/// independently of batten's flattener: greedily, each chord the longest (by bisection on
+/// its end parameter) that traces its piece; greedy is optimal where a shorter piece of an
+/// admissible chord's piece is admissible too, as on convex arcs and on the turns of a thin
+/// ellipse.
 fn fewest(eval: &dyn Fn(f64) -> DVec2, tol: f64) -> usize {
     let (mut t, mut n) = (0.0, 0);
     while t < 1.0 {
         n += 1;
-        if chord_error(eval, t, 1.0) <= tol {
+        if chord_traces(eval, t, 1.0, tol) {
             break;
         }
         let (mut lo, mut hi) = (t, 1.0);
         for _ in 0..50 {
             let m = 0.5 * (lo + hi);
-            if chord_error(eval, t, m) <= tol {
+            if chord_traces(eval, t, m, tol) {
                 lo = m
             } else {
                 hi = m
@@ -232,7 +249,8 @@ fn arcs() {
         rows.push(("ellipse 20 x 5, NURBS".to_string(), tol, n, min, w));
     }
     // A thin ellipse, at tolerances below and above its smaller radius (above it, a chord
-    // of sweep near pi, tip to tip, is within the tolerance).
+    // of sweep near pi, tip to tip, is within the tolerance; a polyline that traces the
+    // curve has a vertex near each of the 7 tips and at the end).
     for tol in [0.5, 9.9] {
         let arc = Arc {
             center: DVec3::ZERO,

@@ -607,35 +607,42 @@ fn arcs_flatten_within_tolerance_with_the_fewest_chords() {
 
 /// Thin ellipses (10:1 to 1000:1) at tolerances from a fifth of their smaller radius to
 /// five times it, where a chord around a sharp end can pass it and come back: within the
-/// tolerance both ways, and below the smaller radius with at most 1.1 times the chords of
-/// a greedy search by sampling (each chord the longest whose 400 samples are within the
-/// tolerance of it; optimal on convex arcs, where a shorter piece of an admissible chord's
-/// arc is admissible too).
+/// tolerance both ways, with at most 1.1 times the chords of a greedy search by sampling:
+/// each chord the longest that traces its piece within the tolerance (a point moving
+/// forward along the chord stays within it of the arc's point at 400 samples in order; the
+/// distance alone would admit a chord from tip to tip over several turns once the
+/// tolerance passes the smaller radius). Greedy is optimal where a shorter piece of an
+/// admissible chord's piece is admissible too, as here.
 #[test]
 fn thin_ellipses_near_their_smaller_radius_take_the_fewest_chords() {
-    let chord_error = |arc: &Arc, t0: f64, t1: f64| {
+    // Whether the chord traces its piece within `tol` (a point moving forward along it stays
+    // within `tol` of the arc's point at each of 400 samples in order): each sample admits
+    // the chord positions in an interval, and the point takes the least it can.
+    let traces = |arc: &Arc, t0: f64, t1: f64, tol: f64| {
         let (a, b) = (arc.eval(t0), arc.eval(t1));
         let d = b - a;
-        (0..=400)
-            .map(|k| {
-                let p = arc.eval(t0 + (t1 - t0) * k as f64 / 400.0);
-                let s =
-                    ((p - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-                p.distance(a + d * s)
-            })
-            .fold(0.0, f64::max)
+        let dd = d.length_squared().max(f64::MIN_POSITIVE);
+        let mut s = 0.0f64;
+        (0..=400).all(|k| {
+            let p = arc.eval(t0 + (t1 - t0) * k as f64 / 400.0) - a;
+            let along = p.dot(d) / dd;
+            let room = tol * tol - (p.length_squared() - along * along * dd).max(0.0);
+            let half = (room.max(0.0) / dd).sqrt();
+            s = s.max(along - half);
+            room >= 0.0 && s <= (along + half).min(1.0)
+        })
     };
     let fewest = |arc: &Arc, tol: f64| {
         let (mut t, mut n) = (0.0, 0);
         while t < 1.0 {
             n += 1;
-            if chord_error(arc, t, 1.0) <= tol {
+            if traces(arc, t, 1.0, tol) {
                 break;
             }
             let (mut lo, mut hi) = (t, 1.0);
             for _ in 0..40 {
                 let m = 0.5 * (lo + hi);
-                if chord_error(arc, t, m) <= tol {
+                if traces(arc, t, m, tol) {
                     lo = m
                 } else {
                     hi = m
@@ -686,13 +693,11 @@ fn thin_ellipses_near_their_smaller_radius_take_the_fewest_chords() {
                 );
             }
         }
-        if tol < b {
-            let (n, min) = (poly.len() - 1, fewest(&arc, tol));
-            assert!(
-                n as f64 <= 1.1 * min as f64,
-                "{arc:?} at {tol}: {n} chords, {min} suffice"
-            );
-        }
+        let (n, min) = (poly.len() - 1, fewest(&arc, tol));
+        assert!(
+            n as f64 <= 1.1 * min as f64,
+            "{arc:?} at {tol}: {n} chords, {min} suffice"
+        );
     }
 }
 
