@@ -581,7 +581,13 @@ fn flatten_arc_checked(
     // chords halved around the sharp ends of thin ellipses; but no runaway, however thin
     // the ellipse (one of radii 4.7e-10 and 2.3e-23 took 2^20 chords where one does, until
     // the plan's tangent lengths were kept above the least one).
-    let (ru, rv) = (arc.u.length(), arc.v.length());
+    // Lengths scaled by the largest coordinate first: `u . u` of a radius under 1e-154 is
+    // subnormal, with a few bits left.
+    let norm = |w: DVec3| {
+        let m = w.abs().max_element();
+        if m > 0.0 { m * (w / m).length() } else { 0.0 }
+    };
+    let (ru, rv) = (norm(arc.u), norm(arc.v));
     let size = ru.max(rv);
     let round = size * 1e-6 < ru.min(rv);
     let chords = (out.len() - 1) as f64;
@@ -594,11 +600,14 @@ fn flatten_arc_checked(
     }
     assert!(out.iter().all(|p| p.is_finite()), "{arc:?} at {tol}");
     assert_eq!(out.last(), Some(&arc.eval(1.0)), "{arc:?} at {tol}");
-    // On the ellipse where the centre's rounding is not larger than the radii.
+    // On the ellipse where the centre's rounding is not larger than the radii. The offsets
+    // along the axes are taken on unit axes: `d . u / |u|^2` squares the radius, which
+    // below 1e-154 is subnormal (a circle of radius 3.4e-161 read a vertex 0.36 % off).
     if arc.center.abs().max_element() * 1e-9 < ru.min(rv) {
+        let (eu, ev) = (arc.u / ru, arc.v / rv);
         for p in &out {
             let d = *p - arc.center;
-            let (x, y) = (d.dot(arc.u) / (ru * ru), d.dot(arc.v) / (rv * rv));
+            let (x, y) = (d.dot(eu) / ru, d.dot(ev) / rv);
             let e = x * x + y * y - 1.0;
             assert!(
                 e.abs() <= 1e-6,
