@@ -600,10 +600,13 @@ fn flatten_arc_checked(
     }
     assert!(out.iter().all(|p| p.is_finite()), "{arc:?} at {tol}");
     assert_eq!(out.last(), Some(&arc.eval(1.0)), "{arc:?} at {tol}");
-    // On the ellipse where the centre's rounding is not larger than the radii. The offsets
-    // along the axes are taken on unit axes: `d . u / |u|^2` squares the radius, which
-    // below 1e-154 is subnormal (a circle of radius 3.4e-161 read a vertex 0.36 % off).
-    if arc.center.abs().max_element() * 1e-9 < ru.min(rv) {
+    // On the ellipse where the centre's rounding is not larger than the radii, and the
+    // radii are normal numbers with room to spare: a vertex of subnormal coordinates is on
+    // a grid of 4.9e-324, 3.5e-7 of a radius of 1.4e-317 (one such read 1.5e-6 off). The
+    // offsets along the axes are taken on unit axes: `d . u / |u|^2` squares the radius,
+    // which below 1e-154 is subnormal (a circle of radius 3.4e-161 read a vertex 0.36 %
+    // off).
+    if arc.center.abs().max_element() * 1e-9 < ru.min(rv) && ru.min(rv) >= 1e-300 {
         let (eu, ev) = (arc.u / ru, arc.v / rv);
         for p in &out {
             let d = *p - arc.center;
