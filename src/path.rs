@@ -41,7 +41,8 @@ fn conic_middle(p: [DVec3; 3], w: [f64; 3]) -> DVec3 {
 impl Arc {
     /// An arc in the XY plane from its centre, radii, x-axis rotation (radians), start angle
     /// and sweep, the parameters SVG's implementation notes call `cx, cy, rx, ry, phi,
-    /// theta1, delta_theta`. Fails on non-finite values.
+    /// theta1, delta_theta`. Fails on non-finite values, and on a sweep whose end angle
+    /// `start + sweep` is not finite (both near `f64::MAX`: the arc's end would be NaN).
     pub fn in_xy(
         center: [f64; 2],
         radii: [f64; 2],
@@ -56,6 +57,13 @@ impl Arc {
             return Err(Error::NonFinite {
                 what: "arc parameter",
                 index,
+            });
+        }
+        if !(start + sweep).is_finite() {
+            return Err(Error::BadParameter {
+                name: "sweep",
+                value: sweep,
+                expected: "an end angle start + sweep that is finite",
             });
         }
         let (s, c) = rotation.sin_cos();

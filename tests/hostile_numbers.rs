@@ -161,6 +161,12 @@ fn model_constructors_reject_non_finite_points() {
     let e = nurbs(8.0).unwrap_err();
     assert!(e.to_string().contains("weighted control point"), "{e}");
     assert!(nurbs(1.0).is_ok());
+    // An arc whose angles are finite but whose end angle is not (start + sweep overflows):
+    // its end would be NaN. Found by fuzz flatten, kept in its regressions.
+    let e = batten::Arc::in_xy([0.0; 2], [1.0; 2], 0.0, -1.5e308, -1.5e308).unwrap_err();
+    assert!(e.to_string().contains("start + sweep"), "{e}");
+    let near = batten::Arc::in_xy([0.0; 2], [1.0; 2], 0.0, -1.5e308, 1.5e308).unwrap();
+    assert!(near.eval(1.0).is_finite());
     // and every reader goes through the same checks: a NaN never enters a Document.
     for (bytes, f) in [
         (&b"v 0 0 0\nv NaN 0 0\nl 1 2\n"[..], Format::Obj),
