@@ -577,10 +577,6 @@ fn flatten_arc_checked(
     }
     let mut out: Vec<DVec3> = vec![arc.eval(0.0)];
     batten::measure::flatten(&arc, tol, &mut out);
-    // A generous multiple of the estimate (the circle of the larger radius), with room for
-    // chords halved around the sharp ends of thin ellipses; but no runaway, however thin
-    // the ellipse (one of radii 4.7e-10 and 2.3e-23 took 2^20 chords where one does, until
-    // the plan's tangent lengths were kept above the least one).
     // Lengths scaled by the largest coordinate first: `u . u` of a radius under 1e-154 is
     // subnormal, with a few bits left.
     let norm = |w: DVec3| {
@@ -590,6 +586,10 @@ fn flatten_arc_checked(
     let (ru, rv) = (norm(arc.u), norm(arc.v));
     let size = ru.max(rv);
     let round = size * 1e-6 < ru.min(rv);
+    // A generous multiple of the estimate (the circle of the larger radius), with room for
+    // chords halved around the sharp ends of thin ellipses; but no runaway, however thin
+    // the ellipse (one of radii 4.7e-10 and 2.3e-23 took 2^20 chords where one does, until
+    // the plan's tangent lengths were kept above the least one).
     let chords = (out.len() - 1) as f64;
     assert!(
         chords <= 16.0 * (estimate + sweep.abs()) + 16.0,
