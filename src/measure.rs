@@ -1153,11 +1153,13 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
 }
 
 /// Planned pieces proven at a time (see [`Batch`]): a batch whose pieces are all proven is
-/// copied out at once, so the size follows how rarely a planned piece fails. 32 since the
-/// fine plan takes its bins' edge maxima (0.5 % of the planned pieces of the flatten bench's
-/// cubics fail at tolerance 0.001, 2.8 % at 0.1): 10-20 % less time at 0.001 than 16, and
-/// the same time at 0.1.
-const BATCH: usize = 32;
+/// copied out at once, so the size follows how rarely a planned piece fails. 64 since
+/// session 26 (0.5 % of the planned pieces of the flatten bench's cubics fail at tolerance
+/// 0.001, 2.8 % at 0.1): against 32, in one criterion run on a 2-core AMD EPYC, 5.7 % less
+/// time at 0.001 (367 us against 396, lyon 348 in both), the same ratio to lyon at 0.1; 16
+/// had taken 10-20 % more time than 32 at 0.001. A power of two ([`Cuts::fill_once`] wraps
+/// its write position with it).
+const BATCH: usize = 64;
 
 /// The planned nodes of a cubic, a batch at a time, a coordinate per array: the points are
 /// evaluated in one pass over the parameters and the chords are checked in another (the
