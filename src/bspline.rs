@@ -871,15 +871,15 @@ impl<V: Homogeneous> BSpline<V> {
             };
         }
         let mut c = self.clone();
-        if a > lo {
-            if let Ok((_, right)) = c.split_at(a) {
-                c = right;
-            }
+        if a > lo
+            && let Ok((_, right)) = c.split_at(a)
+        {
+            c = right;
         }
-        if b < hi {
-            if let Ok((left, _)) = c.split_at(b) {
-                c = left;
-            }
+        if b < hi
+            && let Ok((left, _)) = c.split_at(b)
+        {
+            c = left;
         }
         c
     }

@@ -1950,8 +1950,8 @@ fn small_sin_cos(d: f64) -> (f64, f64) {
         }
         f
     };
-    let sin_poly = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 } * F[2 * k - 1];
-    let cos_poly = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 } * F[2 * k - 2];
+    let sin_poly = |k: usize| if k.is_multiple_of(2) { 1.0 } else { -1.0 } * F[2 * k - 1];
+    let cos_poly = |k: usize| if k.is_multiple_of(2) { 1.0 } else { -1.0 } * F[2 * k - 2];
     // sin d = d (1 - x/3! + x^2/5! - ... + x^8/17!), cos d = 1 - x/2! + ... + x^9/18!, by
     // Estrin's scheme: pairs of terms, then pairs of pairs, so that the longest chain of
     // dependent operations is 9 long where Horner's rule made it 20 (the sine and cosine of

@@ -30,7 +30,7 @@ fn knots(p: usize, n: usize, gaps: &[u8], clamped: bool) -> Vec<f64> {
     for i in 0..interior {
         let g = gaps[(i + 3) % gaps.len()];
         // g % 3 == 0: repeat the previous interior knot (when that keeps multiplicity <= p).
-        let repeat = g % 3 == 0 && run > 0 && run < p;
+        let repeat = g.is_multiple_of(3) && run > 0 && run < p;
         if repeat {
             run += 1;
         } else {

@@ -182,15 +182,15 @@ impl Pipeline {
             for p in &mut doc.paths {
                 let mut changed = false;
                 for s in &mut p.subpaths {
-                    if let Some(pts) = s.polyline_points() {
-                        if let Ok(f) = fit(&pts, s.closed, opts) {
-                            let sub = f.subpath();
-                            segs += sub.segments.len();
-                            tols = [tols[0].min(f.tolerance), tols[1].max(f.tolerance)];
-                            *s = sub;
-                            fitted += 1;
-                            changed = true;
-                        }
+                    if let Some(pts) = s.polyline_points()
+                        && let Ok(f) = fit(&pts, s.closed, opts)
+                    {
+                        let sub = f.subpath();
+                        segs += sub.segments.len();
+                        tols = [tols[0].min(f.tolerance), tols[1].max(f.tolerance)];
+                        *s = sub;
+                        fitted += 1;
+                        changed = true;
                     }
                 }
                 if changed {

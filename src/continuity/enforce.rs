@@ -543,10 +543,11 @@ fn refit_arcs(
         };
         // Both arcs take the bisector when both can; else one aligns with the other.
         let mut plans: Vec<Vec<(usize, bool, DVec3, DVec3)>> = Vec::new();
-        if fa && fb {
-            if let Some(bis) = (da + db).try_normalize() {
-                plans.push(vec![(i, true, da, bis), (j, false, db, bis)]);
-            }
+        if fa
+            && fb
+            && let Some(bis) = (da + db).try_normalize()
+        {
+            plans.push(vec![(i, true, da, bis), (j, false, db, bis)]);
         }
         if fb {
             plans.push(vec![(j, false, db, da)]);
@@ -861,11 +862,9 @@ fn prepare(
                         p[i] = h;
                     }
                 }
-                if moved {
-                    if let Ok(new) = RationalBezier::new(&p, &w) {
-                        *r = new;
-                        touched[k] = true;
-                    }
+                if moved && let Ok(new) = RationalBezier::new(&p, &w) {
+                    *r = new;
+                    touched[k] = true;
                 }
             }
             _ => {}

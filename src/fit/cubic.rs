@@ -311,7 +311,7 @@ impl<'a, V: Vector> Fitter<'a, V> {
         };
         for phase in 0..2 {
             for (i, &p) in pts.iter().enumerate().take(last + 1).skip(first) {
-                if ((i - first) % 8 == 0) != (phase == 0) {
+                if (i - first).is_multiple_of(8) != (phase == 0) {
                     continue;
                 }
                 // Within the tolerance at the guessed parameter already: that distance

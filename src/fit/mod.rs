@@ -323,10 +323,8 @@ pub fn fit<V: Vector>(points: &[V], closed: bool, opts: &FitOptions) -> Result<F
         .iter()
         .map(|c| ((c.index + m - rotate) % m, held(c)))
         .collect();
-    if closed {
-        if let Some(&(_, j)) = cuts.first() {
-            cuts.push((n - 1, j));
-        }
+    if closed && let Some(&(_, j)) = cuts.first() {
+        cuts.push((n - 1, j));
     }
     let free_or = |p: V| {
         if opts.free_ends {
@@ -638,19 +636,19 @@ fn merge<V: Vector>(f: &mut cubic::Fitter<V>, pieces: &mut Vec<Piece<V>>, lap: O
         }
     };
     pairs(f, pieces);
-    if let Some(m) = lap {
-        if pieces.len() > 2 {
-            // The first piece's points, one lap on, follow the last piece's; the joined
-            // piece is moved back a lap (the points repeat), to lead the chain.
-            let (last, first) = (pieces[pieces.len() - 1], pieces[0]);
-            if let Some(mut joined) = join(f, &last, &first, m) {
-                joined.lo -= m;
-                joined.hi -= m;
-                joined.origin -= m;
-                pieces.pop();
-                pieces[0] = joined;
-                pairs(f, pieces);
-            }
+    if let Some(m) = lap
+        && pieces.len() > 2
+    {
+        // The first piece's points, one lap on, follow the last piece's; the joined
+        // piece is moved back a lap (the points repeat), to lead the chain.
+        let (last, first) = (pieces[pieces.len() - 1], pieces[0]);
+        if let Some(mut joined) = join(f, &last, &first, m) {
+            joined.lo -= m;
+            joined.hi -= m;
+            joined.origin -= m;
+            pieces.pop();
+            pieces[0] = joined;
+            pairs(f, pieces);
         }
     }
 }
@@ -728,16 +726,14 @@ fn greedy<V: Vector>(
         // piece, the run may still end in two: the last as long as fits back from the end,
         // the one before up to it. The greedy piece, stretched to its limit, can leave the
         // last a stub that cannot turn from its joint's tangent to the run's end.
-        if let Some((next, _, next_st)) = found {
-            if next < b
-                && b - next <= next - i
-                && f.fit(next + 1, b, next, next_st, end, false).is_none()
-            {
-                if let Some(two) = finish_in_two(f, run, i, lo, from, end, next) {
-                    out.extend(two);
-                    return;
-                }
-            }
+        if let Some((next, _, next_st)) = found
+            && next < b
+            && b - next <= next - i
+            && f.fit(next + 1, b, next, next_st, end, false).is_none()
+            && let Some(two) = finish_in_two(f, run, i, lo, from, end, next)
+        {
+            out.extend(two);
+            return;
         }
         let (next, c, next_st) = match found {
             Some(x) => x,
@@ -879,10 +875,10 @@ fn finish_in_two<V: Vector>(
     })?;
     let lowest = b - d;
     let mid = lowest + reach.saturating_sub(lowest) / 2;
-    if mid > lowest {
-        if let Some(two) = last(f, mid, true).and_then(|(c, at)| pair(f, mid, c, at)) {
-            return Some(two);
-        }
+    if mid > lowest
+        && let Some(two) = last(f, mid, true).and_then(|(c, at)| pair(f, mid, c, at))
+    {
+        return Some(two);
     }
     pair(f, lowest, c, at)
 }

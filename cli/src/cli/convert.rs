@@ -24,12 +24,12 @@ pub fn run(a: &ConvertArgs) -> Result<ExitCode, CliError> {
         ("--snap", a.snap),
         ("--tolerance", Some(a.tolerance)),
     ] {
-        if let Some(t) = v {
-            if !(t > 0.0 && t.is_finite()) {
-                return Err(CliError::usage(format!(
-                    "{name} needs a positive number, got {t}"
-                )));
-            }
+        if let Some(t) = v
+            && !(t > 0.0 && t.is_finite())
+        {
+            return Err(CliError::usage(format!(
+                "{name} needs a positive number, got {t}"
+            )));
         }
     }
     if !(a.corner_angle >= 0.0 && a.fit_corner_angle >= 0.0) {

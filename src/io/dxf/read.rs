@@ -340,19 +340,19 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
 
     fn tables(&mut self, body: &'t [Tag<'a>]) {
         for e in split(body) {
-            if e.kind() == "LAYER" {
-                if let Some(name) = e.text(2) {
-                    let color = e.int(62);
-                    let flags = e.int(70).unwrap_or(0);
-                    self.layers.insert(
-                        name,
-                        Layer {
-                            color,
-                            off: color.is_some_and(|c| c < 0),
-                            frozen: flags & 1 != 0,
-                        },
-                    );
-                }
+            if e.kind() == "LAYER"
+                && let Some(name) = e.text(2)
+            {
+                let color = e.int(62);
+                let flags = e.int(70).unwrap_or(0);
+                self.layers.insert(
+                    name,
+                    Layer {
+                        color,
+                        off: color.is_some_and(|c| c < 0),
+                        frozen: flags & 1 != 0,
+                    },
+                );
             }
         }
     }
@@ -528,10 +528,10 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                         k += 2;
                         continue;
                     }
-                    if t[k].code == 42 {
-                        if let (Some(v), Some(b)) = (verts.last_mut(), t[k].real()) {
-                            v.1 = b;
-                        }
+                    if t[k].code == 42
+                        && let (Some(v), Some(b)) = (verts.last_mut(), t[k].real())
+                    {
+                        v.1 = b;
                     }
                     k += 1;
                 }
@@ -1078,10 +1078,10 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
         let common = e.common();
         let text = |t: Option<&Tag>| t.map(|t| t.text().into_owned());
         let mut layer = text(common.layer).unwrap_or_else(|| "0".into());
-        if layer == "0" {
-            if let Some(l) = inherited {
-                layer = l.to_string();
-            }
+        if layer == "0"
+            && let Some(l) = inherited
+        {
+            layer = l.to_string();
         }
         let mut metadata = vec![
             ("dxf:entity".to_string(), kind.clone()),
@@ -1117,10 +1117,10 @@ impl<'t, 'a> Reader<'t, 'a, '_> {
                     .into(),
                 ));
             }
-            if common.color.is_none() {
-                if let Some(c) = l.color {
-                    metadata.push(("dxf:layer-color".into(), c.abs().to_string()));
-                }
+            if common.color.is_none()
+                && let Some(c) = l.color
+            {
+                metadata.push(("dxf:layer-color".into(), c.abs().to_string()));
             }
         }
         let source = match kind.as_str() {

@@ -424,10 +424,10 @@ impl Writer {
             .map
             .entry(layer.clone())
             .or_insert((7, false, false));
-        if let Some(c) = meta("dxf:layer-color").and_then(|c| c.trim().parse::<i64>().ok()) {
-            if (1..=255).contains(&c) {
-                entry.0 = c;
-            }
+        if let Some(c) = meta("dxf:layer-color").and_then(|c| c.trim().parse::<i64>().ok())
+            && (1..=255).contains(&c)
+        {
+            entry.0 = c;
         }
         match hidden {
             Some("layer frozen") => entry.1 = true,
@@ -440,13 +440,12 @@ impl Writer {
         let linetype = meta("dxf:linetype")
             .map(|l| table_name(l, self.r12))
             .filter(|l| !l.eq_ignore_ascii_case("BYLAYER"));
-        if let Some(l) = &linetype {
-            if !["BYBLOCK", "CONTINUOUS"]
+        if let Some(l) = &linetype
+            && !["BYBLOCK", "CONTINUOUS"]
                 .iter()
                 .any(|s| l.eq_ignore_ascii_case(s))
-            {
-                self.linetypes.insert(l.clone(), ());
-            }
+        {
+            self.linetypes.insert(l.clone(), ());
         }
         Style {
             layer,

@@ -52,11 +52,12 @@ pub(super) fn for_each_line<'a>(
     for (i, raw) in body.split('\n').enumerate() {
         let line_no = i + 1;
         // A comment or a continuation fails the fast path: '#' and '\\' are not numbers.
-        if pending.is_none() && raw.starts_with("v ") {
-            if let Some(v) = fast_vertex(raw) {
-                f(Item::Vertex(v))?;
-                continue;
-            }
+        if pending.is_none()
+            && raw.starts_with("v ")
+            && let Some(v) = fast_vertex(raw)
+        {
+            f(Item::Vertex(v))?;
+            continue;
         }
         let body = strip_comment(raw);
         let trimmed = body.trim_end();

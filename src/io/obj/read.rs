@@ -793,7 +793,7 @@ impl Spec<'_> {
         // Segments and the control points each uses.
         let (segments, stride, width) = match self.kind {
             Kind::Bezier => {
-                if k_pts < n + 1 || (k_pts - 1) % n != 0 {
+                if k_pts < n + 1 || !(k_pts - 1).is_multiple_of(n) {
                     return Err(format!(
                         "bezier curve of degree {n} with {k_pts} control points: needs k*{n} + 1"
                     ));
@@ -809,7 +809,7 @@ impl Spec<'_> {
                 (k_pts - 3, 1, 4)
             }
             Kind::Taylor => {
-                if k_pts % (n + 1) != 0 {
+                if !k_pts.is_multiple_of(n + 1) {
                     return Err(format!(
                         "taylor curve of degree {n} with {k_pts} coefficients: needs k*{}",
                         n + 1
@@ -822,7 +822,7 @@ impl Spec<'_> {
                 if self.bmat.is_none() {
                     return Err("bmatrix curve without 'bmat u'".into());
                 }
-                if k_pts < n + 1 || (k_pts - n - 1) % s != 0 {
+                if k_pts < n + 1 || !(k_pts - n - 1).is_multiple_of(s) {
                     return Err(format!(
                         "bmatrix curve of degree {n} and step {s} with {k_pts} control points: needs (k - 1)*{s} + {}",
                         n + 1

@@ -84,11 +84,11 @@ pub fn to_string(
     #[cfg(feature = "fill")]
     if let Some(tol) = opts.fill {
         for p in paths {
-            if let Ok(m) = crate::fill::fill_path(p, tol) {
-                if !m.triangles.is_empty() {
-                    let name = p.name.as_ref().map(|n| format!("{}_fill", one_word(n)));
-                    w.text.push_str(&mesh_to_string(&m, name.as_deref()));
-                }
+            if let Ok(m) = crate::fill::fill_path(p, tol)
+                && !m.triangles.is_empty()
+            {
+                let name = p.name.as_ref().map(|n| format!("{}_fill", one_word(n)));
+                w.text.push_str(&mesh_to_string(&m, name.as_deref()));
             }
         }
     }

@@ -482,12 +482,10 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
         }
         self.inherit(node, &d, &mut ctx);
         let root = node == self.xml.root_element();
-        if !root {
-            if let Some(t) = d.get(Prop::Transform) {
-                let m = self.parse_transform_value(node, t)?;
-                let o = self.origin(node, &d, &ctx, None);
-                ctx.m = ctx.m * DAffine2::from_translation(o) * m * DAffine2::from_translation(-o);
-            }
+        if !root && let Some(t) = d.get(Prop::Transform) {
+            let m = self.parse_transform_value(node, t)?;
+            let o = self.origin(node, &d, &ctx, None);
+            ctx.m = ctx.m * DAffine2::from_translation(o) * m * DAffine2::from_translation(-o);
         }
         if ctx.m.matrix2.determinant() == 0.0 {
             return Ok(()); // a singular transform draws nothing
@@ -571,20 +569,20 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
                 Some(v) => *slot = v.into(),
             }
         }
-        if let Some(f) = d.get(Prop::FontSize) {
-            if let Ok((x, used)) = path_data::parse_number(f) {
-                let k = match &f[used..] {
-                    "em" => Some(i.font_size),
-                    "ex" => Some(i.font_size / 2.0),
-                    "%" => Some(i.font_size / 100.0),
-                    "" | "px" => Some(1.0),
-                    u => Unit::from_symbol(u)
-                        .filter(|u| u.is_css())
-                        .map(|u| u.factor_to(Unit::Px)),
-                };
-                if let Some(k) = k.filter(|k| x * k > 0.0 && (x * k).is_finite()) {
-                    i.font_size = x * k;
-                }
+        if let Some(f) = d.get(Prop::FontSize)
+            && let Ok((x, used)) = path_data::parse_number(f)
+        {
+            let k = match &f[used..] {
+                "em" => Some(i.font_size),
+                "ex" => Some(i.font_size / 2.0),
+                "%" => Some(i.font_size / 100.0),
+                "" | "px" => Some(1.0),
+                u => Unit::from_symbol(u)
+                    .filter(|u| u.is_css())
+                    .map(|u| u.factor_to(Unit::Px)),
+            };
+            if let Some(k) = k.filter(|k| x * k > 0.0 && (x * k).is_finite()) {
+                i.font_size = x * k;
             }
         }
         if node.attribute((INKSCAPE_NS, "groupmode")) == Some("layer") {
@@ -610,13 +608,12 @@ impl<'a, 'i> Reader<'a, 'i, '_> {
         if !is_svg(node) || !renderable || node.attribute("requiredExtensions").is_some() {
             return false;
         }
-        if let Some(f) = node.attribute("requiredFeatures") {
-            if !f
+        if let Some(f) = node.attribute("requiredFeatures")
+            && !f
                 .split_ascii_whitespace()
                 .all(|f| f.starts_with("http://www.w3.org/TR/SVG11/feature#"))
-            {
-                return false;
-            }
+        {
+            return false;
         }
         match node.attribute("systemLanguage") {
             None => true,
