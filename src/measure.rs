@@ -824,8 +824,9 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
 /// the nodes evaluated over it, the chords checked over it, each pass free of branches. In
 /// the plane, step 3 is checked there first by a quicker sufficient condition ([`lean`]),
 /// and the few chords it leaves open by the full one, so that the chords proven are the
-/// same. With AVX2, a plane cubic of at most [`BATCH`] pieces in the 16-bin plan goes to
-/// [`plane::flatten`] instead: the same densities and the same bound, with the cuts found by
+/// same. With AVX2 (and with the same code compiled for AVX-512 where the processor has
+/// it: [`flatten_cubic_avx512`]), a plane cubic of at most [`BATCH`] pieces in the 16-bin
+/// plan goes to [`plane::flatten`] instead: the same densities and the same bound, with the cuts found by
 /// a binary search in single precision (so they can differ from the portable ones in their
 /// last bits) and the chords proven in registers.
 ///
@@ -837,6 +838,11 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
 fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if has_avx512() {
+            // SAFETY: the processor has AVX2, FMA, AVX-512F and AVX-512VL (detected just
+            // above), the only features that `flatten_cubic_avx512` is compiled for.
+            return unsafe { flatten_cubic_avx512(cb, tolerance, out) };
+        }
         // SAFETY: the processor has AVX2 and FMA (detected just above), the only features
         // that `flatten_cubic_avx2` is compiled for.
         return unsafe { flatten_cubic_avx2(cb, tolerance, out) };
@@ -856,6 +862,31 @@ fn flatten_cubic_planned<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut 
 #[target_feature(enable = "avx2,fma")]
 fn flatten_cubic_avx2<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
     flatten_cubic_body::<V, true>(cb, tolerance, out)
+}
+
+/// [`flatten_cubic_avx2`] compiled for AVX-512F and AVX-512VL as well, where the processor
+/// has them: the same code, whose loops over a batch the compiler turns into vectors of
+/// eight lanes, and whose AVX2 vectors it keeps in 32 registers, not 16. The vertices are
+/// the AVX2 build's, bit for bit (the tests compare them): the operations are the same,
+/// lane by lane, and nothing more is fused. On the flatten bench's cubics, on a 2-core AMD
+/// EPYC with AVX-512 (family 26), 2.6 % less time than the AVX2 build at tolerance 0.1 and
+/// 3.5 % at 0.001 (the best of 2000 runs, the two builds alternated six times); a kernel
+/// written for vectors of eight lanes (sixteen cuts, eight chords per instruction) was no
+/// faster than the AVX2 one there.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+fn flatten_cubic_avx512<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut Vec<V>) {
+    flatten_cubic_body::<V, true>(cb, tolerance, out)
+}
+
+/// Whether the processor has AVX-512F and AVX-512VL, for the builds of the flattener that
+/// use them ([`flatten_cubic_avx512`], `plane::flatten_block_avx512`) where it also has
+/// AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn has_avx512() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512vl")
 }
 
 /// The body of [`flatten_cubic_planned`]; with `AVX2` (only from [`flatten_cubic_avx2`]),
@@ -1566,12 +1597,21 @@ pub fn flatten_cubics<V: Vector>(
         && std::arch::is_x86_feature_detected!("avx2")
         && std::arch::is_x86_feature_detected!("fma")
     {
+        let wide = has_avx512();
         if V::DIM == 2 {
             for block in cubics.chunks(8) {
                 // SAFETY: the processor has AVX2 and FMA (detected just above), the only
-                // features that `plane::flatten_block` is compiled for; the block holds 1
-                // to 8 plane cubics and the tolerance is at least 1e-200, as it requires.
-                unsafe { plane::flatten_block(block, tolerance, out, &mut ends) };
+                // features that `plane::flatten_block` is compiled for, and AVX-512F and
+                // AVX-512VL besides where `wide` (the rest of `flatten_block_avx512`'s);
+                // the block holds 1 to 8 plane cubics and the tolerance is at least
+                // 1e-200, as they require.
+                unsafe {
+                    if wide {
+                        plane::flatten_block_avx512(block, tolerance, out, &mut ends)
+                    } else {
+                        plane::flatten_block(block, tolerance, out, &mut ends)
+                    }
+                };
             }
             return;
         }
@@ -1592,7 +1632,13 @@ pub fn flatten_cubics<V: Vector>(
             plane.clear();
             at.clear();
             // SAFETY: as above; `q` holds 1 to 8 plane cubics.
-            unsafe { plane::flatten_block(&q, tolerance, &mut plane, &mut Some(&mut at)) };
+            unsafe {
+                if wide {
+                    plane::flatten_block_avx512(&q, tolerance, &mut plane, &mut Some(&mut at))
+                } else {
+                    plane::flatten_block(&q, tolerance, &mut plane, &mut Some(&mut at))
+                }
+            };
             let mut from = 0;
             for (c, &to) in block.iter().zip(&at) {
                 out.extend(plane[from..to].iter().map(|&w| lift(w, c[0])));
@@ -2866,6 +2912,67 @@ mod tests {
                 assert_eq!(b.z, z);
             }
         }
+    }
+
+    /// The AVX-512 build of the one-cubic flattener gives the AVX2 build's vertices, bit
+    /// for bit, in the plane and in space, from one piece to thousands, through the plane
+    /// path, the batches, the halved pieces and the scaled exact path.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx512_build_is_the_avx2_build_bit_for_bit() {
+        use crate::vector::{DVec2, DVec3};
+        if !super::plane::tests::has_avx2() || !super::has_avx512() {
+            eprintln!("no AVX-512 here: its build of the flattener is not used, and not tested");
+            return;
+        }
+        let mut s = 0x5EED_0026u64;
+        let (mut vertices, mut most) = (0, 0);
+        for run in 0..3000usize {
+            let size = 10f64.powi((run % 13) as i32 - 6) * if run % 97 == 5 { 1e110 } else { 1.0 };
+            let tolerance = size * 10f64.powf(-8.0 * rng(&mut s));
+            let mut p: [DVec3; 4] = core::array::from_fn(|_| {
+                DVec3::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5, rng(&mut s) - 0.5) * size
+            });
+            match run % 4 {
+                // A cusp, and a straight cubic with uneven handles.
+                1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
+                2 => {
+                    let d = p[3] - p[0];
+                    p[1] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
+                    p[2] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
+                }
+                _ => {}
+            }
+            fn both<V: super::Vector>(p: [V; 4], tolerance: f64) -> (Vec<V>, Vec<V>) {
+                let cb = crate::bezier::CubicBez::new(p[0], p[1], p[2], p[3]);
+                let (mut wide, mut narrow) = (Vec::new(), Vec::new());
+                // SAFETY: AVX2, FMA, AVX-512F and AVX-512VL are present (checked above).
+                unsafe {
+                    super::flatten_cubic_avx512(&cb, tolerance, &mut wide);
+                    super::flatten_cubic_avx2(&cb, tolerance, &mut narrow);
+                }
+                (wide, narrow)
+            }
+            let (wide, narrow) = both(p.map(|v| DVec2::new(v.x, v.y)), tolerance);
+            let bits = |v: &DVec2| (v.x.to_bits(), v.y.to_bits());
+            assert!(
+                wide.iter().map(bits).eq(narrow.iter().map(bits)),
+                "run {run}, plane"
+            );
+            vertices += wide.len();
+            most = most.max(wide.len());
+            let (wide, narrow) = both(p, tolerance);
+            let bits = |v: &DVec3| (v.x.to_bits(), v.y.to_bits(), v.z.to_bits());
+            assert!(
+                wide.iter().map(bits).eq(narrow.iter().map(bits)),
+                "run {run}, space"
+            );
+            vertices += wide.len();
+        }
+        assert!(
+            vertices > 200_000 && most > 1000,
+            "{vertices} vertices, {most} at most"
+        );
     }
 
     #[test]

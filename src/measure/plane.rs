@@ -282,6 +282,7 @@ pub(super) fn flatten<V: Vector>(
 /// and the proof are then [`Plan::finish`]'s, cubic by cubic. A cubic that the plane path
 /// does not take (2 to [`BATCH`] planned pieces) goes where [`super::flatten_bezier`] sends
 /// it: [`super::flatten_cubic_planned`] if its points are finite.
+#[inline]
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn flatten_block<V: Vector>(
     cubics: &[[V; 4]],
@@ -383,6 +384,19 @@ pub(super) fn flatten_block<V: Vector>(
             e.push(out.len());
         }
     }
+}
+
+/// [`flatten_block`] compiled for AVX-512F and AVX-512VL as well (see
+/// `super::flatten_cubic_avx512`): the same vectors of four and eight lanes, kept in 32
+/// registers instead of 16, so the same vertices, bit for bit.
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+pub(super) fn flatten_block_avx512<V: Vector>(
+    cubics: &[[V; 4]],
+    tolerance: f64,
+    out: &mut Vec<V>,
+    ends: &mut Option<&mut Vec<usize>>,
+) {
+    flatten_block(cubics, tolerance, out, ends)
 }
 
 /// Four cubics of a block ([`flatten_block`]), a cubic per lane, in double precision.
@@ -947,6 +961,38 @@ pub(super) mod tests {
                 (cubics, size * 10f64.powf(-6.0 * rng(&mut s)) * k)
             })
             .collect()
+    }
+
+    #[test]
+    fn the_avx512_build_of_a_block_is_the_avx2_build_bit_for_bit() {
+        if !has_avx2() || !crate::measure::has_avx512() {
+            eprintln!("no AVX-512 here: its build of the blocks is not used, and not tested");
+            return;
+        }
+        let mut vertices = 0;
+        for (b, (block, tolerance)) in blocks(1300).iter().enumerate() {
+            let (mut wide, mut wide_ends) = (vec![DVec2::ZERO], vec![]);
+            let (mut narrow, mut narrow_ends) = (vec![DVec2::ZERO], vec![]);
+            // SAFETY: AVX2, FMA, AVX-512F and AVX-512VL are present (checked above); 1 to 8
+            // plane cubics, tolerance at least 1e-200.
+            unsafe {
+                super::flatten_block_avx512(
+                    block,
+                    *tolerance,
+                    &mut wide,
+                    &mut Some(&mut wide_ends),
+                );
+                flatten_block(block, *tolerance, &mut narrow, &mut Some(&mut narrow_ends));
+            }
+            assert_eq!(wide_ends, narrow_ends, "block {b}");
+            let bits = |v: &DVec2| (v.x.to_bits(), v.y.to_bits());
+            assert!(
+                wide.iter().map(bits).eq(narrow.iter().map(bits)),
+                "block {b}: the builds differ"
+            );
+            vertices += wide.len();
+        }
+        assert!(vertices > 100_000, "{vertices} vertices compared");
     }
 
     #[test]
