@@ -1342,35 +1342,55 @@ impl<const R: usize> Batch<R> {
             }
         }
         if ok[..n].iter().fold(u64::MAX, |a, &x| a & x) != 0 {
-            // All the batch's points interleaved at once (a fixed count, which the compiler
-            // turns into shuffles), then the ones queued copied out.
-            #[cfg(target_arch = "x86_64")]
-            if let (true, Some(o)) = (
-                FMA,
-                (out as &mut dyn core::any::Any).downcast_mut::<Vec<DVec2>>(),
-            ) {
-                // SAFETY: FMA is true only in the batches of flatten_cubic_avx2, which runs
-                // only where the processor has AVX2 and FMA.
-                unsafe { plane::append(&self.p[0][1..=n], &self.p[1][1..=n], o) };
-                return self.keep_last(n);
-            }
-            let points: [V; BATCH] = core::array::from_fn(|i| V::from_fn(|k| self.p[k][i + 1]));
-            out.extend_from_slice(&points[..n]);
+            // All the batch's points at once.
+            self.emit::<V, FMA>(0, n, out);
         } else {
-            // In the plane, a chord not proven by the quick check is decided by the full one
+            // The runs of proven chords at once, and between them each chord left open: in
+            // the plane, a chord not proven by the quick check is decided by the full one
             // (called here, not in a closure, so that it is inlined with the processor's
-            // multiply-adds).
+            // multiply-adds), and otherwise halved.
+            let mut open = ok[..n]
+                .iter()
+                .enumerate()
+                .fold(0u64, |m, (i, &x)| m | (!x & 1) << i);
             let end = |j: usize| (self.t[j], self.p[0][j], self.p[1][j]);
-            for (i, &ok) in ok[..n].iter().enumerate() {
+            let mut from = 0;
+            while open != 0 {
+                let i = open.trailing_zeros() as usize;
+                open &= open - 1;
+                self.emit::<V, FMA>(from, i, out);
                 let b = self.node(pw, i + 1);
-                if ok != 0 || (V::DIM == 2 && plane_within::<FMA>(s, end(i), end(i + 1), tol2)) {
+                if V::DIM == 2 && plane_within::<FMA>(s, end(i), end(i + 1), tol2) {
                     out.push(b.p);
                 } else {
                     halve(pw, self.node(pw, i), b, tolerance, out);
                 }
+                from = i + 1;
             }
+            self.emit::<V, FMA>(from, n, out);
         }
         self.keep_last(n)
+    }
+
+    /// Appends the ends of chords `from..to` (nodes `from + 1..=to`), proven: in the plane
+    /// with FMA, four at a time by [`plane::append`].
+    #[inline(always)]
+    fn emit<V: Vector, const FMA: bool>(&self, from: usize, to: usize, out: &mut Vec<V>) {
+        if from >= to {
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let (true, Some(o)) = (
+            FMA,
+            (out as &mut dyn core::any::Any).downcast_mut::<Vec<DVec2>>(),
+        ) {
+            // SAFETY: FMA is true only in the batches of flatten_cubic_avx2 (and of
+            // flatten_cubic_avx512), which run only where the processor has AVX2 and FMA.
+            return unsafe {
+                plane::append(&self.p[0][from + 1..=to], &self.p[1][from + 1..=to], o)
+            };
+        }
+        out.extend((from + 1..=to).map(|i| V::from_fn(|k| self.p[k][i])));
     }
 
     /// Makes node `n`, the batch's last, node 0 of the next batch, and empties the batch.
