@@ -998,7 +998,7 @@ fn prove<V: Vector, const K: usize, const N: usize, const R: usize, const FMA: b
         cuts.fill_once(&mut batch.t);
         batch.t[pieces] = 1.0;
         batch.len = pieces;
-        return batch.flush::<V, FMA>(pw, tolerance, Some(end), out);
+        return batch.flush::<V, FMA, false>(pw, tolerance, Some(end), out);
     }
     loop {
         let n = cuts.fill(&mut batch.t);
@@ -1006,10 +1006,10 @@ fn prove<V: Vector, const K: usize, const N: usize, const R: usize, const FMA: b
             // The last batch, which the end joins.
             batch.t[n + 1] = 1.0;
             batch.len = n + 1;
-            return batch.flush::<V, FMA>(pw, tolerance, Some(end), out);
+            return batch.flush::<V, FMA, false>(pw, tolerance, Some(end), out);
         }
         batch.len = n;
-        batch.flush::<V, FMA>(pw, tolerance, None, out);
+        batch.flush::<V, FMA, true>(pw, tolerance, None, out);
         // The cuts placed past the batch move to its start.
         for l in 0..SLACK {
             batch.t[1 + l] = batch.t[1 + BATCH + l];
@@ -1234,16 +1234,18 @@ impl<const R: usize> Batch<R> {
     /// Evaluates the queued nodes (the last one at `end` where that is given: the cubic's
     /// end point, exactly), emits each chord that [`chord_within`] proves (and [`refine`]s
     /// the others), and keeps the last node as node 0. Points of more than four
-    /// coordinates go node by node.
+    /// coordinates go node by node. `FULL` for a batch of [`BATCH`] nodes (so its loops have
+    /// a fixed length).
     #[inline(always)]
-    fn flush<V: Vector, const FMA: bool>(
+    fn flush<V: Vector, const FMA: bool, const FULL: bool>(
         &mut self,
         pw: &Power<V>,
         tolerance: f64,
         end: Option<V>,
         out: &mut Vec<V>,
     ) {
-        let n = self.len;
+        debug_assert!(!FULL || self.len == BATCH);
+        let n = if FULL { BATCH } else { self.len };
         if n == 0 {
             return;
         }
@@ -3250,7 +3252,7 @@ mod tests {
             batch.t[1..=n].copy_from_slice(&t);
             batch.len = n;
             let mut got = Vec::new();
-            batch.flush::<V, FMA>(&pw, tolerance, Some(p[3]), &mut got);
+            batch.flush::<V, FMA, false>(&pw, tolerance, Some(p[3]), &mut got);
             let mut want = Vec::new();
             let node = |t: f64, p: V| Node {
                 t,
