@@ -826,9 +826,9 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
 /// and the few chords it leaves open by the full one, so that the chords proven are the
 /// same. With AVX2 (and with the same code compiled for AVX-512 where the processor has
 /// it: [`flatten_cubic_avx512`]), a plane cubic of at most [`BATCH`] pieces in the 16-bin
-/// plan goes to [`plane::flatten`] instead: the same densities and the same bound, with the cuts found by
-/// a binary search in single precision (so they can differ from the portable ones in their
-/// last bits) and the chords proven in registers.
+/// plan goes to [`plane::flatten`] instead: the same densities and the same bound, with the
+/// cuts found by a binary search in single precision (so they can differ from the portable
+/// ones in their last bits) and the chords proven in registers.
 ///
 /// The tests check the result against exact measures, both ways, on random and on
 /// adversarial cubics (cusps, loops, curves that double back along their chord). Magnitudes
@@ -1184,12 +1184,12 @@ impl<const K: usize, const N: usize> Cuts<K, N> {
 }
 
 /// Planned pieces proven at a time (see [`Batch`]): a batch whose pieces are all proven is
-/// copied out at once, so the size follows how rarely a planned piece fails. 64 since
-/// session 26 (0.5 % of the planned pieces of the flatten bench's cubics fail at tolerance
-/// 0.001, 2.8 % at 0.1): against 32, in one criterion run on a 2-core AMD EPYC, 5.7 % less
-/// time at 0.001 (367 us against 396, lyon 348 in both), the same ratio to lyon at 0.1; 16
-/// had taken 10-20 % more time than 32 at 0.001. A power of two ([`Cuts::fill_once`] wraps
-/// its write position with it).
+/// copied out at once, so the size follows how rarely a planned piece fails. 64 (0.5 % of
+/// the planned pieces of the flatten bench's cubics fail at tolerance 0.001, 2.8 % at 0.1):
+/// against 32, in one criterion run on a 2-core AMD EPYC, 5.7 % less time at 0.001 (367 us
+/// against 396, lyon 348 in both), the same ratio to lyon at 0.1; 16 had taken 10-20 % more
+/// time than 32 at 0.001. A power of two ([`Cuts::fill_once`] wraps its write position with
+/// it).
 const BATCH: usize = 64;
 
 /// The planned nodes of a cubic, a batch at a time, a coordinate per array: the points are
