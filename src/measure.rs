@@ -2757,6 +2757,21 @@ mod tests {
     use crate::vector::DVec2;
 
     /// xorshift64 in [0, 1).
+    /// Makes the random cubic `p` one of the flattener's hard shapes: near a cusp (`kind`
+    /// 1: the inner points swapped over), or straight with the handles uneven or backwards
+    /// (2, drawing two numbers from `s`); other kinds leave it as it is.
+    pub(super) fn reshape<V: super::Vector>(p: &mut [V; 4], kind: usize, s: &mut u64) {
+        match kind {
+            1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
+            2 => {
+                let d = p[3] - p[0];
+                p[1] = p[0] + d * (rng(s) * 3.0 - 1.0);
+                p[2] = p[0] + d * (rng(s) * 3.0 - 1.0);
+            }
+            _ => {}
+        }
+    }
+
     pub(super) fn rng(state: &mut u64) -> f64 {
         *state ^= *state << 13;
         *state ^= *state >> 7;
@@ -2955,16 +2970,7 @@ mod tests {
             let mut p: [DVec3; 4] = core::array::from_fn(|_| {
                 DVec3::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5, rng(&mut s) - 0.5) * size
             });
-            match run % 4 {
-                // A cusp, and a straight cubic with uneven handles.
-                1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
-                2 => {
-                    let d = p[3] - p[0];
-                    p[1] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
-                    p[2] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
-                }
-                _ => {}
-            }
+            reshape(&mut p, run % 4, &mut s);
             fn both<V: super::Vector>(p: [V; 4], tolerance: f64) -> (Vec<V>, Vec<V>) {
                 let cb = crate::bezier::CubicBez::new(p[0], p[1], p[2], p[3]);
                 let (mut wide, mut narrow) = (Vec::new(), Vec::new());
@@ -3131,15 +3137,7 @@ mod tests {
             let size = 10f64.powi((i % 13) * 10 - 60);
             let mut p: [DVec2; 4] =
                 core::array::from_fn(|_| DVec2::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5) * size);
-            match i % 3 {
-                1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
-                2 => {
-                    let d = p[3] - p[0];
-                    p[1] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
-                    p[2] = p[0] + d * (rng(&mut s) * 3.0 - 1.0);
-                }
-                _ => {}
-            }
+            reshape(&mut p, (i % 3) as usize, &mut s);
             let pw = Power::new(&CubicBez::new(p[0], p[1], p[2], p[3]));
             let k = lean(&pw);
             let sv = [pw.s[0].x, pw.s[0].y, pw.s[1].x, pw.s[1].y];

@@ -745,7 +745,7 @@ impl Kernel {
 pub(super) mod tests {
     use super::{BATCH, BINS, Kernel, Plan, flatten_block};
     use crate::bezier::CubicBez;
-    use crate::measure::tests::{fused_chord_within, fused_point, rng};
+    use crate::measure::tests::{fused_chord_within, fused_point, reshape, rng};
     use crate::measure::{Node, Power, SAMPLES_MIDDLE, chord_within, densities, halve};
     use crate::vector::DVec2;
 
@@ -757,15 +757,7 @@ pub(super) mod tests {
         for q in &mut p {
             *q = DVec2::new(rng(s) - 0.5, rng(s) - 0.5) * size;
         }
-        match kind {
-            1 => p[2] = p[1] + (p[1] - p[0]) * 1e-3,
-            2 => {
-                let d = p[3] - p[0];
-                p[1] = p[0] + d * (rng(s) * 3.0 - 1.0);
-                p[2] = p[0] + d * (rng(s) * 3.0 - 1.0);
-            }
-            _ => {}
-        }
+        reshape(&mut p, kind, s);
         p
     }
 
