@@ -14,6 +14,8 @@ use crate::vector::{DVec2, DVec3, Homogeneous, Vector};
 mod arc4;
 #[cfg(target_arch = "x86_64")]
 mod plane;
+#[cfg(target_arch = "x86_64")]
+mod stream;
 
 /// Gauss-Legendre nodes and weights on [-1, 1], 8 points (Abramowitz and Stegun, Handbook
 /// of Mathematical Functions, table 25.4).
@@ -887,6 +889,7 @@ fn flatten_cubic_avx512<V: Vector>(cb: &CubicBez<V>, tolerance: f64, out: &mut V
 fn has_avx512() -> bool {
     std::arch::is_x86_feature_detected!("avx512f")
         && std::arch::is_x86_feature_detected!("avx512vl")
+        && std::arch::is_x86_feature_detected!("popcnt")
 }
 
 /// The body of [`flatten_cubic_planned`]; with `AVX2` (only from [`flatten_cubic_avx2`]),

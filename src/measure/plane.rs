@@ -115,6 +115,43 @@ fn density(a: &[__m256; 6], t: __m256) -> __m256 {
     _mm256_sqrt_ps(_mm256_sqrt_ps(_mm256_div_ps(_mm256_mul_ps(x, x), s2)))
 }
 
+/// [`density`] at the 16 samples of the plan (`super::SAMPLES_MIDDLE`) for the eight lanes'
+/// coefficients `a`, two samples per vector of sixteen lanes: the same operations, lane by
+/// lane, so the same numbers, but half the square roots and divisions, which take as long
+/// on sixteen lanes as on eight on the processors this is for (on a 2-core AMD EPYC of
+/// family 26, 1.25 ns per `vsqrtps` and 0.70 per `vdivps` either way, in a throwaway loop of
+/// eight independent chains).
+#[inline]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+fn densities_wide(a: &[__m256; 6]) -> [__m256; 16] {
+    let wide = |v: __m256| {
+        let d = _mm256_castps_pd(v);
+        _mm512_castpd_ps(_mm512_insertf64x4::<1>(_mm512_castpd256_pd512(d), d))
+    };
+    let [a0x, a0y, a1x, a1y, a2x, a2y] = a.map(wide);
+    let (add, mul) = (_mm512_add_ps, _mm512_mul_ps);
+    let two = _mm512_set1_ps(2.0);
+    let mut g = [_mm256_setzero_ps(); 16];
+    for j in 0..8 {
+        // Samples j (lanes 0-7) and j + 8 (lanes 8-15).
+        let t = wide(_mm256_set1_ps(super::SAMPLES_MIDDLE[j]));
+        let high = _mm256_castps_pd(_mm256_set1_ps(super::SAMPLES_MIDDLE[j + 8]));
+        let t = _mm512_castpd_ps(_mm512_insertf64x4::<1>(_mm512_castps_pd(t), high));
+        let d1 = |a0, a1, a2| add(a0, mul(add(a1, mul(a2, t)), t));
+        let d2 = |a1, a2| add(a1, mul(mul(two, a2), t));
+        let (d1x, d1y) = (d1(a0x, a1x, a2x), d1(a0y, a1y, a2y));
+        let (d2x, d2y) = (d2(a1x, a2x), d2(a1y, a2y));
+        let s2 = add(mul(d1x, d1x), mul(d1y, d1y));
+        let x = _mm512_sub_ps(mul(d1x, d2y), mul(d1y, d2x));
+        let s2 = _mm512_max_ps(s2, _mm512_set1_ps(f32::MIN_POSITIVE));
+        let r = _mm512_sqrt_ps(_mm512_sqrt_ps(_mm512_div_ps(mul(x, x), s2)));
+        let r = _mm512_castps_pd(r);
+        g[j] = _mm256_castpd_ps(_mm512_castpd512_pd256(r));
+        g[j + 8] = _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(r));
+    }
+    g
+}
+
 /// The pieces per unit of the densities' sum at `tolerance`, but for the root of the
 /// plan's scale ([`Plan::root`]): [`PLAN_FACTOR`] over the bins and `sqrt(8 tol)`.
 #[inline(always)]
@@ -278,10 +315,10 @@ pub(super) fn flatten<V: Vector>(
 /// The checks of [`super::flatten_bezier`] and [`super::flatten_cubic_planned`] (finite
 /// points, their magnitude, the bound on the count), the power form and the 16-bin plan are
 /// computed for the eight cubics at once, a cubic per lane, with the operations of the
-/// one-cubic code in its order ([`density`], and [`scan8`]'s order of additions); the cuts
-/// and the proof are then [`Plan::finish`]'s, cubic by cubic. A cubic that the plane path
-/// does not take (2 to [`BATCH`] planned pieces) goes where [`super::flatten_bezier`] sends
-/// it: [`super::flatten_cubic_planned`] if its points are finite.
+/// one-cubic code in its order ([`density`], and [`scan8`]'s order of additions): a
+/// [`Block`]. The cuts and the proof are then [`Plan::finish`]'s, cubic by cubic. A cubic
+/// that the plane path does not take (2 to [`BATCH`] planned pieces) goes where
+/// [`super::flatten_bezier`] sends it ([`Block::other`]).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn flatten_block<V: Vector>(
@@ -290,95 +327,16 @@ pub(super) fn flatten_block<V: Vector>(
     out: &mut Vec<V>,
     ends: &mut Option<&mut Vec<usize>>,
 ) {
-    debug_assert!(V::DIM == 2 && (1..=8).contains(&cubics.len()) && tolerance >= 1e-200);
-    let n = cubics.len();
-    // Lane `l` holds cubic `l` (`x0 y0 x1 y1 x2 y2 x3 y3`); past the block's end, its last
-    // cubic again.
-    let mut xy = [[0.0; 8]; 8];
-    for (l, row) in xy.iter_mut().enumerate() {
-        let c = &cubics[l.min(n - 1)];
-        *row = core::array::from_fn(|i| c[i / 2].coord(i % 2));
-    }
-    let halves = [half(&xy[..4], tolerance), half(&xy[4..], tolerance)];
-    let finite = halves[0].finite | halves[1].finite << 4;
-    let ok = halves[0].ok | halves[1].ok << 4;
-    // Cubics that the plane path does not take: as flatten_bezier flattens them, through
-    // `flatten_cubic_planned` where it checks nothing more.
-    let other = |c: usize, cubic: &[V; 4], out: &mut Vec<V>| {
-        if finite >> c & 1 == 1 {
-            let [p0, p1, p2, p3] = *cubic;
-            super::flatten_cubic_planned(&CubicBez::new(p0, p1, p2, p3), tolerance, out);
-        } else {
-            super::flatten_bezier(cubic, tolerance, out);
-        }
-    };
-    if ok == 0 {
-        // None planned here (too many pieces for the coarse plan, at small tolerances).
-        for (c, cubic) in cubics.iter().enumerate() {
-            other(c, cubic, out);
-            if let Some(e) = ends.as_deref_mut() {
-                e.push(out.len());
-            }
-        }
-        return;
-    }
-    let join = |i: usize| _mm256_set_m128(halves[1].a[i], halves[0].a[i]);
-    let a: [__m256; 6] = core::array::from_fn(join);
-    // The densities of the 16 bins, a cubic per lane, and their running sums in the order
-    // of `Plan::new`'s: `scan8` over bins 0-7, then over bins 8-15 plus bin 7's sum.
-    let g: [__m256; 16] =
-        core::array::from_fn(|j| density(&a, _mm256_set1_ps(super::SAMPLES_MIDDLE[j])));
-    let zero = _mm256_setzero_ps();
-    let scan = |g: &[__m256]| -> [__m256; 8] {
-        let x: [__m256; 8] =
-            core::array::from_fn(|i| _mm256_add_ps(g[i], if i % 4 == 0 { zero } else { g[i - 1] }));
-        let y: [__m256; 8] =
-            core::array::from_fn(|i| _mm256_add_ps(x[i], if i % 4 < 2 { zero } else { x[i - 2] }));
-        core::array::from_fn(|i| _mm256_add_ps(y[i], if i < 4 { zero } else { y[3] }))
-    };
-    let lo = scan(&g[..8]);
-    let hi = scan(&g[8..]).map(|v| _mm256_add_ps(v, lo[7]));
-    // The sums before each bin: 0, then the sums up to the bin before.
-    let before_lo: [__m256; 8] = core::array::from_fn(|j| if j == 0 { zero } else { lo[j - 1] });
-    let before_hi: [__m256; 8] = core::array::from_fn(|j| if j == 0 { lo[7] } else { hi[j - 1] });
-    let total = hi[7];
-    // The pieces as `Plan::pieces` counts them, and which cubics the plane path takes.
-    let totals = lanes8(total);
-    let mut take = 0u32;
-    let mut pieces = [0.0; 8];
-    let scale = count_scale(tolerance);
-    for (h, half) in halves.iter().enumerate() {
-        let four: &[f32; 4] = totals[4 * h..4 * h + 4].try_into().unwrap_or(&[0.0; 4]);
-        // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is unaligned.
-        let t = unsafe { _mm_loadu_ps(four.as_ptr()) };
-        let p = _mm256_round_pd::<{ _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC }>(_mm256_mul_pd(
-            _mm256_cvtps_pd(t),
-            _mm256_mul_pd(_mm256_set1_pd(scale), half.root),
-        ));
-        let fits = _mm256_and_pd(
-            _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_set1_pd(2.0)),
-            _mm256_cmp_pd::<_CMP_LE_OQ>(p, _mm256_set1_pd(BATCH as f64)),
-        );
-        take |= (_mm256_movemask_pd(fits) as u32) << (4 * h);
-        pieces[4 * h..4 * h + 4].copy_from_slice(&lanes4(p));
-    }
-    take &= ok;
-    let [g_lo, g_hi] = [transpose8(&g[..8]), transpose8(&g[8..])];
-    let [cum_lo, cum_hi] = [transpose8(&before_lo), transpose8(&before_hi)];
+    let block = Block::new::<V, false>(cubics, tolerance);
     for (c, cubic) in cubics.iter().enumerate() {
-        if take >> c & 1 == 1 {
-            let plan = Plan {
-                g: [g_lo[c], g_hi[c]],
-                cum: [cum_lo[c], cum_hi[c]],
-                total: totals[c],
-                root: 0.0,
-            };
+        if block.take >> c & 1 == 1 {
             let [p0, p1, p2, p3] = *cubic;
             let pw = Power::new(&CubicBez::new(p0, p1, p2, p3));
             // A whole number from 2 to BATCH (the lane is taken).
-            plan.finish(super::whole_index(pieces[c]), &pw, p3, tolerance, out);
+            let pieces = super::whole_index(block.pieces[c]);
+            block.plan(c).finish(pieces, &pw, p3, tolerance, out);
         } else {
-            other(c, cubic, out);
+            block.other(c, cubic, tolerance, out);
         }
         if let Some(e) = ends.as_deref_mut() {
             e.push(out.len());
@@ -386,17 +344,170 @@ pub(super) fn flatten_block<V: Vector>(
     }
 }
 
+/// The checks and 16-bin plans of up to eight plane cubics ([`flatten_block`]), a cubic
+/// per lane.
+pub(super) struct Block {
+    /// The cubics whose points are all finite.
+    finite: u32,
+    /// The cubics that the plane path takes: [`Half::ok`], and 2 to [`BATCH`] pieces.
+    pub(super) take: u32,
+    /// Each cubic's planned pieces, a whole number (from 2 to [`BATCH`] where taken).
+    pub(super) pieces: [f64; 8],
+    /// Each cubic's total density.
+    totals: [f32; 8],
+    /// Each cubic's densities of bins 0-7 and 8-15, and the sums before them.
+    g: [[__m256; 8]; 2],
+    cum: [[__m256; 8]; 2],
+    /// The power forms of the two halves' cubics ([`Half::power`]).
+    pub(super) power: [[[__m256d; 2]; 7]; 2],
+}
+
+impl Block {
+    /// The block of `cubics` (1 to 8 plane cubics) at `tolerance` (at least `1e-200`).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn new<V: Vector, const WIDE: bool>(cubics: &[[V; 4]], tolerance: f64) -> Block {
+        debug_assert!(V::DIM == 2 && (1..=8).contains(&cubics.len()) && tolerance >= 1e-200);
+        let n = cubics.len();
+        // Lane `l` holds cubic `l` (`x0 y0 x1 y1 x2 y2 x3 y3`); past the block's end, its
+        // last cubic again.
+        let mut xy = [[0.0; 8]; 8];
+        for (l, row) in xy.iter_mut().enumerate() {
+            let c = &cubics[l.min(n - 1)];
+            *row = core::array::from_fn(|i| c[i / 2].coord(i % 2));
+        }
+        let halves = [half(&xy[..4], tolerance), half(&xy[4..], tolerance)];
+        let ok = (halves[0].ok | halves[1].ok << 4) & ((1 << n) - 1);
+        let zero = _mm256_setzero_ps();
+        let mut block = Block {
+            finite: halves[0].finite | halves[1].finite << 4,
+            take: 0,
+            pieces: [0.0; 8],
+            totals: [0.0; 8],
+            g: [[zero; 8]; 2],
+            cum: [[zero; 8]; 2],
+            power: [halves[0].power, halves[1].power],
+        };
+        if ok == 0 {
+            // None planned here (too many pieces for the coarse plan, at small tolerances).
+            return block;
+        }
+        let join = |i: usize| _mm256_set_m128(halves[1].a[i], halves[0].a[i]);
+        let a: [__m256; 6] = core::array::from_fn(join);
+        // The densities of the 16 bins, a cubic per lane, and their running sums in the
+        // order of `Plan::new`'s: `scan8` over bins 0-7, then over bins 8-15 plus bin 7's.
+        let g: [__m256; 16] = if WIDE {
+            // SAFETY: `WIDE` only from `flatten_block_avx512`, which runs only where the
+            // processor has AVX-512F and AVX-512VL (and AVX2 and FMA).
+            unsafe { densities_wide(&a) }
+        } else {
+            core::array::from_fn(|j| density(&a, _mm256_set1_ps(super::SAMPLES_MIDDLE[j])))
+        };
+        let scan = |g: &[__m256]| -> [__m256; 8] {
+            let x: [__m256; 8] = core::array::from_fn(|i| {
+                _mm256_add_ps(g[i], if i % 4 == 0 { zero } else { g[i - 1] })
+            });
+            let y: [__m256; 8] = core::array::from_fn(|i| {
+                _mm256_add_ps(x[i], if i % 4 < 2 { zero } else { x[i - 2] })
+            });
+            core::array::from_fn(|i| _mm256_add_ps(y[i], if i < 4 { zero } else { y[3] }))
+        };
+        let lo = scan(&g[..8]);
+        let hi = scan(&g[8..]).map(|v| _mm256_add_ps(v, lo[7]));
+        // The sums before each bin: 0, then the sums up to the bin before.
+        let before_lo: [__m256; 8] =
+            core::array::from_fn(|j| if j == 0 { zero } else { lo[j - 1] });
+        let before_hi: [__m256; 8] =
+            core::array::from_fn(|j| if j == 0 { lo[7] } else { hi[j - 1] });
+        // The pieces as `Plan::pieces` counts them, and which cubics the plane path takes.
+        block.totals = lanes8(hi[7]);
+        let mut take = 0u32;
+        let scale = count_scale(tolerance);
+        for (h, half) in halves.iter().enumerate() {
+            let four: &[f32; 4] = block.totals[4 * h..4 * h + 4]
+                .try_into()
+                .unwrap_or(&[0.0; 4]);
+            // SAFETY: `four` is 4 readable, initialized f32 (16 bytes); the load is
+            // unaligned.
+            let t = unsafe { _mm_loadu_ps(four.as_ptr()) };
+            let p =
+                _mm256_round_pd::<{ _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC }>(_mm256_mul_pd(
+                    _mm256_cvtps_pd(t),
+                    _mm256_mul_pd(_mm256_set1_pd(scale), half.root),
+                ));
+            let fits = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_set1_pd(2.0)),
+                _mm256_cmp_pd::<_CMP_LE_OQ>(p, _mm256_set1_pd(BATCH as f64)),
+            );
+            take |= (_mm256_movemask_pd(fits) as u32) << (4 * h);
+            block.pieces[4 * h..4 * h + 4].copy_from_slice(&lanes4(p));
+        }
+        block.take = take & ok;
+        block.g = [transpose8(&g[..8]), transpose8(&g[8..])];
+        block.cum = [transpose8(&before_lo), transpose8(&before_hi)];
+        block
+    }
+
+    /// The plan of cubic `c` (taken), for [`Plan::finish`].
+    #[inline(always)]
+    fn plan(&self, c: usize) -> Plan {
+        Plan {
+            g: [self.g[0][c], self.g[1][c]],
+            cum: [self.cum[0][c], self.cum[1][c]],
+            total: self.totals[c],
+            root: 0.0,
+        }
+    }
+
+    /// Cubic `c`'s densities and the sums before its bins (bins 0-7, then 8-15), and its
+    /// total: its plan, for [`super::stream`].
+    #[inline(always)]
+    pub(super) fn table(&self, c: usize) -> ([__m256; 2], [__m256; 2], f32) {
+        let plan = self.plan(c);
+        (plan.g, plan.cum, plan.total)
+    }
+
+    /// Flattens cubic `c` of the block (`cubic`), which the plane path does not take, as
+    /// [`super::flatten_bezier`] flattens it: through [`super::flatten_cubic_planned`]
+    /// where it checks nothing more.
+    #[inline(always)]
+    pub(super) fn other<V: Vector>(
+        &self,
+        c: usize,
+        cubic: &[V; 4],
+        tolerance: f64,
+        out: &mut Vec<V>,
+    ) {
+        if self.finite >> c & 1 == 1 {
+            let [p0, p1, p2, p3] = *cubic;
+            super::flatten_cubic_planned(&CubicBez::new(p0, p1, p2, p3), tolerance, out);
+        } else {
+            super::flatten_bezier(cubic, tolerance, out);
+        }
+    }
+}
+
 /// [`flatten_block`] compiled for AVX-512F and AVX-512VL as well (see
-/// `super::flatten_cubic_avx512`): the same vectors of four and eight lanes, kept in 32
-/// registers instead of 16, so the same vertices, bit for bit.
-#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+/// `super::flatten_cubic_avx512`), its planned cubics finished in one stream
+/// ([`super::stream::finish`]): the same vertices, bit for bit.
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma,popcnt")]
 pub(super) fn flatten_block_avx512<V: Vector>(
     cubics: &[[V; 4]],
     tolerance: f64,
     out: &mut Vec<V>,
     ends: &mut Option<&mut Vec<usize>>,
 ) {
-    flatten_block(cubics, tolerance, out, ends)
+    let block = Block::new::<V, true>(cubics, tolerance);
+    let points = (out as &mut dyn core::any::Any).downcast_mut::<Vec<DVec2>>();
+    match points {
+        Some(points) => {
+            // SAFETY: `V` is DVec2 (`out` is a Vec<DVec2>), so the slices are the same.
+            let cubics =
+                unsafe { core::slice::from_raw_parts(cubics.as_ptr().cast(), cubics.len()) };
+            super::stream::finish(&block, cubics, tolerance, points, ends)
+        }
+        None => flatten_block(cubics, tolerance, out, ends),
+    }
 }
 
 /// Four cubics of a block ([`flatten_block`]), a cubic per lane, in double precision.
@@ -412,6 +523,9 @@ struct Half {
     a: [__m128; 6],
     /// The root of the largest coefficient.
     root: __m256d,
+    /// [`Power::new`]'s coefficients (`c` then `s`, `[x, y]` each) and the end points, as
+    /// the AVX-512 finish looks them up ([`super::stream`]).
+    pub(super) power: [[__m256d; 2]; 7],
 }
 
 /// The checks, power form and plan coefficients of four cubics, a row of `xy` each
@@ -501,6 +615,7 @@ fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
         ok: _mm256_movemask_pd(ok) as u32,
         a: [f(c1[0]), f(c1[1]), f(b[0]), f(b[1]), f(c[0]), f(c[1])],
         root: _mm256_sqrt_pd(m),
+        power: [p[0], c1, c2, c3, s0, s1, p[3]],
     }
 }
 
@@ -985,6 +1100,10 @@ pub(super) mod tests {
             vertices += wide.len();
         }
         assert!(vertices > 100_000, "{vertices} vertices compared");
+        // Every way of the stream's proof is taken: groups all proven, groups whose chords
+        // not proven are halved at once, and groups taken chord by chord.
+        let taken = crate::measure::stream::TAKEN.with(|t| t.get());
+        assert!(taken.iter().all(|&n| n > 100), "{taken:?}");
     }
 
     #[test]
