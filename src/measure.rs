@@ -892,6 +892,18 @@ fn has_avx512() -> bool {
         && std::arch::is_x86_feature_detected!("popcnt")
 }
 
+/// The largest `max |S|^2` for which the plan's count of pieces can fit the coarse table (at
+/// most four per bin): the count is at most `upper = PLAN_FACTOR sqrt(max |S| / (8 tol))`
+/// (see [`flatten_cubic_body`]), and `upper <= 64` where `max |S|^2` is at most
+/// `(8 tol (64 / PLAN_FACTOR)^2)^2`, compared so without square roots (up to roundings: it
+/// only chooses the table).
+#[inline(always)]
+fn coarse_limit(tolerance: f64) -> f64 {
+    let per = (4 * PLAN_SAMPLES / 2) as f64 / PLAN_FACTOR;
+    let limit = 8.0 * tolerance * per * per;
+    limit * limit
+}
+
 /// The body of [`flatten_cubic_planned`]; with `AVX2` (only from [`flatten_cubic_avx2`]),
 /// plane curves of few pieces go to [`plane::flatten`].
 #[inline(always)]
@@ -908,18 +920,17 @@ fn flatten_cubic_body<V: Vector, const AVX2: bool>(
     let pw = Power::new(cb);
     let mut cum = [0.0f64; PLAN_SAMPLES + 1];
     // More than four pieces per bin of the coarse table: the fine one places them better.
-    // The plan takes at most `upper` pieces (a density sample is at most the root of the
-    // largest |S|, which S, affine, takes at an end), so where `upper` allows more than the
-    // coarse table holds, the fine one is planned at once: 4 % less time at tolerance 0.001
-    // on the flatten bench's cubics, where nearly every cubic planned both.
+    // The plan takes at most `upper = PLAN_FACTOR sqrt(max |S| / (8 tol))` pieces (a
+    // density sample is at most the root of the largest |S|, which S, affine, takes at an
+    // end), so where `upper` allows more than the coarse table holds ([`coarse_limit`]),
+    // the fine one is planned at once: 4 % less time at tolerance 0.001 on the flatten
+    // bench's cubics, where nearly every cubic planned both.
     let coarse = PLAN_SAMPLES / 2;
-    let s_max = pw.s[0]
+    let s2_max = pw.s[0]
         .length_squared()
-        .max((pw.s[0] + pw.s[1]).length_squared())
-        .sqrt();
-    let upper = PLAN_FACTOR * (s_max / (8.0 * tolerance)).sqrt();
+        .max((pw.s[0] + pw.s[1]).length_squared());
     let mut first = None;
-    if upper <= (4 * coarse) as f64 {
+    if s2_max <= coarse_limit(tolerance) {
         #[cfg(target_arch = "x86_64")]
         if AVX2 && V::DIM == 2 {
             // SAFETY: `AVX2` is true only in `flatten_cubic_avx2`, which runs only where the

@@ -588,17 +588,11 @@ fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
         core::array::from_fn(|d| add(sub(p[3][d], p[0][d]), mul(sub(p[1][d], p[2][d]), three)));
     let s0 = c2.map(|v| mul(v, two));
     let s1 = c3.map(|v| mul(v, _mm256_set1_pd(6.0)));
-    // flatten_cubic_body's `upper`: at most 64 for the coarse plan.
+    // flatten_cubic_body's choice of the coarse plan (`coarse_limit`).
     let square = |v: [__m256d; 2]| add(mul(v[0], v[0]), mul(v[1], v[1]));
-    let s_max = _mm256_sqrt_pd(_mm256_max_pd(
-        square(s0),
-        square([add(s0[0], s1[0]), add(s0[1], s1[1])]),
-    ));
-    let upper = mul(
-        _mm256_set1_pd(PLAN_FACTOR),
-        _mm256_sqrt_pd(_mm256_div_pd(s_max, _mm256_set1_pd(8.0 * tolerance))),
-    );
-    let coarse = _mm256_cmp_pd::<_CMP_LE_OQ>(upper, _mm256_set1_pd(4.0 * BINS as f64));
+    let s2_max = _mm256_max_pd(square(s0), square([add(s0[0], s1[0]), add(s0[1], s1[1])]));
+    let coarse =
+        _mm256_cmp_pd::<_CMP_LE_OQ>(s2_max, _mm256_set1_pd(super::coarse_limit(tolerance)));
     // Plan::new's scale: the derivatives' largest coefficient and its inverse.
     let b = c2.map(|v| mul(v, two));
     let c = c3.map(|v| mul(v, three));
