@@ -645,7 +645,8 @@ fn split<V: Vector>(
 }
 
 /// The plan of [`flatten_cubic_planned`]: fills `cum` (`n + 1` entries) with the
-/// cumulative chord density `sqrt(|P''_perp|)` of `n` bins, sampled at their midpoints (or,
+/// cumulative chord density of `n` bins ([`densities`]: `sqrt(|P''_perp|)`, and at the
+/// midpoints the pieces that step 3 needs besides), sampled at their midpoints (or,
 /// with `EDGES`, the larger of the samples at their two edges), and returns the number of
 /// pieces, [`PLAN_FACTOR`] (or [`FINE_FACTOR`]) times the density's integral over
 /// `sqrt(8 tol)`, at least 1.
@@ -660,13 +661,13 @@ fn plan<V: Vector, const EDGES: bool>(pw: &Power<V>, cum: &mut [f64], tolerance:
     // The densities first (independent: their square roots overlap), then their sums.
     let mut g = [0.0f64; PLAN_SAMPLES];
     let root = if EDGES {
-        let (e, root) = densities(pw, &SAMPLES_EDGES);
+        let (e, root) = densities::<V, { PLAN_SAMPLES + 1 }, false>(pw, &SAMPLES_EDGES, tolerance);
         for (j, g) in g[..n].iter_mut().enumerate() {
             *g = e[j].max(e[j + 1]) as f64;
         }
         root
     } else {
-        let (e, root) = densities(pw, &SAMPLES_MIDDLE);
+        let (e, root) = densities::<V, { PLAN_SAMPLES / 2 }, true>(pw, &SAMPLES_MIDDLE, tolerance);
         for (g, &e) in g[..n].iter_mut().zip(&e) {
             *g = e as f64;
         }
@@ -735,8 +736,21 @@ const fn samples<const M: usize>(offset: f32) -> [f32; M] {
 /// double precision ones. The plan only places cuts, which the proof checks, so its
 /// rounding decides no bound. In dimensions over 2, `|P' x P''|^2` is summed over the pairs
 /// of coordinates.
+///
+/// With `ALONG` (the coarse plan), each sample is at least the density of the pieces that
+/// step 3 of the proof needs there ([`along_density`]), up to [`ALONG_BEND`] times the
+/// sample's own density. Without it, the plan ignored step 3, and the pieces where the
+/// curve slows down as it bends (near a cusp: `P'` small, `P''` along it) failed the proof
+/// and were halved and cut again: on the flatten bench's cubics at tolerance 0.1, 5 % less
+/// time with it (47.6 against 50.3 us, the best of 10 alternated runs of 3000) for 0.7 %
+/// more segments (15,042 against 14,941). The fine plan, for 65 pieces and more, does
+/// without it (at tolerance 0.001 the term changes no vertex of those cubics).
 #[inline(always)]
-fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; M], f64) {
+fn densities<V: Vector, const M: usize, const ALONG: bool>(
+    pw: &Power<V>,
+    ts: &[f32; M],
+    tolerance: f64,
+) -> ([f32; M], f64) {
     let [_, c1, c2, c3] = pw.c;
     // P' = c1 + b t + c t^2, P'' = b + 2 c t.
     let (b, c) = (c2 * 2.0, c3 * 3.0);
@@ -760,21 +774,71 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
         })
     };
     let (a0, a1, a2) = (coefficients(c1), coefficients(b), coefficients(c));
+    // The step-3 density's scale and cap: `P''` at the ends, `a1` and `a1 + 2 a2`.
+    let (kappa, cap) = if ALONG {
+        let size = |v: &[f32; D]| (0..dim).fold(0.0f32, |s, k| s + v[k] * v[k]);
+        let end: [f32; D] = core::array::from_fn(|k| a1[k] + 2.0 * a2[k]);
+        (
+            along_scale(tolerance, root),
+            size(&a1).max(size(&end)).sqrt().sqrt(),
+        )
+    } else {
+        (0.0, 0.0)
+    };
     let mut g = [0.0f32; M];
     for (g, &t) in g.iter_mut().zip(ts) {
         let d1: [f32; D] = core::array::from_fn(|k| a0[k] + (a1[k] + a2[k] * t) * t);
         let d2: [f32; D] = core::array::from_fn(|k| a1[k] + 2.0 * a2[k] * t);
-        let (mut s2, mut x2) = (0.0f32, 0.0f32);
+        let (mut s2, mut x2, mut dt) = (0.0f32, 0.0f32, 0.0f32);
         for k in 0..dim {
             s2 += d1[k] * d1[k];
+            dt += d1[k] * d2[k];
             for l in k + 1..dim {
                 let x = d1[k] * d2[l] - d1[l] * d2[k];
                 x2 += x * x;
             }
         }
-        *g = (x2 / s2.max(f32::MIN_POSITIVE)).sqrt().sqrt();
+        let s2 = s2.max(f32::MIN_POSITIVE);
+        *g = (x2 / s2).sqrt().sqrt();
+        if ALONG {
+            *g = g.max(along_density(dt, s2, kappa, cap).min(ALONG_BEND * *g));
+        }
     }
     (g, root)
+}
+
+/// The density of the pieces that step 3 of [`flatten_cubic_planned`] needs, in the units
+/// of [`densities`]: a piece of width `h` has `|D|` about `h |P'|`, and step 3 asks
+/// `h^2 |P'' . D| / |D| <= 2 |D|`, about `h <= 2 |P'|^2 / |P' . P''|`; planned with half
+/// that width (chords are shorter than `h |P'|` where the curve bends), that is
+/// `|P' . P''| / |P'|^2` pieces per unit of `t`, times `kappa = sqrt(8 tol) / root`
+/// ([`along_scale`]) in the densities' units. Half the width took 3 % less time than the
+/// estimate itself on the flatten bench's cubics at tolerance 0.1 (the best of 10
+/// alternated runs of 3000: 47.6 against 49.1 us, before the cap of [`ALONG_BEND`]), for
+/// 0.8 % more segments (15,044 against 14,930). Capped by `cap`, the root of the largest
+/// `|P''|` in the same units (where `P'` vanishes, at a cusp, the term grows without bound;
+/// the pieces there are cut by the parametric bound of step 5 anyway), so that no sample
+/// exceeds the bound on the densities that [`coarse_limit`] relies on. `dt` is `P' . P''`
+/// and `s2` `|P'|^2` (at least `f32::MIN_POSITIVE`), in single precision; no operation
+/// makes a NaN (the quotient is clamped before the product).
+#[inline(always)]
+fn along_density(dt: f32, s2: f32, kappa: f32, cap: f32) -> f32 {
+    ((dt.abs() / s2).min(1e30) * kappa).min(cap)
+}
+
+/// The most that [`along_density`] raises a sample of the coarse plan's densities, as a
+/// multiple of the sample: where the curve runs straight (the density across is 0), step 3
+/// fails only by its bound's looseness, which the exact form of [`chord_monotone`] settles
+/// for a cubic planned as one piece; a straight cubic with uneven handles stays one chord.
+/// On the flatten bench's cubics at 0.1, 8 took 1.8 % more time than no cap, 2 took 3.5 %
+/// more (the best of 6 alternated runs of 3000: 49.1, 49.9 against 48.2 us).
+const ALONG_BEND: f32 = 8.0;
+
+/// The scale of [`along_density`] for a plan at `tolerance` whose densities are divided by
+/// `root`: `sqrt(8 tol) / root`, at most `1e8` (so that its products stay finite).
+#[inline(always)]
+fn along_scale(tolerance: f64, root: f64) -> f32 {
+    ((8.0 * tolerance).sqrt() / root).min(1e8) as f32
 }
 
 /// Flattens a cubic (quadratics come here elevated) in two steps, a plan and a proof.
@@ -783,7 +847,8 @@ fn densities<V: Vector, const M: usize>(pw: &Power<V>, ts: &[f32; M]) -> ([f32; 
 /// (`S = P''`, `S_perp` its part across the tangent), so the number of chords needed is about
 /// `integral sqrt(|S_perp| / (8 tol)) dt`, and spreading the cut points evenly in that
 /// integral puts them where the curve bends. The density is sampled at the midpoints of 16
-/// bins, and 5 % more pieces than the integral are taken. Where that plans more than 64
+/// bins, each sample raised to the pieces that step 3 below needs where the curve slows
+/// down as it bends ([`along_density`]), and 5 % more pieces than the integral are taken. Where that plans more than 64
 /// pieces, or where `1.05 sqrt(max |S| / (8 tol))`, a bound on the count, allows more, the
 /// plan has 32 bins instead, each taking the larger density of its two edges, and 1 % more
 /// pieces than that integral. The plan only places the cuts: the proof below does not rely

@@ -91,13 +91,15 @@ fn lookup(lo: __m256, hi: __m256, idx: __m256i) -> __m256 {
     _mm256_blendv_ps(a, b, _mm256_castsi256_ps(_mm256_slli_epi32::<28>(idx)))
 }
 
-/// The chord density of [`super::densities`] at `t`, in each lane: `a` holds the lanes'
-/// derivative coefficients `[a0x, a0y, a1x, a1y, a2x, a2y]` (`P' = a0 + a1 t + a2 t^2`,
-/// `P'' = a1 + 2 a2 t`, divided by their largest coefficient), with its operations in its
-/// order, so the same numbers whether the lanes are one cubic's samples or eight cubics'.
+/// The chord density of [`super::densities`] at `t` (of the coarse plan, with its step-3
+/// term), in each lane: `a` holds the lanes' derivative coefficients
+/// `[a0x, a0y, a1x, a1y, a2x, a2y]` (`P' = a0 + a1 t + a2 t^2`, `P'' = a1 + 2 a2 t`, divided
+/// by their largest coefficient) and `along` the step-3 term's scale and cap
+/// ([`along_terms`]), with its operations in its order, so the same numbers whether the
+/// lanes are one cubic's samples or eight cubics'.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn density(a: &[__m256; 6], t: __m256) -> __m256 {
+fn density(a: &[__m256; 6], along: [__m256; 2], t: __m256) -> __m256 {
     let [a0x, a0y, a1x, a1y, a2x, a2y] = *a;
     let two = _mm256_set1_ps(2.0);
     let d1 = |a0, a1, a2| {
@@ -112,7 +114,30 @@ fn density(a: &[__m256; 6], t: __m256) -> __m256 {
     let s2 = _mm256_add_ps(_mm256_mul_ps(d1x, d1x), _mm256_mul_ps(d1y, d1y));
     let x = _mm256_sub_ps(_mm256_mul_ps(d1x, d2y), _mm256_mul_ps(d1y, d2x));
     let s2 = _mm256_max_ps(s2, _mm256_set1_ps(f32::MIN_POSITIVE));
-    _mm256_sqrt_ps(_mm256_sqrt_ps(_mm256_div_ps(_mm256_mul_ps(x, x), s2)))
+    let r = _mm256_sqrt_ps(_mm256_sqrt_ps(_mm256_div_ps(_mm256_mul_ps(x, x), s2)));
+    // super::along_density.
+    let dt = _mm256_add_ps(_mm256_mul_ps(d1x, d2x), _mm256_mul_ps(d1y, d2y));
+    let [kappa, cap] = along;
+    let q = _mm256_div_ps(_mm256_andnot_ps(_mm256_set1_ps(-0.0), dt), s2);
+    let q = _mm256_mul_ps(_mm256_min_ps(q, _mm256_set1_ps(1e30)), kappa);
+    let bend = _mm256_mul_ps(_mm256_set1_ps(super::ALONG_BEND), r);
+    _mm256_max_ps(r, _mm256_min_ps(_mm256_min_ps(q, cap), bend))
+}
+
+/// The step-3 term's cap of [`super::densities`] for the lanes' coefficients `a` (as
+/// [`density`] takes them), with its scale `kappa`: `[kappa, cap]`.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn along_terms(a: &[__m256; 6], kappa: __m256) -> [__m256; 2] {
+    let [_, _, a1x, a1y, a2x, a2y] = *a;
+    let two = _mm256_set1_ps(2.0);
+    let size = |x, y| _mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y));
+    let (ex, ey) = (
+        _mm256_add_ps(a1x, _mm256_mul_ps(two, a2x)),
+        _mm256_add_ps(a1y, _mm256_mul_ps(two, a2y)),
+    );
+    let largest = _mm256_max_ps(size(a1x, a1y), size(ex, ey));
+    [kappa, _mm256_sqrt_ps(_mm256_sqrt_ps(largest))]
 }
 
 /// [`density`] at the 16 samples of the plan (`super::SAMPLES_MIDDLE`) for the eight lanes'
@@ -123,12 +148,13 @@ fn density(a: &[__m256; 6], t: __m256) -> __m256 {
 /// eight independent chains).
 #[inline]
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-fn densities_wide(a: &[__m256; 6]) -> [__m256; 16] {
+fn densities_wide(a: &[__m256; 6], along: [__m256; 2]) -> [__m256; 16] {
     let wide = |v: __m256| {
         let d = _mm256_castps_pd(v);
         _mm512_castpd_ps(_mm512_insertf64x4::<1>(_mm512_castpd256_pd512(d), d))
     };
     let [a0x, a0y, a1x, a1y, a2x, a2y] = a.map(wide);
+    let [kappa, cap] = along.map(wide);
     let (add, mul) = (_mm512_add_ps, _mm512_mul_ps);
     let two = _mm512_set1_ps(2.0);
     let mut g = [_mm256_setzero_ps(); 16];
@@ -145,6 +171,11 @@ fn densities_wide(a: &[__m256; 6]) -> [__m256; 16] {
         let x = _mm512_sub_ps(mul(d1x, d2y), mul(d1y, d2x));
         let s2 = _mm512_max_ps(s2, _mm512_set1_ps(f32::MIN_POSITIVE));
         let r = _mm512_sqrt_ps(_mm512_sqrt_ps(_mm512_div_ps(mul(x, x), s2)));
+        let dt = add(mul(d1x, d2x), mul(d1y, d2y));
+        let q = _mm512_div_ps(_mm512_abs_ps(dt), s2);
+        let q = mul(_mm512_min_ps(q, _mm512_set1_ps(1e30)), kappa);
+        let bend = mul(_mm512_set1_ps(super::ALONG_BEND), r);
+        let r = _mm512_max_ps(r, _mm512_min_ps(_mm512_min_ps(q, cap), bend));
         let r = _mm512_castps_pd(r);
         g[j] = _mm256_castpd_ps(_mm512_castpd512_pd256(r));
         g[j + 8] = _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(r));
@@ -176,7 +207,7 @@ impl Plan {
     /// the halves.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    fn new<V: Vector>(pw: &Power<V>) -> Option<Plan> {
+    fn new<V: Vector>(pw: &Power<V>, tolerance: f64) -> Option<Plan> {
         let [_, c1, c2, c3] = pw.c;
         // P' = c1 + b t + c t^2, P'' = b + 2 c t, divided by their largest coefficient.
         let (b, c) = (c2 * 2.0, c3 * 3.0);
@@ -187,7 +218,9 @@ impl Plan {
         }
         let f = |v: V, k: usize| _mm256_set1_ps((v.coord(k) * inv) as f32);
         let a = [f(c1, 0), f(c1, 1), f(b, 0), f(b, 1), f(c, 0), f(c, 1)];
-        let density = |t: __m256| density(&a, t);
+        let kappa = _mm256_set1_ps(super::along_scale(tolerance, m.sqrt()));
+        let along = along_terms(&a, kappa);
+        let density = |t: __m256| density(&a, along, t);
         let samples = &super::SAMPLES_MIDDLE;
         let half = |i: usize| core::array::from_fn(|l| samples[8 * i + l]);
         let g = [density(load8(&half(0))), density(load8(&half(1)))];
@@ -291,7 +324,7 @@ pub(super) fn flatten<V: Vector>(
     out: &mut Vec<V>,
 ) -> Outcome {
     debug_assert_eq!(V::DIM, 2);
-    let Some(plan) = Plan::new(pw) else {
+    let Some(plan) = Plan::new(pw, tolerance) else {
         return Outcome::Refused;
     };
     let pieces = plan.pieces(tolerance);
@@ -394,14 +427,23 @@ impl Block {
         }
         let join = |i: usize| _mm256_set_m128(halves[1].a[i], halves[0].a[i]);
         let a: [__m256; 6] = core::array::from_fn(join);
+        // The step-3 term's scale, `super::along_scale` a lane at a time.
+        let root8 = _mm256_set1_pd((8.0 * tolerance).sqrt());
+        let kappa = |h: &Half| {
+            _mm256_cvtpd_ps(_mm256_min_pd(
+                _mm256_div_pd(root8, h.root),
+                _mm256_set1_pd(1e8),
+            ))
+        };
+        let along = along_terms(&a, _mm256_set_m128(kappa(&halves[1]), kappa(&halves[0])));
         // The densities of the 16 bins, a cubic per lane, and their running sums in the
         // order of `Plan::new`'s: `scan8` over bins 0-7, then over bins 8-15 plus bin 7's.
         let g: [__m256; 16] = if WIDE {
             // SAFETY: `WIDE` only from `flatten_block_avx512`, which runs only where the
             // processor has AVX-512F and AVX-512VL (and AVX2 and FMA).
-            unsafe { densities_wide(&a) }
+            unsafe { densities_wide(&a, along) }
         } else {
-            core::array::from_fn(|j| density(&a, _mm256_set1_ps(super::SAMPLES_MIDDLE[j])))
+            core::array::from_fn(|j| density(&a, along, _mm256_set1_ps(super::SAMPLES_MIDDLE[j])))
         };
         let scan = |g: &[__m256]| -> [__m256; 8] {
             let x: [__m256; 8] = core::array::from_fn(|i| {
@@ -900,18 +942,25 @@ pub(super) mod tests {
         if !has_avx2() {
             return;
         }
-        for pw in cubics(5000) {
+        let mut along = 0;
+        for (i, pw) in cubics(5000).iter().enumerate() {
+            // Tolerances from 1 to 1e-6 of the cubic's size.
+            let tolerance = pw.c[1].length().max(1e-300) * 10f64.powi(-((i % 7) as i32));
             // SAFETY: AVX2 is present (checked above).
-            let Some(plan) = (unsafe { Plan::new(&pw) }) else {
+            let Some(plan) = (unsafe { Plan::new(pw, tolerance) }) else {
                 continue;
             };
             let (lo, hi) = (super::lanes8(plan.g[0]), super::lanes8(plan.g[1]));
-            let (portable, root) = densities(&pw, &SAMPLES_MIDDLE);
+            let (portable, root) = densities::<_, 16, true>(pw, &SAMPLES_MIDDLE, tolerance);
             for (j, (&a, &b)) in lo.iter().chain(&hi).zip(&portable).enumerate() {
                 assert_eq!(a.to_bits(), b.to_bits(), "bin {j}: {a} against {b}");
             }
             assert_eq!(plan.root, root);
+            // The samples where the step-3 term decides.
+            let (across, _) = densities::<_, 16, false>(pw, &SAMPLES_MIDDLE, tolerance);
+            along += portable.iter().zip(&across).filter(|(a, b)| a != b).count();
         }
+        assert!(along > 1000, "{along} samples decided by the step-3 term");
     }
 
     #[test]
@@ -922,7 +971,7 @@ pub(super) mod tests {
         let mut checked = 0;
         for (i, pw) in cubics(5000).iter().enumerate() {
             // SAFETY: AVX2 is present (checked above).
-            let Some(plan) = (unsafe { Plan::new(pw) }) else {
+            let Some(plan) = (unsafe { Plan::new(pw, 1.0) }) else {
                 continue;
             };
             let g: Vec<f64> = (super::lanes8(plan.g[0]).iter())
@@ -1119,7 +1168,7 @@ pub(super) mod tests {
                 want_ends.push(want.len());
                 let pw = Power::new(&CubicBez::new(c[0], c[1], c[2], c[3]));
                 // SAFETY: AVX2 is present (checked above).
-                let plan = unsafe { Plan::new(&pw) };
+                let plan = unsafe { Plan::new(&pw, tolerance) };
                 match plan.map(|p| p.pieces(tolerance)) {
                     Some(k) if (2.0..=BATCH as f64).contains(&k) => planned += 1,
                     _ => others += 1,
