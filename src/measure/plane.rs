@@ -392,7 +392,7 @@ pub(super) struct Block {
     g: [[__m256; 8]; 2],
     cum: [[__m256; 8]; 2],
     /// The power forms of the two halves' cubics ([`Half::power`]).
-    pub(super) power: [[[__m256d; 2]; 7]; 2],
+    pub(super) power: [[[__m256d; 2]; 5]; 2],
 }
 
 impl Block {
@@ -565,9 +565,9 @@ struct Half {
     a: [__m128; 6],
     /// The root of the largest coefficient.
     root: __m256d,
-    /// [`Power::new`]'s coefficients (`c` then `s`, `[x, y]` each) and the end points, as
-    /// the AVX-512 finish looks them up ([`super::stream`]).
-    pub(super) power: [[__m256d; 2]; 7],
+    /// [`Power::new`]'s coefficients `c` (`[x, y]` each) and the end points, as the
+    /// AVX-512 finish looks them up ([`super::stream`]).
+    pub(super) power: [[__m256d; 2]; 5],
 }
 
 /// The checks, power form and plan coefficients of four cubics, a row of `xy` each
@@ -651,7 +651,7 @@ fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
         ok: _mm256_movemask_pd(ok) as u32,
         a: [f(c1[0]), f(c1[1]), f(b[0]), f(b[1]), f(c[0]), f(c[1])],
         root: _mm256_sqrt_pd(m),
-        power: [p[0], c1, c2, c3, s0, s1, p[3]],
+        power: [p[0], c1, c2, c3, p[3]],
     }
 }
 

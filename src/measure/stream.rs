@@ -38,12 +38,11 @@ struct Stream {
 }
 
 /// The coefficients of the block's cubics, a cubic per lane: the power form
-/// (`x = cx[0] + t (cx[1] + ...)`), the second derivative `s0 + s1 t` (`[s0x, s0y, s1x,
-/// s1y]`) and the end points.
+/// (`x = cx[0] + t (cx[1] + ...)`, whose second derivative is `s0 + s1 t` with
+/// `s0 = 2 c2`, `s1 = 6 c3`) and the end points.
 struct Tables {
     cx: [__m512d; 4],
     cy: [__m512d; 4],
-    s: [__m512d; 4],
     end: [__m512d; 2],
 }
 
@@ -93,8 +92,7 @@ impl Tables {
         Tables {
             cx: core::array::from_fn(|i| v(i, 0)),
             cy: core::array::from_fn(|i| v(i, 1)),
-            s: [v(4, 0), v(4, 1), v(5, 0), v(5, 1)],
-            end: [v(6, 0), v(6, 1)],
+            end: [v(4, 0), v(4, 1)],
         }
     }
 }
@@ -226,7 +224,12 @@ impl Stream {
             };
             let (ta, pax, pay) = (before(prev_t, tb), before(prev_x, pbx), before(prev_y, pby));
             (prev_t, prev_x, prev_y) = (tb, pbx, pby);
-            let [s0x, s0y, s1x, s1y] = tables.s.map(look);
+            // S = s0 + s1 t, s0 = 2 c2 and s1 = 6 c3 as Power::new computes them, lane by
+            // lane (four products where looking them up took four permutations: 1 % less
+            // time at tolerance 0.1 on the flatten bench's cubics).
+            let (two, six) = (_mm512_set1_pd(2.0), _mm512_set1_pd(6.0));
+            let (s0x, s0y) = (mul(cx[2], two), mul(cy[2], two));
+            let (s1x, s1y) = (mul(cx[3], six), mul(cy[3], six));
             let (dx, dy) = (sub(pbx, pax), sub(pby, pay));
             let dd = fma(dx, dx, mul(dy, dy));
             let h = sub(tb, ta);
