@@ -4,7 +4,8 @@
 //! whole stream, each node's cubic looked up in vectors that hold a coefficient of each of
 //! the block's eight cubics. No loop runs over one cubic's chords, so the branches that
 //! end such loops (a cubic's count of pieces is not predictable) are gone, and the proven
-//! points are compressed into the output eight at a time.
+//! points are compressed into the output eight at a time. The chords not proven are halved
+//! eight at a time too ([`Halves`]), and chord by chord only where a half is not proven.
 //!
 //! The numbers are `plane::Plan::finish`'s, lane by lane: the same cuts (the binary
 //! search of `Plan::cuts` over the 16 sums, in single precision), the same nodes (Horner's
@@ -46,7 +47,7 @@ struct Tables {
     end: [__m512d; 2],
 }
 
-/// Flattens the block's cubics (`V::DIM == 2`) into `out`, each as
+/// Flattens the block's cubics into `out`, each as
 /// `plane::flatten_block` does, bit for bit; after each, `out.len()` goes to `ends` where
 /// that is given. The planned cubics (`block.take`) go into the stream, which is proven
 /// where a cubic that is not planned comes (which then goes to [`Block::other`]) and at the
