@@ -403,13 +403,25 @@ impl Block {
         debug_assert!(V::DIM == 2 && (1..=8).contains(&cubics.len()) && tolerance >= 1e-200);
         let n = cubics.len();
         // Lane `l` holds cubic `l` (`x0 y0 x1 y1 x2 y2 x3 y3`); past the block's end, its
-        // last cubic again.
+        // last cubic again. DVec2 points are read in place (a copy written coordinate by
+        // coordinate and read back in vectors waits for its stores); other points copied.
         let mut xy = [[0.0; 8]; 8];
-        for (l, row) in xy.iter_mut().enumerate() {
-            let c = &cubics[l.min(n - 1)];
-            *row = core::array::from_fn(|i| c[i / 2].coord(i % 2));
-        }
-        let halves = [half(&xy[..4], tolerance), half(&xy[4..], tolerance)];
+        let points = core::any::TypeId::of::<V>() == core::any::TypeId::of::<DVec2>();
+        let rows: [&[f64; 8]; 8] = if points {
+            core::array::from_fn(|l| {
+                let c = &cubics[l.min(n - 1)];
+                // SAFETY: `V` is DVec2 (checked just above), a `#[repr(C)]` pair of f64, so
+                // the four points of a cubic are 8 initialized f64 in order.
+                unsafe { &*(c as *const [V; 4]).cast::<[f64; 8]>() }
+            })
+        } else {
+            for (l, row) in xy.iter_mut().enumerate() {
+                let c = &cubics[l.min(n - 1)];
+                *row = core::array::from_fn(|i| c[i / 2].coord(i % 2));
+            }
+            core::array::from_fn(|l| &xy[l])
+        };
+        let halves = [half(&rows[..4], tolerance), half(&rows[4..], tolerance)];
         let ok = (halves[0].ok | halves[1].ok << 4) & ((1 << n) - 1);
         let zero = _mm256_setzero_ps();
         let mut block = Block {
@@ -576,7 +588,7 @@ struct Half {
 /// and `upper`, [`Power::new`], [`Plan::new`]'s scale.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn half(xy: &[[f64; 8]], tolerance: f64) -> Half {
+fn half(xy: &[&[f64; 8]], tolerance: f64) -> Half {
     debug_assert_eq!(xy.len(), 4);
     // The rows' halves (`x0 y0 x1 y1`, `x2 y2 x3 y3`) transposed, four by four: a coordinate
     // of a control point per vector.
