@@ -551,13 +551,13 @@ pub(super) fn flatten_block_avx512<V: Vector>(
     out: &mut Vec<V>,
     ends: &mut Option<&mut Vec<usize>>,
 ) {
-    let block = Block::new::<V, true>(cubics, tolerance);
     let points = (out as &mut dyn core::any::Any).downcast_mut::<Vec<DVec2>>();
     match points {
         Some(points) => {
             // SAFETY: `V` is DVec2 (`out` is a Vec<DVec2>), so the slices are the same.
-            let cubics =
+            let cubics: &[[DVec2; 4]] =
                 unsafe { core::slice::from_raw_parts(cubics.as_ptr().cast(), cubics.len()) };
+            let block = Block::new::<DVec2, true>(cubics, tolerance);
             super::stream::finish(&block, cubics, tolerance, points, ends)
         }
         None => flatten_block(cubics, tolerance, out, ends),
