@@ -129,6 +129,9 @@ fn svg(c: &mut Criterion) {
     let mut group = c.benchmark_group("svg path data 10 MB");
     group.sample_size(10);
     group.throughput(Throughput::Bytes(d.len() as u64));
+    // Every parser stores what it reads: batten its `RawPath` (a byte per segment for the
+    // command and flags, 8 per number), svgtypes its segments in a `Vec` (56 bytes each,
+    // the size of its largest variant), kurbo its `BezPath` elements.
     group.bench_function("batten, raw segments", |b| {
         b.iter(|| batten::io::svg::path_data::parse_raw(black_box(&d)).0.len())
     });
@@ -140,7 +143,6 @@ fn svg(c: &mut Criterion) {
     });
     group.bench_function("svgtypes PathParser", |b| {
         b.iter(|| {
-            // Stored, as batten's and kurbo's are.
             svgtypes::PathParser::from(black_box(d.as_str()))
                 .filter_map(Result::ok)
                 .collect::<Vec<_>>()

@@ -10,13 +10,15 @@ use batten::fit::{FitOptions, fit};
 use batten::io::{gltf, obj, svg};
 use batten::{Arc, DVec2, DVec3, Path, RationalBezier, Segment, Subpath};
 
-/// SVG path data: parsing never panics, error offsets lie inside the text.
+/// SVG path data: parsing never panics, error offsets lie inside the text, and the stored
+/// raw path holds exactly the segments it gives back.
 pub fn svg_path_data(data: &[u8]) {
     let d = String::from_utf8_lossy(data);
     let (raw, err) = svg::path_data::parse_raw(&d);
     if let Some(e) = err {
         assert!(e.offset <= d.len(), "offset {} past {}", e.offset, d.len());
     }
+    assert!(raw.iter().collect::<svg::path_data::RawPath>() == raw);
     let abs = svg::path_data::absolutize(&raw);
     let _ = svg::subpaths_from(&abs);
 }

@@ -4,7 +4,9 @@
 mod common;
 
 use batten::io::Error;
-use batten::io::svg::path_data::{AbsSegment, PathErrorKind, absolutize, parse_number, parse_raw};
+use batten::io::svg::path_data::{
+    AbsSegment, PathErrorKind, RawPath, RawSegment, absolutize, parse_number, parse_raw,
+};
 use batten::io::svg::transform::parse_transform;
 use batten::io::svg::{self, ReadOptions, WriteOptions};
 use batten::{Arc, DVec3, Path, Segment, Subpath};
@@ -684,10 +686,83 @@ proptest! {
         let pos = (0..=pos).rev().find(|i| s.is_char_boundary(*i)).unwrap_or(0);
         s.insert(pos, insert);
         let (raw, _) = parse_raw(&s);
+        // The stored form holds exactly the segments it gives back: rebuilt from them it is
+        // the same (an error drops the numbers of the segment it cut short).
+        prop_assert_eq!(raw.iter().collect::<RawPath>(), raw.clone());
+        prop_assert_eq!(raw.iter().len(), raw.len());
         let subs = svg::subpaths_from(&absolutize(&raw));
         let path = Path { subpaths: subs, ..Path::default() };
         let _ = svg::to_string(&[path], &batten::io::Frame::default(), &WriteOptions::default());
     }
+}
+
+/// Each kind of segment, its flags and its numbers come back from the stored form as
+/// written, and a segment cut short by an error leaves nothing behind.
+#[test]
+fn raw_paths_store_every_kind_of_segment() {
+    let (raw, err) =
+        parse_raw("M1 2 a3 4 5 01 6 7 A8 9 10 1 0 11 12 h13 V14 c1 2 3 4 5 6 z C1 2 3");
+    assert_eq!(err.unwrap().kind, PathErrorKind::ExpectedNumber);
+    use RawSegment::*;
+    let want = [
+        MoveTo {
+            abs: true,
+            x: 1.0,
+            y: 2.0,
+        },
+        EllipticalArc {
+            abs: false,
+            rx: 3.0,
+            ry: 4.0,
+            x_axis_rotation: 5.0,
+            large_arc: false,
+            sweep: true,
+            x: 6.0,
+            y: 7.0,
+        },
+        EllipticalArc {
+            abs: true,
+            rx: 8.0,
+            ry: 9.0,
+            x_axis_rotation: 10.0,
+            large_arc: true,
+            sweep: false,
+            x: 11.0,
+            y: 12.0,
+        },
+        HorizontalLineTo {
+            abs: false,
+            x: 13.0,
+        },
+        VerticalLineTo { abs: true, y: 14.0 },
+        CurveTo {
+            abs: false,
+            x1: 1.0,
+            y1: 2.0,
+            x2: 3.0,
+            y2: 4.0,
+            x: 5.0,
+            y: 6.0,
+        },
+        ClosePath { abs: false },
+    ];
+    assert_eq!(raw.iter().collect::<Vec<_>>(), want);
+    assert_eq!(raw, want.into_iter().collect::<RawPath>());
+    let mut more = raw.clone();
+    more.push(SmoothQuadratic {
+        abs: true,
+        x: 15.0,
+        y: 16.0,
+    });
+    assert_eq!(
+        more.iter().last(),
+        Some(SmoothQuadratic {
+            abs: true,
+            x: 15.0,
+            y: 16.0
+        })
+    );
+    assert_eq!((more.len(), raw.iter().len()), (8, 7));
 }
 
 #[test]

@@ -77,6 +77,194 @@ pub enum RawSegment {
     },
 }
 
+/// The kinds of [`RawSegment`], in the order of [`ARITY`]: the low four bits of an op.
+const KINDS: &[u8; 10] = b"MLHVCSQTAZ";
+/// How many numbers each kind takes (an arc's two flags are in its op, not among them).
+const ARITY: [usize; 10] = [2, 2, 1, 1, 6, 4, 4, 2, 5, 0];
+const ABS: u8 = 1 << 4;
+const LARGE_ARC: u8 = 1 << 5;
+const SWEEP: u8 = 1 << 6;
+const ARC: u8 = 8;
+const CLOSE: u8 = 9;
+
+/// Raw segments as [`parse_raw`] stores them: one byte per segment for its command (kind,
+/// absolute or relative, and an arc's flags) and all the numbers in one array, in the order
+/// written. A cubic takes 49 bytes here and a lineto 17, where a `Vec<RawSegment>` spends
+/// 56 on each (the size of its largest variant); [`RawPath::iter`] gives the segments back.
+#[derive(Clone, Default, PartialEq)]
+pub struct RawPath {
+    ops: Vec<u8>,
+    args: Vec<f64>,
+}
+
+impl RawPath {
+    /// The number of segments.
+    pub fn len(&self) -> usize {
+        self.ops.len()
+    }
+
+    /// Whether there are no segments.
+    pub fn is_empty(&self) -> bool {
+        self.ops.is_empty()
+    }
+
+    /// The segments in order.
+    pub fn iter(&self) -> RawIter<'_> {
+        RawIter {
+            ops: self.ops.iter(),
+            args: &self.args,
+        }
+    }
+
+    /// Appends a segment.
+    pub fn push(&mut self, seg: RawSegment) {
+        use RawSegment::*;
+        let (kind, abs, flags, args): (u8, bool, u8, &[f64]) = match seg {
+            MoveTo { abs, x, y } => (0, abs, 0, &[x, y]),
+            LineTo { abs, x, y } => (1, abs, 0, &[x, y]),
+            HorizontalLineTo { abs, x } => (2, abs, 0, &[x]),
+            VerticalLineTo { abs, y } => (3, abs, 0, &[y]),
+            CurveTo {
+                abs,
+                x1,
+                y1,
+                x2,
+                y2,
+                x,
+                y,
+            } => (4, abs, 0, &[x1, y1, x2, y2, x, y]),
+            SmoothCurveTo { abs, x2, y2, x, y } => (5, abs, 0, &[x2, y2, x, y]),
+            Quadratic { abs, x1, y1, x, y } => (6, abs, 0, &[x1, y1, x, y]),
+            SmoothQuadratic { abs, x, y } => (7, abs, 0, &[x, y]),
+            EllipticalArc {
+                abs,
+                rx,
+                ry,
+                x_axis_rotation,
+                large_arc,
+                sweep,
+                x,
+                y,
+            } => (
+                ARC,
+                abs,
+                if large_arc { LARGE_ARC } else { 0 } | if sweep { SWEEP } else { 0 },
+                &[rx, ry, x_axis_rotation, x, y],
+            ),
+            ClosePath { abs } => (CLOSE, abs, 0, &[]),
+        };
+        self.ops.push(kind | flags | if abs { ABS } else { 0 });
+        self.args.extend_from_slice(args);
+    }
+}
+
+impl fmt::Debug for RawPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+impl FromIterator<RawSegment> for RawPath {
+    fn from_iter<I: IntoIterator<Item = RawSegment>>(segs: I) -> Self {
+        let mut path = RawPath::default();
+        for seg in segs {
+            path.push(seg);
+        }
+        path
+    }
+}
+
+impl<'a> IntoIterator for &'a RawPath {
+    type Item = RawSegment;
+    type IntoIter = RawIter<'a>;
+    fn into_iter(self) -> RawIter<'a> {
+        self.iter()
+    }
+}
+
+/// The segments of a [`RawPath`], decoded one by one.
+#[derive(Clone, Debug)]
+pub struct RawIter<'a> {
+    ops: std::slice::Iter<'a, u8>,
+    args: &'a [f64],
+}
+
+impl Iterator for RawIter<'_> {
+    type Item = RawSegment;
+
+    #[inline]
+    fn next(&mut self) -> Option<RawSegment> {
+        use RawSegment::*;
+        let op = *self.ops.next()?;
+        let (kind, abs) = (op & 15, op & ABS != 0);
+        // Every op was pushed with its numbers, so the array holds them.
+        let (a, rest) = self
+            .args
+            .split_at(ARITY[kind as usize].min(self.args.len()));
+        self.args = rest;
+        let n = |i: usize| a.get(i).copied().unwrap_or(f64::NAN);
+        Some(match kind {
+            0 => MoveTo {
+                abs,
+                x: n(0),
+                y: n(1),
+            },
+            1 => LineTo {
+                abs,
+                x: n(0),
+                y: n(1),
+            },
+            2 => HorizontalLineTo { abs, x: n(0) },
+            3 => VerticalLineTo { abs, y: n(0) },
+            4 => CurveTo {
+                abs,
+                x1: n(0),
+                y1: n(1),
+                x2: n(2),
+                y2: n(3),
+                x: n(4),
+                y: n(5),
+            },
+            5 => SmoothCurveTo {
+                abs,
+                x2: n(0),
+                y2: n(1),
+                x: n(2),
+                y: n(3),
+            },
+            6 => Quadratic {
+                abs,
+                x1: n(0),
+                y1: n(1),
+                x: n(2),
+                y: n(3),
+            },
+            7 => SmoothQuadratic {
+                abs,
+                x: n(0),
+                y: n(1),
+            },
+            ARC => EllipticalArc {
+                abs,
+                rx: n(0),
+                ry: n(1),
+                x_axis_rotation: n(2),
+                large_arc: op & LARGE_ARC != 0,
+                sweep: op & SWEEP != 0,
+                x: n(3),
+                y: n(4),
+            },
+            _ => ClosePath { abs },
+        })
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        self.ops.size_hint()
+    }
+}
+
+impl ExactSizeIterator for RawIter<'_> {}
+
 /// A segment in absolute coordinates with H/V turned into L and S/T expanded.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(missing_docs)]
@@ -300,6 +488,7 @@ impl<'a> Scanner<'a> {
         Ok(r)
     }
 
+    #[inline(always)]
     fn arg(&mut self) -> Result<f64, PathError> {
         let x = self.number()?;
         self.skip_comma_wsp();
@@ -319,15 +508,23 @@ pub fn parse_number(s: &str) -> Result<(f64, usize), PathError> {
 /// Parses path data into raw segments. Returns every complete segment before the first
 /// error, and the error, as SVG's error handling prescribes ("render up to the last
 /// good segment"). Empty or all-white-space data is a valid empty path.
-pub fn parse_raw(d: &str) -> (Vec<RawSegment>, Option<PathError>) {
-    // Path data in the wild spends about 16 bytes a segment; reserving for that saves the
-    // copies of a growing vector on large paths.
-    let mut out = Vec::with_capacity(d.len() / 16 + 1);
-    let err = parse_into(d, &mut out).err();
-    (out, err)
+pub fn parse_raw(d: &str) -> (RawPath, Option<PathError>) {
+    // Path data in the wild spends about 16 bytes a segment and 5 a number; reserving for
+    // that saves the copies of growing vectors on large paths.
+    let mut out = RawPath {
+        ops: Vec::with_capacity(d.len() / 16 + 1),
+        args: Vec::with_capacity(d.len() / 5 + 1),
+    };
+    if let Err(e) = parse_into(d, &mut out) {
+        // Drop the numbers of the segment the error cut short.
+        let whole: usize = out.ops.iter().map(|&op| ARITY[(op & 15) as usize]).sum();
+        out.args.truncate(whole);
+        return (out, Some(e));
+    }
+    (out, None)
 }
 
-fn parse_into(d: &str, out: &mut Vec<RawSegment>) -> Result<(), PathError> {
+fn parse_into(d: &str, out: &mut RawPath) -> Result<(), PathError> {
     let mut sc = Scanner::new(d);
     sc.skip_wsp();
     if sc.at_end() {
@@ -346,10 +543,7 @@ fn parse_into(d: &str, out: &mut Vec<RawSegment>) -> Result<(), PathError> {
             return Ok(());
         };
         if b.is_ascii_alphabetic() {
-            if !matches!(
-                b.to_ascii_uppercase(),
-                b'M' | b'L' | b'H' | b'V' | b'C' | b'S' | b'Q' | b'T' | b'A' | b'Z'
-            ) {
+            if !KINDS.contains(&b.to_ascii_uppercase()) {
                 return Err(PathError {
                     offset: sc.pos,
                     kind: PathErrorKind::UnexpectedChar(b as char),
@@ -378,64 +572,32 @@ fn parse_into(d: &str, out: &mut Vec<RawSegment>) -> Result<(), PathError> {
                 kind: PathErrorKind::UnexpectedChar(c),
             });
         }
-        let abs = cmd.is_ascii_uppercase();
-        let seg = match cmd.to_ascii_uppercase() {
-            b'Z' => {
-                out.push(RawSegment::ClosePath { abs });
-                continue;
+        let upper = cmd.to_ascii_uppercase();
+        let kind = KINDS
+            .iter()
+            .position(|&k| k == upper)
+            .unwrap_or(CLOSE as usize) as u8;
+        let mut op = kind | if cmd.is_ascii_uppercase() { ABS } else { 0 };
+        // The numbers go in as they are read; an error returns with the op not pushed, and
+        // parse_raw drops the numbers it had.
+        if kind == ARC {
+            for _ in 0..3 {
+                out.args.push(sc.arg()?);
             }
-            b'M' => {
-                let (x, y) = (sc.arg()?, sc.arg()?);
-                RawSegment::MoveTo { abs, x, y }
+            op |= if sc.flag()? { LARGE_ARC } else { 0 };
+            op |= if sc.flag()? { SWEEP } else { 0 };
+            for _ in 0..2 {
+                out.args.push(sc.arg()?);
             }
-            b'L' => {
-                let (x, y) = (sc.arg()?, sc.arg()?);
-                RawSegment::LineTo { abs, x, y }
+        } else {
+            for _ in 0..ARITY[kind as usize] {
+                out.args.push(sc.arg()?);
             }
-            b'H' => RawSegment::HorizontalLineTo { abs, x: sc.arg()? },
-            b'V' => RawSegment::VerticalLineTo { abs, y: sc.arg()? },
-            b'C' => {
-                let (x1, y1, x2, y2) = (sc.arg()?, sc.arg()?, sc.arg()?, sc.arg()?);
-                let (x, y) = (sc.arg()?, sc.arg()?);
-                RawSegment::CurveTo {
-                    abs,
-                    x1,
-                    y1,
-                    x2,
-                    y2,
-                    x,
-                    y,
-                }
-            }
-            b'S' => {
-                let (x2, y2, x, y) = (sc.arg()?, sc.arg()?, sc.arg()?, sc.arg()?);
-                RawSegment::SmoothCurveTo { abs, x2, y2, x, y }
-            }
-            b'Q' => {
-                let (x1, y1, x, y) = (sc.arg()?, sc.arg()?, sc.arg()?, sc.arg()?);
-                RawSegment::Quadratic { abs, x1, y1, x, y }
-            }
-            b'T' => {
-                let (x, y) = (sc.arg()?, sc.arg()?);
-                RawSegment::SmoothQuadratic { abs, x, y }
-            }
-            _ => {
-                let (rx, ry, x_axis_rotation) = (sc.arg()?, sc.arg()?, sc.arg()?);
-                let (large_arc, sweep) = (sc.flag()?, sc.flag()?);
-                let (x, y) = (sc.arg()?, sc.arg()?);
-                RawSegment::EllipticalArc {
-                    abs,
-                    rx,
-                    ry,
-                    x_axis_rotation,
-                    large_arc,
-                    sweep,
-                    x,
-                    y,
-                }
-            }
-        };
-        out.push(seg);
+        }
+        out.ops.push(op);
+        if kind == CLOSE {
+            continue;
+        }
         // A comma may separate parameter sets, but not end them before a command.
         if sc.comma && (sc.at_end() || sc.peek().is_some_and(|b| b.is_ascii_alphabetic())) {
             return Err(PathError {
@@ -449,7 +611,7 @@ fn parse_into(d: &str, out: &mut Vec<RawSegment>) -> Result<(), PathError> {
 /// Converts raw segments to absolute ones: relative coordinates resolved, H/V as L, S/T
 /// with their reflected control points, an implicit moveto to the subpath start after a
 /// closepath that is followed by another command, and repeated closepaths dropped.
-pub fn absolutize(raw: &[RawSegment]) -> Vec<AbsSegment> {
+pub fn absolutize(raw: &RawPath) -> Vec<AbsSegment> {
     let mut out = Vec::with_capacity(raw.len() + raw.len() / 8);
     let (mut cur, mut start) = ([0.0f64; 2], [0.0f64; 2]);
     // The control point to reflect and the kind of the previous segment.
@@ -473,7 +635,7 @@ pub fn absolutize(raw: &[RawSegment]) -> Vec<AbsSegment> {
             out.push(AbsSegment::MoveTo(start));
         }
         let (mut cubic, mut quad) = (None, None);
-        match *seg {
+        match seg {
             RawSegment::MoveTo { abs, x, y } => {
                 cur = rel(abs, x, y, cur);
                 start = cur;
