@@ -150,7 +150,13 @@ if profile.strip():
     out.append("--example profile_kernels flatten TOL` (1000 cubics through `flatten_cubics`, 20 times):")
     out.append("instructions per emitted segment, in all and in each of the costliest functions (with")
     out.append("what is inlined into them). Instructions, not time: they do not show how many of them")
-    out.append("run at once.\n")
+    out.append("run at once. valgrind's virtual processor has no AVX-512, so these count the AVX2 build;")
+    try:
+        avx512 = " avx512f " in open("/proc/cpuinfo").read().replace("\n", " ")
+    except OSError:
+        avx512 = False
+    here = "this machine has it" if avx512 else "this machine does not have it"
+    out.append(f"the bench rows above run the AVX-512 one where the processor has it ({here}).\n")
     out.append("| tolerance | function | instructions per segment |")
     out.append("|---|---|---|")
     segs = None
