@@ -131,11 +131,15 @@ for group in sorted(rows):
     out.append("")
 out.append("## Flattening: segment counts and deviation\n")
 out.append("`cargo run --release --example flatten_counts`: the flatten benches' 1000 cubics and")
-out.append("their mix of cubics, arcs and conics (deviation by dense sampling); then arcs, rational")
+out.append("their mix of cubics, arcs and conics; then arcs, rational")
 out.append("quadratics and NURBS circles against the fewest chords that meet the tolerance (for a")
 out.append("circle `ceil(sweep / (2 acos(1 - tol / r)))`, for the ellipses a greedy search by sampling,")
 out.append("each chord the longest that traces its piece in order within the tolerance: the")
-out.append("distance alone would admit a chord from tip to tip over turns of the thin ellipse):\n")
+out.append("distance alone would admit a chord from tip to tip over turns of the thin ellipse).")
+out.append("Deviation: the largest distance of the curve from the polyline, each curve point's")
+out.append("distance to every chord computed exactly at 16 samples per chord (at least 1001 per")
+out.append("curve), each local maximum then refined by a golden-section search between its")
+out.append("neighbouring samples; by this measure, not by the flattener's own bound:\n")
 for line in counts.strip().splitlines():
     if line.startswith("|"):
         out.append(line)

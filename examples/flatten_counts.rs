@@ -1,9 +1,9 @@
 //! Segment counts of batten, kurbo and lyon flattening the benchmark's 1000 cubics, and the
-//! largest deviation each reaches (dense sampling); then circular and elliptic arcs, rational
+//! largest deviation of the curve from each polyline ([`deviation`]); then circular and elliptic arcs, rational
 //! quadratics and NURBS circles against the fewest chords that meet the tolerance.
 //! `benches/report.sh` prints these into BENCHMARKS.md.
 
-use batten::curve::ParamCurve;
+use batten::curve::{ParamCurve, ParamCurveFlatten};
 use batten::measure::flatten;
 use batten::{Arc, BSpline, CubicBez, DVec2, DVec3, RationalBezier};
 use std::f64::consts::{FRAC_1_SQRT_2, PI, TAU};
@@ -22,13 +22,47 @@ impl Rng {
     }
 }
 
-fn deviation(c: &CubicBez<DVec2>, poly: &[DVec2]) -> f64 {
-    (0..=1000)
-        .map(|k| {
-            let p = c.eval(k as f64 / 1000.0);
-            batten::measure::distance_to_polyline(p, poly)
-        })
-        .fold(0.0, f64::max)
+/// The largest distance from the curve `c` to `poly`: the distance of `c(t)` to the
+/// polyline (to every chord, exactly) at 16 samples per chord (at least 1001), then each
+/// local maximum of the samples refined by a golden-section search between its two
+/// neighbours, so that a bump of the distance between samples is measured at its top, not
+/// where a sample happens to fall. (The other way, chord points to the curve, is what
+/// tests/measures.rs checks with nearest points; `measure::nearest` can settle on another
+/// branch of the curve for points this close to it, so it is not used here.)
+fn deviation<C: ParamCurve>(c: &C, poly: &[C::Point]) -> f64 {
+    let f = |t: f64| batten::measure::distance_to_polyline(c.eval(t), poly);
+    let n = (16 * poly.len()).max(1000);
+    let samples: Vec<f64> = (0..=n).map(|k| f(k as f64 / n as f64)).collect();
+    let mut worst = samples.iter().copied().fold(0.0, f64::max);
+    for k in 1..n {
+        if samples[k] >= samples[k - 1] && samples[k] >= samples[k + 1] {
+            // Golden-section search for the maximum on [t_{k-1}, t_{k+1}].
+            let (mut a, mut b) = ((k - 1) as f64 / n as f64, (k + 1) as f64 / n as f64);
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+            let (mut f1, mut f2) = (f(x1), f(x2));
+            for _ in 0..40 {
+                if f1 >= f2 {
+                    (b, x2, f2) = (x2, x1, f1);
+                    x1 = b - g * (b - a);
+                    f1 = f(x1);
+                } else {
+                    (a, x1, f1) = (x1, x2, f2);
+                    x2 = a + g * (b - a);
+                    f2 = f(x2);
+                }
+            }
+            worst = worst.max(f1).max(f2);
+        }
+    }
+    worst
+}
+
+/// Chords of batten's flattening of `c` and their largest deviation / `tol` ([`deviation`]).
+fn chords<C: ParamCurveFlatten>(c: &C, tol: f64) -> (usize, f64) {
+    let mut poly = vec![c.eval(0.0)];
+    flatten(c, tol, &mut poly);
+    (poly.len() - 1, deviation(c, &poly) / tol)
 }
 
 fn main() {
@@ -39,13 +73,15 @@ fn main() {
     for tol in [0.1, 0.001] {
         let (mut nb, mut nk, mut nl) = (0usize, 0usize, 0usize);
         let (mut wb, mut wk, mut wl) = (0.0f64, 0.0f64, 0.0f64);
-        let (mut over_k, mut over_l) = (0usize, 0usize);
+        let (mut over_b, mut over_k, mut over_l) = (0usize, 0usize, 0usize);
         for s in &segs {
             let c = CubicBez { points: *s };
             let mut poly = vec![s[0]];
             batten::measure::flatten_bezier(s, tol, &mut poly);
             nb += poly.len() - 1;
-            wb = wb.max(deviation(&c, &poly) / tol);
+            let db = deviation(&c, &poly) / tol;
+            wb = wb.max(db);
+            over_b += (db > 1.0) as usize;
 
             let p = |v: DVec2| kurbo::Point::new(v.x, v.y);
             let mut path = kurbo::BezPath::new();
@@ -74,7 +110,7 @@ fn main() {
             over_l += (dl > 1.0) as usize;
         }
         println!(
-            "tol {tol}: segments batten {nb}, kurbo {nk}, lyon {nl}; worst deviation / tol: batten {wb:.3}, kurbo {wk:.3} ({over_k} of 1000 over), lyon {wl:.3} ({over_l} over)"
+            "tol {tol}: segments batten {nb}, kurbo {nk}, lyon {nl}; worst deviation / tol: batten {wb:.6} ({over_b} of 1000 over), kurbo {wk:.6} ({over_k} over), lyon {wl:.6} ({over_l} over)"
         );
     }
     mix();
@@ -163,31 +199,7 @@ fn nurbs_ellipse(a: f64, b: f64) -> BSpline<DVec2> {
 }
 
 /// An arc in the XY plane flattened to 2D points.
-fn flatten_arc_2d(arc: &Arc, tol: f64, out: &mut Vec<DVec2>) {
-    let mut v = Vec::new();
-    flatten(arc, tol, &mut v);
-    out.extend(v.into_iter().map(|p| DVec2::new(p.x, p.y)));
-}
-
 fn arcs() {
-    let flat2 = |c: &dyn Fn(&mut Vec<DVec2>), eval: &dyn Fn(f64) -> DVec2, tol: f64| {
-        let mut poly = vec![eval(0.0)];
-        c(&mut poly);
-        let worst = (0..=20_000)
-            .map(|k| {
-                let p = eval(k as f64 / 20_000.0);
-                poly.windows(2)
-                    .map(|w| {
-                        let d = w[1] - w[0];
-                        let s = ((p - w[0]).dot(d) / d.length_squared().max(f64::MIN_POSITIVE))
-                            .clamp(0.0, 1.0);
-                        p.distance(w[0] + d * s)
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .fold(0.0, f64::max);
-        (poly.len() - 1, worst / tol)
-    };
     let xy = |p: DVec3| DVec2::new(p.x, p.y);
     let mut rows = Vec::new();
     for (name, r, sweep) in [
@@ -204,7 +216,7 @@ fn arcs() {
                 sweep,
             };
             let min = (sweep / (2.0 * (1.0 - tol / r).acos())).ceil() as usize;
-            let (n, w) = flat2(&|o| flatten_arc_2d(&arc, tol, o), &|t| xy(arc.eval(t)), tol);
+            let (n, w) = chords(&arc, tol);
             rows.push((format!("{name}, Arc"), tol, n, min, w));
             if sweep < PI {
                 let half = sweep / 2.0;
@@ -212,19 +224,15 @@ fn arcs() {
                 let p1 = DVec3::new((0.3 + half).cos(), (0.3 + half).sin(), 0.0) * (r / half.cos());
                 let conic = RationalBezier::new(&[xy(p0), xy(p1), xy(p2)], &[1.0, half.cos(), 1.0])
                     .unwrap();
-                let (n, w) = flat2(&|o| flatten(&conic, tol, o), &|t| conic.eval(t), tol);
+                let (n, w) = chords(&conic, tol);
                 rows.push((format!("{name}, rational quadratic"), tol, n, min, w));
             } else {
                 let nurbs = nurbs_ellipse(r, r);
-                let (n, w) = flat2(
-                    &|o| flatten(&nurbs, tol, o),
-                    &|t| ParamCurve::eval(&nurbs, t),
-                    tol,
-                );
+                let (n, w) = chords(&nurbs, tol);
                 rows.push((format!("{name}, NURBS"), tol, n, min, w));
                 let quarter = nurbs.rational_pieces()[0].clone();
                 let min = (PI / 2.0 / (2.0 * (1.0 - tol / r).acos())).ceil() as usize;
-                let (n, w) = flat2(&|o| flatten(&quarter, tol, o), &|t| quarter.eval(t), tol);
+                let (n, w) = chords(&quarter, tol);
                 rows.push((format!("{name}, rational quarter"), tol, n, min, w));
             }
         }
@@ -238,14 +246,10 @@ fn arcs() {
             sweep: TAU,
         };
         let min = fewest(&|t| xy(arc.eval(t)), tol);
-        let (n, w) = flat2(&|o| flatten_arc_2d(&arc, tol, o), &|t| xy(arc.eval(t)), tol);
+        let (n, w) = chords(&arc, tol);
         rows.push(("ellipse 20 x 5, Arc".to_string(), tol, n, min, w));
         let nurbs = nurbs_ellipse(20.0, 5.0);
-        let (n, w) = flat2(
-            &|o| flatten(&nurbs, tol, o),
-            &|t| ParamCurve::eval(&nurbs, t),
-            tol,
-        );
+        let (n, w) = chords(&nurbs, tol);
         rows.push(("ellipse 20 x 5, NURBS".to_string(), tol, n, min, w));
     }
     // A thin ellipse, at tolerances below and above its smaller radius (above it, a chord
@@ -260,7 +264,7 @@ fn arcs() {
             sweep: 21.0,
         };
         let min = fewest(&|t| xy(arc.eval(t)), tol);
-        let (n, w) = flat2(&|o| flatten_arc_2d(&arc, tol, o), &|t| xy(arc.eval(t)), tol);
+        let (n, w) = chords(&arc, tol);
         rows.push(("ellipse 93 x 1, 21 rad, Arc".to_string(), tol, n, min, w));
     }
     println!();
@@ -274,45 +278,28 @@ fn arcs() {
     }
 }
 
-/// The distance from `p` to a polyline.
-fn to_polyline(p: DVec2, poly: &[DVec2]) -> f64 {
-    poly.windows(2)
-        .map(|w| {
-            let d = w[1] - w[0];
-            let s = ((p - w[0]).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-            p.distance(w[0] + d * s)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Segment counts of the three on the mixed bench input (`flatten mix`), and batten's
-/// worst deviation on its arcs and conics (1000 samples each).
+/// worst deviation ([`deviation`]) on its cubics and on its arcs and conics.
 fn mix() {
     let m = inputs::mix();
     for tol in [0.1, 0.001] {
-        let (mut nb, mut nk, mut nl, mut worst) = (0usize, 0usize, 0usize, 0.0f64);
+        let (mut nb, mut nk, mut nl) = (0usize, 0usize, 0usize);
+        let (mut worst, mut worst_cubic) = (0.0f64, 0.0f64);
         for s in &m.cubics {
-            let mut v = Vec::new();
-            batten::measure::flatten_bezier(s, tol, &mut v);
-            nb += v.len();
+            let mut poly = vec![s[0]];
+            batten::measure::flatten_bezier(s, tol, &mut poly);
+            nb += poly.len() - 1;
+            worst_cubic = worst_cubic.max(deviation(&CubicBez { points: *s }, &poly) / tol);
         }
-        let xy = |p: DVec3| DVec2::new(p.x, p.y);
         for a in &m.batten_arcs {
-            let mut v = vec![a.eval(0.0)];
-            flatten(a, tol, &mut v);
-            nb += v.len() - 1;
-            let poly: Vec<DVec2> = v.into_iter().map(xy).collect();
-            for k in 0..=1000 {
-                worst = worst.max(to_polyline(xy(a.eval(k as f64 / 1000.0)), &poly) / tol);
-            }
+            let (n, w) = chords(a, tol);
+            nb += n;
+            worst = worst.max(w);
         }
         for q in &m.conics {
-            let mut poly = vec![q.eval(0.0)];
-            flatten(q, tol, &mut poly);
-            nb += poly.len() - 1;
-            for k in 0..=1000 {
-                worst = worst.max(to_polyline(q.eval(k as f64 / 1000.0), &poly) / tol);
-            }
+            let (n, w) = chords(q, tol);
+            nb += n;
+            worst = worst.max(w);
         }
         for s in &m.cubics {
             let p = |v: DVec2| kurbo::Point::new(v.x, v.y);
@@ -347,7 +334,7 @@ fn mix() {
             l.for_each_flattened(tol, &mut |_: &lyon_geom::LineSegment<f64>| nl += 1);
         }
         println!(
-            "mix tol {tol} (500 cubics, 250 arcs, 250 conics): segments batten {nb}, kurbo {nk}, lyon {nl}; batten's worst deviation on the arcs and conics / tol {worst:.3}"
+            "mix tol {tol} (500 cubics, 250 arcs, 250 conics): segments batten {nb}, kurbo {nk}, lyon {nl}; batten's worst deviation / tol on the cubics {worst_cubic:.6}, on the arcs and conics {worst:.6}"
         );
     }
 }
