@@ -9,6 +9,9 @@ if [ -z "${REPORT_ONLY:-}" ]; then  # REPORT_ONLY=1 rewrites the report from the
   cargo bench --bench conversion --bench curves --bench parse --bench fit -- "$@" 2>&1 | tee target/bench-run.log >/dev/null
 fi
 counts=$(cargo run -q --release --example flatten_counts)
+# batten and lyon flattening in alternation, so that the load of a shared machine falls on
+# both alike (criterion times each in its own stretch of seconds).
+paired=$(cargo run -q --release --example flatten_paired)
 # The command line on generated big files: time and peak memory (benches/scale.py).
 scale=$(python3 benches/scale.py)
 # The fitting families' summary, as tests/fit_families.rs prints it.
@@ -46,7 +49,7 @@ if command -v valgrind >/dev/null && command -v callgrind_annotate >/dev/null; t
         done
     done
 fi
-python3 - "$counts" "$families" "$pybench" "$scale" "$profile" <<'PY'
+python3 - "$counts" "$families" "$pybench" "$scale" "$profile" "$paired" <<'PY'
 import json, os, sys, glob, subprocess, datetime, platform, re
 
 counts = sys.argv[1]
@@ -54,6 +57,7 @@ families = sys.argv[2]
 pybench = sys.argv[3]
 scale = sys.argv[4]
 profile = sys.argv[5]
+paired = sys.argv[6]
 rows = {}
 measured = {}
 for bench in glob.glob("target/criterion/**/new/benchmark.json", recursive=True):
@@ -148,6 +152,18 @@ for line in counts.strip().splitlines():
     else:
         out.append("")
 out.append("")
+if paired.strip():
+    out.append("## Flattening: batten and lyon in alternation\n")
+    out.append("`cargo run --release --example flatten_paired`: the flatten benches' 1000 cubics, batten's")
+    out.append("`flatten_cubics` and lyon_geom's `for_each_flattened` timed in alternation, round by round")
+    out.append("(a pass of each untimed, then the mean of four timed passes of each, the order alternating),")
+    out.append("so that a change of load on a shared machine falls on both alike. The criterion tables above")
+    out.append("time each in its own stretch of a few seconds, and their ratio moves with the load between")
+    out.append("the stretches. The best round of each is its time with the least interference.\n")
+    out.append("| tolerance | rounds | batten median (µs) | lyon median (µs) | batten / lyon, median of the rounds | quartiles | batten best (µs) | lyon best (µs) | best / best |")
+    out.append("|---|---|---|---|---|---|---|---|---|")
+    out.extend(line for line in paired.strip().splitlines() if line.startswith("|"))
+    out.append("")
 if profile.strip():
     out.append("## Flattening: where the instructions go\n")
     out.append("`valgrind --tool=callgrind --toggle-collect='*flatten_all*'` on `cargo run --release")
