@@ -1,6 +1,7 @@
 //! Segment counts of batten, kurbo and lyon flattening the benchmark's 1000 cubics, and the
-//! largest deviation of the curve from each polyline ([`deviation`]); then circular and elliptic arcs, rational
-//! quadratics and NURBS circles against the fewest chords that meet the tolerance.
+//! largest deviation of the curve from each polyline ([`deviation`]); then circular and
+//! elliptic arcs, rational quadratics and NURBS circles against the fewest chords that meet
+//! the tolerance.
 //! `benches/report.sh` prints these into BENCHMARKS.md.
 
 use batten::curve::{ParamCurve, ParamCurveFlatten};
