@@ -19,7 +19,7 @@
 use crate::basis::{Basis, Conversion};
 use crate::dd::Dd;
 use crate::error::{Error, Result, check_points, finite_param};
-use crate::vector::{Homogeneous, Vector};
+use crate::vector::{CacheAligned, Homogeneous, Vector};
 
 /// Points up to this count are evaluated in a stack buffer, without allocation.
 const STACK_POINTS: usize = 16;
@@ -57,9 +57,9 @@ pub fn blossom<V: Vector>(points: &[V], us: &[f64]) -> Option<V> {
         buf[0]
     };
     if n <= STACK_POINTS {
-        let mut buf = [V::ZERO; STACK_POINTS];
-        buf[..n].copy_from_slice(points);
-        Some(eval(&mut buf[..n]))
+        let mut buf = CacheAligned([V::ZERO; STACK_POINTS]);
+        buf.0[..n].copy_from_slice(points);
+        Some(eval(&mut buf.0[..n]))
     } else {
         Some(eval(&mut points.to_vec()))
     }
@@ -162,9 +162,9 @@ impl<V: Vector> Bezier<V> {
     pub fn eval(&self, t: f64) -> V {
         let n = self.points.len();
         if n <= STACK_POINTS {
-            let mut buf = [V::ZERO; STACK_POINTS];
-            buf[..n].copy_from_slice(&self.points);
-            de_casteljau(&mut buf[..n], t).unwrap_or(V::ZERO)
+            let mut buf = CacheAligned([V::ZERO; STACK_POINTS]);
+            buf.0[..n].copy_from_slice(&self.points);
+            de_casteljau(&mut buf.0[..n], t).unwrap_or(V::ZERO)
         } else {
             de_casteljau(&mut self.points.clone(), t).unwrap_or(V::ZERO)
         }

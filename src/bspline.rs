@@ -41,7 +41,7 @@
 
 use crate::bezier::{Bezier, RationalBezier};
 use crate::error::{Error, Result, check_points};
-use crate::vector::{Homogeneous, Vector};
+use crate::vector::{CacheAligned, Homogeneous, Vector};
 
 /// The highest degree a [`BSpline`] may have (a bound on the O(p^3) work per piece).
 pub const MAX_DEGREE: usize = 64;
@@ -133,8 +133,8 @@ fn triangle<W: Vector>(
         d[p]
     };
     if p < STACK {
-        let mut buf = [W::ZERO; STACK];
-        run(&mut buf[..=p])
+        let mut buf = CacheAligned([W::ZERO; STACK]);
+        run(&mut buf.0[..=p])
     } else {
         run(&mut vec![W::ZERO; p + 1])
     }
@@ -661,8 +661,8 @@ impl<V: Homogeneous> BSpline<V> {
                     V::project(de_boor(&self.knots[pad..], p, h, p, u))
                 };
                 if p < STACK {
-                    let mut buf = [V::H::ZERO; STACK];
-                    window(&mut buf[..=p])
+                    let mut buf = CacheAligned([V::H::ZERO; STACK]);
+                    window(&mut buf.0[..=p])
                 } else {
                     window(&mut vec![V::H::ZERO; p + 1])
                 }
