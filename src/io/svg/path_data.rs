@@ -84,6 +84,15 @@ const ARITY: [usize; 10] = [2, 2, 1, 1, 6, 4, 4, 2, 5, 0];
 const ABS: u8 = 1 << 4;
 const LARGE_ARC: u8 = 1 << 5;
 const SWEEP: u8 = 1 << 6;
+// The kinds by name, their places in KINDS.
+const MOVE: u8 = 0;
+const LINE: u8 = 1;
+const HLINE: u8 = 2;
+const VLINE: u8 = 3;
+const CUBIC: u8 = 4;
+const SMOOTH_CUBIC: u8 = 5;
+const QUAD: u8 = 6;
+const SMOOTH_QUAD: u8 = 7;
 const ARC: u8 = 8;
 const CLOSE: u8 = 9;
 
@@ -120,10 +129,10 @@ impl RawPath {
     pub fn push(&mut self, seg: RawSegment) {
         use RawSegment::*;
         let (kind, abs, flags, args): (u8, bool, u8, &[f64]) = match seg {
-            MoveTo { abs, x, y } => (0, abs, 0, &[x, y]),
-            LineTo { abs, x, y } => (1, abs, 0, &[x, y]),
-            HorizontalLineTo { abs, x } => (2, abs, 0, &[x]),
-            VerticalLineTo { abs, y } => (3, abs, 0, &[y]),
+            MoveTo { abs, x, y } => (MOVE, abs, 0, &[x, y]),
+            LineTo { abs, x, y } => (LINE, abs, 0, &[x, y]),
+            HorizontalLineTo { abs, x } => (HLINE, abs, 0, &[x]),
+            VerticalLineTo { abs, y } => (VLINE, abs, 0, &[y]),
             CurveTo {
                 abs,
                 x1,
@@ -132,10 +141,10 @@ impl RawPath {
                 y2,
                 x,
                 y,
-            } => (4, abs, 0, &[x1, y1, x2, y2, x, y]),
-            SmoothCurveTo { abs, x2, y2, x, y } => (5, abs, 0, &[x2, y2, x, y]),
-            Quadratic { abs, x1, y1, x, y } => (6, abs, 0, &[x1, y1, x, y]),
-            SmoothQuadratic { abs, x, y } => (7, abs, 0, &[x, y]),
+            } => (CUBIC, abs, 0, &[x1, y1, x2, y2, x, y]),
+            SmoothCurveTo { abs, x2, y2, x, y } => (SMOOTH_CUBIC, abs, 0, &[x2, y2, x, y]),
+            Quadratic { abs, x1, y1, x, y } => (QUAD, abs, 0, &[x1, y1, x, y]),
+            SmoothQuadratic { abs, x, y } => (SMOOTH_QUAD, abs, 0, &[x, y]),
             EllipticalArc {
                 abs,
                 rx,
@@ -204,19 +213,19 @@ impl Iterator for RawIter<'_> {
         self.args = rest;
         let n = |i: usize| a.get(i).copied().unwrap_or(f64::NAN);
         Some(match kind {
-            0 => MoveTo {
+            MOVE => MoveTo {
                 abs,
                 x: n(0),
                 y: n(1),
             },
-            1 => LineTo {
+            LINE => LineTo {
                 abs,
                 x: n(0),
                 y: n(1),
             },
-            2 => HorizontalLineTo { abs, x: n(0) },
-            3 => VerticalLineTo { abs, y: n(0) },
-            4 => CurveTo {
+            HLINE => HorizontalLineTo { abs, x: n(0) },
+            VLINE => VerticalLineTo { abs, y: n(0) },
+            CUBIC => CurveTo {
                 abs,
                 x1: n(0),
                 y1: n(1),
@@ -225,21 +234,21 @@ impl Iterator for RawIter<'_> {
                 x: n(4),
                 y: n(5),
             },
-            5 => SmoothCurveTo {
+            SMOOTH_CUBIC => SmoothCurveTo {
                 abs,
                 x2: n(0),
                 y2: n(1),
                 x: n(2),
                 y: n(3),
             },
-            6 => Quadratic {
+            QUAD => Quadratic {
                 abs,
                 x1: n(0),
                 y1: n(1),
                 x: n(2),
                 y: n(3),
             },
-            7 => SmoothQuadratic {
+            SMOOTH_QUAD => SmoothQuadratic {
                 abs,
                 x: n(0),
                 y: n(1),
