@@ -12,6 +12,16 @@ counts=$(cargo run -q --release --example flatten_counts)
 # batten and lyon flattening in alternation, so that the load of a shared machine falls on
 # both alike (criterion times each in its own stretch of seconds).
 paired=$(cargo run -q --release --example flatten_paired)
+# The benches beside the code before issue 17's work, in alternation (benches/ab.py):
+# whether the rows other than flattening, SVG path data and joint analysis held their
+# speed. AB_BASE names another base commit, AB_ROUNDS the rounds; skipped where the base
+# commit is not in the clone.
+ab_base=${AB_BASE:-454b9ef}
+ab=""
+if git cat-file -e "$ab_base^{commit}" 2>/dev/null; then
+    ab=$(python3 benches/ab.py "$ab_base" "${AB_ROUNDS:-5}" --skip flatten --skip analyze --skip svg \
+        --skip "fit 20000 noisy points/kurbo fit_to_bezpath_opt")
+fi
 # The command line on generated big files: time and peak memory (benches/scale.py).
 scale=$(python3 benches/scale.py)
 # The fitting families' summary, as tests/fit_families.rs prints it.
@@ -49,7 +59,7 @@ if command -v valgrind >/dev/null && command -v callgrind_annotate >/dev/null; t
         done
     done
 fi
-python3 - "$counts" "$families" "$pybench" "$scale" "$profile" "$paired" <<'PY'
+python3 - "$counts" "$families" "$pybench" "$scale" "$profile" "$paired" "$ab" <<'PY'
 import json, os, sys, glob, subprocess, datetime, platform, re
 
 counts = sys.argv[1]
@@ -58,6 +68,7 @@ pybench = sys.argv[3]
 scale = sys.argv[4]
 profile = sys.argv[5]
 paired = sys.argv[6]
+ab = sys.argv[7]
 rows = {}
 measured = {}
 for bench in glob.glob("target/criterion/**/new/benchmark.json", recursive=True):
@@ -163,6 +174,21 @@ if paired.strip():
     out.append("| tolerance | rounds | batten median (µs) | lyon median (µs) | batten / lyon, median of the rounds | quartiles | batten best (µs) | lyon best (µs) | best / best |")
     out.append("|---|---|---|---|---|---|---|---|---|")
     out.extend(line for line in paired.strip().splitlines() if line.startswith("|"))
+    out.append("")
+if ab.strip():
+    lines = ab.strip().splitlines()
+    ab_sha, ab_rounds = re.match(r"base (\S+), (\d+) rounds", lines[0]).groups()
+    out.append("## The other rows beside the code before this work\n")
+    out.append(f"`python3 benches/ab.py {ab_sha} {ab_rounds}` (the commit before the work on flattening, SVG path data")
+    out.append("and joint analysis): each of the criterion benches above but those three and kurbo's")
+    out.append("`fit_to_bezpath_opt` (seconds a call), built from that commit and from this tree (the")
+    out.append("bench code of these groups is the same in both), run side by side in alternation, the")
+    out.append("order changing from round to round, with half a second of warm-up and a second of")
+    out.append("measurement (a group's own times where it sets them). The")
+    out.append("time is criterion's median; the ratio is this tree's time over the base's in the same")
+    out.append("round. The peers' rows and the copy floors run the same code on both sides: their")
+    out.append(f"ratios show how far the method scatters on this machine.\n")
+    out.extend(line for line in lines[1:] if line.startswith("|"))
     out.append("")
 if profile.strip():
     out.append("## Flattening: where the instructions go\n")
