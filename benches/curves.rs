@@ -39,6 +39,7 @@ fn split(c: &mut Criterion) {
     g.bench_function("batten subdivide(0.5)", |x| {
         x.iter(|| black_box(&b).subdivide(black_box(0.5)))
     });
+    g.bench_function("batten bisect", |x| x.iter(|| black_box(&b).bisect()));
     g.bench_function("lyon split(0.5)", |x| {
         x.iter(|| black_box(&l).split(black_box(0.5)))
     });

@@ -619,27 +619,34 @@ impl<V: Vector> CubicBez<V> {
         a.lerp_to(b, t) * 6.0
     }
 
-    /// Splits at `t` into the pieces over [0, t] and [t, 1].
-    ///
-    /// At `t = 0.5` (bisection, the most common split) the points are midpoints,
-    /// `(a + b) * 0.5`: one rounding where the general step `a + (b - a) t` takes two, and
-    /// one operation fewer.
+    /// Splits at `t` into the pieces over [0, t] and [t, 1]. For halves,
+    /// [`bisect`](Self::bisect) is faster and rounds once per point.
     #[inline]
     pub fn subdivide(&self, t: f64) -> (Self, Self) {
         let [p0, p1, p2, p3] = self.points;
-        if t == 0.5 {
-            let mid = |a: V, b: V| (a + b) * 0.5;
-            let (a, b, c) = (mid(p0, p1), mid(p1, p2), mid(p2, p3));
-            let (d, e) = (mid(a, b), mid(b, c));
-            let m = mid(d, e);
-            return (CubicBez::new(p0, a, d, m), CubicBez::new(m, e, c, p3));
-        }
         let a = p0.lerp_to(p1, t);
         let b = p1.lerp_to(p2, t);
         let c = p2.lerp_to(p3, t);
         let d = a.lerp_to(b, t);
         let e = b.lerp_to(c, t);
         let m = d.lerp_to(e, t);
+        (CubicBez::new(p0, a, d, m), CubicBez::new(m, e, c, p3))
+    }
+
+    /// Splits at `t = 1/2` into the halves over [0, 1/2] and [1/2, 1]. The same curves as
+    /// `subdivide(0.5)` up to rounding, by midpoints `(a + b) * 0.5`: one rounding per point
+    /// where the general step `a + (b - a) t` takes two, and one operation fewer.
+    ///
+    /// A method of its own rather than a test for `t == 0.5` inside
+    /// [`subdivide`](Self::subdivide): that branch cost the general split 13 % (2.35
+    /// against 2.07 ns per call, `python3 benches/ab.py` on `cubic split at t`, 6 rounds).
+    #[inline]
+    pub fn bisect(&self) -> (Self, Self) {
+        let [p0, p1, p2, p3] = self.points;
+        let mid = |a: V, b: V| (a + b) * 0.5;
+        let (a, b, c) = (mid(p0, p1), mid(p1, p2), mid(p2, p3));
+        let (d, e) = (mid(a, b), mid(b, c));
+        let m = mid(d, e);
         (CubicBez::new(p0, a, d, m), CubicBez::new(m, e, c, p3))
     }
 

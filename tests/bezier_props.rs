@@ -227,6 +227,15 @@ proptest! {
         let (al, ar) = any.subdivide(t);
         prop_assert_eq!(&l.points[..], al.points());
         prop_assert_eq!(&r.points[..], ar.points());
+        // Bisection by midpoints: the halves of subdivide(0.5) up to rounding, meeting
+        // exactly, with the ends kept.
+        let (bl, br) = cubic.bisect();
+        let (hl, hr) = cubic.subdivide(0.5);
+        for (x, y) in bl.points.iter().chain(&br.points).zip(hl.points.iter().chain(&hr.points)) {
+            prop_assert!((*x - *y).max_abs() <= 1e-15 * s * 4.0, "{x:?} vs {y:?}");
+        }
+        prop_assert_eq!(bl.points[3], br.points[0]);
+        prop_assert_eq!((bl.points[0], br.points[3]), (p[0], p[3]));
         let q = cubic.subsegment(t0, t1);
         let aq = any.subsegment(t0, t1);
         for (a, b) in q.points.iter().zip(aq.points()) {
