@@ -8,11 +8,12 @@ use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 pub use glam::{DVec2, DVec3, DVec4};
 
 /// A stack buffer of points aligned to a 64-byte cache line. glam's f64 vectors are aligned
-/// to 8 bytes only, so a buffer of them on the stack starts wherever the frame falls, and
-/// where a 16-byte `DVec2` straddles two lines, de Casteljau's in-place steps (each storing
-/// a point the next level loads) ran at half speed: `Bezier::eval` at degree 5 took 12.5 to
-/// 13 ns in some processes and 26 to 28 ns in others of the same binary, as the stack was
-/// placed (a probe timing 200,000 calls, 16 processes); aligned, 12.5 to 13.8 ns in all.
+/// to 8 bytes only, so a buffer of them on the stack starts wherever the frame falls.
+/// Unaligned, `Bezier::eval` at degree 5 took 12.5 to 13 ns in 5 of 16 processes of one
+/// binary and 26 to 31 ns in the other 11, as the stack was placed (a probe timing 200,000
+/// calls); aligned, 12.5 to 13.8 ns in all 16. Presumably (no hardware counters to tell)
+/// a 16-byte `DVec2` across two lines slows de Casteljau's in-place steps, each storing a
+/// point that the next level loads.
 #[repr(C, align(64))]
 pub(crate) struct CacheAligned<T>(pub(crate) T);
 
