@@ -20,14 +20,14 @@ use crate::vector::DVec2;
 use core::arch::x86_64::*;
 use core::mem::MaybeUninit;
 
-/// The most nodes in a stream: eight cubics of at most [`BATCH`] pieces, each with its
-/// start, and room for the writes past them (up to fifteen lanes from the last cubic's last
-/// node, then sixteen lanes of filler).
-const CAP: usize = 8 * (BATCH + 1) + 32;
+/// The most nodes in a stream: eight cubics of at most [`BATCH`] pieces, and room for the
+/// writes past them (up to fifteen lanes from the last cubic's last node, then sixteen
+/// lanes of filler).
+const CAP: usize = 8 * BATCH + 32;
 
 /// A node's code in the stream: its cubic (the block's lane) shifted by two, with these
-/// bits.
-const START: i32 = 1;
+/// bits. A cubic's start is not in the stream: its first node's chord starts there.
+const FIRST: i32 = 1;
 const END: i32 = 2;
 
 /// The stream of a block: each node's parameter (in single precision, as the cuts are
@@ -99,9 +99,10 @@ impl Tables {
 }
 
 impl Stream {
-    /// Appends the nodes of cubic `c` of the block (planned, 2 to [`BATCH`] pieces): its
-    /// start (parameter 0), the cuts of `Plan::cuts`, and its end (parameter 1), sixteen
-    /// at a time.
+    /// Appends the nodes of cubic `c` of the block (planned, 2 to [`BATCH`] pieces) but
+    /// its start: the cuts of `Plan::cuts`, then its end (parameter 1), sixteen at a time.
+    /// The first is marked [`FIRST`] (its chord starts at the cubic's start), the end
+    /// [`END`].
     #[inline]
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma,popcnt")]
     fn cuts(&mut self, block: &Block, c: usize) {
@@ -118,13 +119,14 @@ impl Stream {
         let gap = _mm512_set1_ps(total / pieces as f32);
         let (zero, one) = (_mm512_setzero_ps(), _mm512_set1_ps(1.0));
         let last = _mm512_set1_ps(pieces as f32);
+        // Node k (1 to pieces) in lane k - 1.
         let lane = _mm512_setr_ps(
-            0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
+            1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0, 16.0,
         );
         let cubic = _mm512_set1_epi32((c as i32) << 2);
         let t = self.t.as_mut_ptr().cast::<f32>();
         let code = self.code.as_mut_ptr().cast::<i32>();
-        for v in 0..(pieces + 1).div_ceil(16) {
+        for v in 0..pieces.div_ceil(16) {
             let k = _mm512_add_ps(_mm512_set1_ps((16 * v) as f32), lane);
             let y = _mm512_mul_ps(k, gap);
             // The last bin whose sum before it is at most y (bin 0's is 0).
@@ -143,16 +145,15 @@ impl Stream {
             let cut = _mm512_mul_ps(cut, _mm512_set1_ps(1.0 / 16.0));
             let at_end = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(k, last);
             let cut = _mm512_mask_mov_ps(cut, at_end, one);
-            // The start, in lane 0 of the first vector.
+            // Node 1, in lane 0 of the first vector.
             let first = if v == 0 { 1 } else { 0 };
-            let cut = _mm512_mask_mov_ps(cut, first, zero);
             let end = _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(k, last);
             let kind = _mm512_mask_mov_epi32(cubic, end, _mm512_set1_epi32((c as i32) << 2 | END));
             let kind =
-                _mm512_mask_mov_epi32(kind, first, _mm512_set1_epi32((c as i32) << 2 | START));
+                _mm512_mask_mov_epi32(kind, first, _mm512_set1_epi32((c as i32) << 2 | FIRST));
             let at = self.len + 16 * v;
             debug_assert!(at + 16 <= CAP);
-            // SAFETY: `at + 16 <= CAP`: at most 7 cubics of at most `BATCH + 1` nodes come
+            // SAFETY: `at + 16 <= CAP`: at most 7 cubics of at most `BATCH` nodes come
             // before this one's, whose writes end within 15 lanes past its nodes, and `CAP`
             // leaves room for 32 lanes past 8 cubics' nodes. The stores are unaligned.
             unsafe {
@@ -160,13 +161,13 @@ impl Stream {
                 _mm512_storeu_si512(code.add(at).cast(), kind);
             }
         }
-        self.len += pieces + 1;
+        self.len += pieces;
     }
 
     /// Proves and emits the chords between the nodes of the stream, eight at a time, and
-    /// empties it. A node's chord runs from the node before it; a cubic's start ends no
-    /// chord. The proven chords go out in runs ([`emit`]); a chord not proven is
-    /// [`halve`]d, as in `Kernel::group`.
+    /// empties it. A node's chord runs from the node before it, a cubic's first node's
+    /// ([`FIRST`]) from the cubic's start. The proven chords go out in runs ([`emit`]); a
+    /// chord not proven is [`halve`]d, as in `Kernel::group`.
     #[inline]
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma,popcnt")]
     fn prove(
@@ -188,7 +189,7 @@ impl Stream {
         // nodes, so that every lane of the last group of eight is written.
         unsafe {
             _mm512_storeu_ps(t.add(len), _mm512_set1_ps(1.0));
-            _mm512_storeu_si512(code.add(len).cast(), _mm512_set1_epi32(START));
+            _mm512_storeu_si512(code.add(len).cast(), _mm512_set1_epi32(FIRST));
         }
         let (add, sub, mul, fma) = (_mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_fmadd_pd);
         let abs = |v: __m512d| _mm512_abs_pd(v);
@@ -205,7 +206,7 @@ impl Stream {
                 )
             };
             let idx = _mm512_cvtepi32_epi64(_mm256_srli_epi32::<2>(kind));
-            let start = _mm256_test_epi32_mask(kind, _mm256_set1_epi32(START));
+            let first = _mm256_test_epi32_mask(kind, _mm256_set1_epi32(FIRST));
             let end = _mm256_test_epi32_mask(kind, _mm256_set1_epi32(END));
             let valid = u8::MAX >> (8 - (len - 8 * g).min(8));
             let look = |v: __m512d| _mm512_permutexvar_pd(idx, v);
@@ -214,8 +215,6 @@ impl Stream {
             let horner = |c: &[__m512d; 4]| fma(fma(fma(c[3], tb, c[2]), tb, c[1]), tb, c[0]);
             let pbx = _mm512_mask_mov_pd(horner(&cx), end, look(tables.end[0]));
             let pby = _mm512_mask_mov_pd(horner(&cy), end, look(tables.end[1]));
-            let pbx = _mm512_mask_mov_pd(pbx, start, cx[0]);
-            let pby = _mm512_mask_mov_pd(pby, start, cy[0]);
             // The node before each: the previous group's last, then this group's.
             let before = |prev: __m512d, v: __m512d| {
                 _mm512_castsi512_pd(_mm512_alignr_epi64::<7>(
@@ -223,7 +222,10 @@ impl Stream {
                     _mm512_castpd_si512(prev),
                 ))
             };
-            let (ta, pax, pay) = (before(prev_t, tb), before(prev_x, pbx), before(prev_y, pby));
+            // A cubic's first chord from its start: parameter 0, point `c0`.
+            let ta = _mm512_mask_mov_pd(before(prev_t, tb), first, zero);
+            let pax = _mm512_mask_mov_pd(before(prev_x, pbx), first, cx[0]);
+            let pay = _mm512_mask_mov_pd(before(prev_y, pby), first, cy[0]);
             (prev_t, prev_x, prev_y) = (tb, pbx, pby);
             // S = s0 + s1 t, s0 = 2 c2 and s1 = 6 c3 as Power::new computes them, lane by
             // lane (four products where looking them up took four permutations: 1 % less
@@ -254,8 +256,7 @@ impl Stream {
             let good = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(room, _mm512_set1_pd(f64::MIN_POSITIVE))
                 & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(mul(across, across), room)
                 & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(along, add(dd, dd));
-            let emit_mask = valid & !start;
-            let (ends_here, mut fails) = (valid & end, emit_mask & !good);
+            let (ends_here, mut fails) = (valid & end, valid & !good);
             let run = |mask: u8, out: &mut Vec<DVec2>, ends: &mut Option<&mut Vec<usize>>| {
                 emit(mask, pbx, pby, out);
                 if let Some(e) = ends.as_deref_mut() {
@@ -270,7 +271,7 @@ impl Stream {
             };
             if fails == 0 {
                 taken(0);
-                run(emit_mask, out, ends);
+                run(valid, out, ends);
                 continue;
             }
             // The chords not proven, halved as `halve` halves them, every lane at once: where
@@ -285,7 +286,7 @@ impl Stream {
             );
             if fails & !halves.proven == 0 {
                 taken(1);
-                halves.emit(fails & !halves.whole, emit_mask, ends_here, out, ends);
+                halves.emit(fails & !halves.whole, valid, ends_here, out, ends);
                 continue;
             }
             // The runs of proven chords, and between them each chord not proven, halved.
@@ -307,7 +308,7 @@ impl Stream {
             let mut cubic = [0i32; 8];
             // SAFETY: `cubic` is 8 writable i32 (32 bytes); the store is unaligned.
             unsafe { _mm256_storeu_si256(cubic.as_mut_ptr().cast(), _mm256_srli_epi32::<2>(kind)) };
-            let mut left = emit_mask;
+            let mut left = valid;
             while fails != 0 {
                 let l = fails.trailing_zeros() as usize;
                 fails &= fails - 1;
