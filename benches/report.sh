@@ -175,6 +175,23 @@ if paired.strip():
     out.append("|---|---|---|---|---|---|---|---|---|")
     out.extend(line for line in paired.strip().splitlines() if line.startswith("|"))
     out.append("")
+    # The same code in two binaries: each median here beside criterion's above. The two
+    # binaries place the code differently, and a peer can run faster in one than the other.
+    beside = []
+    for line in paired.strip().splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) < 4 or not re.fullmatch(r"[0-9.]+", cells[0]):
+            continue
+        crit = dict((f, ns) for f, ns, _ in rows.get(f"flatten 1000 cubics tol {cells[0]}", []))
+        if "batten" in crit and "lyon" in crit:
+            b, l = float(cells[2]) * 1e3 / crit["batten"], float(cells[3]) * 1e3 / crit["lyon"]
+            beside.append(f"tol {cells[0]}: batten {b:.3f}x, lyon {l:.3f}x")
+    if beside:
+        out.append("The medians of this example over criterion's medians of the same functions above (the")
+        out.append("same code in another binary, placed differently, at another time): "
+                   + "; ".join(beside) + ".")
+        out.append("Where the two differ for one side more than the other, the ratios of the two")
+        out.append("measures differ by as much.\n")
 if ab.strip():
     lines = ab.strip().splitlines()
     ab_sha, ab_rounds = re.match(r"base (\S+), (\d+) rounds", lines[0]).groups()

@@ -25,6 +25,34 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
+/// batten's pass, as the criterion bench writes it; a function of its own, not inlined,
+/// as lyon's.
+#[inline(never)]
+fn batten_flatten(cubics: &[[DVec2; 4]], tol: f64, out: &mut Vec<DVec2>) -> usize {
+    out.clear();
+    batten::measure::flatten_cubics(cubics, tol, out, None);
+    out.len()
+}
+
+/// lyon's pass, as the criterion bench writes it. Inlined into the timing closure (as
+/// batten's was), the ratio batten / lyon at tol 0.1 read 0.845x against 0.900x with this
+/// function, in two runs of 300 rounds one after the other: the same code, placed
+/// differently.
+#[inline(never)]
+fn lyon_flatten(
+    ls: &[lyon_geom::CubicBezierSegment<f64>],
+    tol: f64,
+    lout: &mut Vec<lyon_geom::Point<f64>>,
+) -> usize {
+    lout.clear();
+    for s in ls {
+        s.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
+            lout.push(seg.to)
+        });
+    }
+    lout.len()
+}
+
 fn main() {
     let rounds: usize = std::env::args()
         .nth(1)
@@ -46,20 +74,12 @@ fn main() {
         };
         let mut batten_pass = || {
             timed(&mut || {
-                out.clear();
-                batten::measure::flatten_cubics(black_box(&cubics), tol, &mut out, None);
-                black_box(out.len());
+                black_box(batten_flatten(black_box(&cubics), tol, &mut out));
             })
         };
         let mut lyon_pass = || {
             timed(&mut || {
-                lout.clear();
-                for s in black_box(&lyon) {
-                    s.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
-                        lout.push(seg.to)
-                    });
-                }
-                black_box(lout.len());
+                black_box(lyon_flatten(black_box(&lyon), tol, &mut lout));
             })
         };
         // Warm-up, as criterion's.
