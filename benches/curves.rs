@@ -126,12 +126,28 @@ fn flatten(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("flatten 1000 cubics tol {tol}"));
         g.throughput(Throughput::Elements(segs.len() as u64));
         let mut out: Vec<DVec2> = Vec::with_capacity(1 << 20);
-        // The batched call, as a drawing's cubics are flattened, and the call per cubic.
+        // The batched call, as a drawing's cubics are flattened (the call per cubic below).
         g.bench_function("batten", |x| {
             x.iter(|| {
                 out.clear();
                 batten::measure::flatten_cubics(&segs, tol, &mut out, None);
                 out.len()
+            })
+        });
+        // lyon next to batten's batched call, the pair whose ratio the report follows: on a
+        // shared machine the load drifts from one function's stretch to the next, so the two
+        // stretches follow each other, not three apart.
+        let ls: Vec<lyon_geom::CubicBezierSegment<f64>> = segs.iter().map(to_lyon).collect();
+        let mut lout: Vec<lyon_geom::Point<f64>> = Vec::with_capacity(1 << 20);
+        g.bench_function("lyon", |x| {
+            x.iter(|| {
+                lout.clear();
+                for s in &ls {
+                    s.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
+                        lout.push(seg.to)
+                    });
+                }
+                lout.len()
             })
         });
         g.bench_function("batten per cubic", |x| {
@@ -155,19 +171,6 @@ fn flatten(c: &mut Criterion) {
                     kurbo::flatten(path, tol, |el| kout.push(el));
                 }
                 kout.len()
-            })
-        });
-        let ls: Vec<lyon_geom::CubicBezierSegment<f64>> = segs.iter().map(to_lyon).collect();
-        let mut lout: Vec<lyon_geom::Point<f64>> = Vec::with_capacity(1 << 20);
-        g.bench_function("lyon", |x| {
-            x.iter(|| {
-                lout.clear();
-                for s in &ls {
-                    s.for_each_flattened(tol, &mut |seg: &lyon_geom::LineSegment<f64>| {
-                        lout.push(seg.to)
-                    });
-                }
-                lout.len()
             })
         });
         g.finish();
