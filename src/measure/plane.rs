@@ -145,7 +145,10 @@ fn along_terms(a: &[__m256; 6], kappa: __m256) -> [__m256; 2] {
 /// lane, so the same numbers, but half the square roots and divisions, which take as long
 /// on sixteen lanes as on eight on the processors this is for (on a 2-core AMD EPYC of
 /// family 26, 1.25 ns per `vsqrtps` and 0.70 per `vdivps` either way, in a throwaway loop of
-/// eight independent chains).
+/// eight independent chains). One reciprocal for the two quotients, or a fourth root by
+/// Newton's steps from the bits (products only) for the two square roots, took longer in
+/// a probe alternating them over 125 blocks (7.56-7.70 us as written; one reciprocal
+/// 7.70-7.94; one and two Newton steps 9.40-9.67 and 11.42-11.76).
 #[inline]
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
 fn densities_wide(a: &[__m256; 6], along: [__m256; 2]) -> [__m256; 16] {

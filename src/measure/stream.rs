@@ -12,6 +12,16 @@
 //! rule with fused multiply-adds, the ends exactly the cubic's end points) and the same
 //! bound (`Kernel::group`'s), so the vertices are the AVX2 build's, bit for bit (the test
 //! `the_avx512_build_of_a_block_is_the_avx2_build_bit_for_bit` compares them).
+//!
+//! The groups not proven (213 halved at once and 17 chord by chord of 1905 on the flatten
+//! bench's cubics at tolerance 0.1) and the branch on them take about 18 % of the time: a
+//! probe that emits every group as proven took 47.0 us against 57.5 (alternated in one
+//! process). Not faster, measured so or in two builds alternated: a first pass proving
+//! every group without a branch (44-45 us alone) and a second writing the points again from
+//! the first group not proven (10 us more: moving points 5, halves 5); proving each group
+//! a step ahead of its branch; the halving out of line; plain stores for groups all proven;
+//! more planned pieces (`PLAN_FACTOR` 1.10: 82 groups halved, 15,558 segments, the same
+//! time as 1.05 within the noise).
 
 use super::plane::Block;
 use super::{BATCH, Node, Power, halve};
