@@ -18,7 +18,7 @@
 //! probe that emits every group as proven took 47.0 us against 57.5 (alternated in one
 //! process). Not faster, measured so or in two builds alternated: a first pass proving
 //! every group without a branch (44-45 us alone) and a second writing the points again from
-//! the first group not proven (10 us more: moving points 5, halves 5); proving each group
+//! the first group not proven (10 us more: moving points 5, halves 4-5); proving each group
 //! a step ahead of its branch; the halving out of line; plain stores for groups all proven;
 //! more planned pieces (`PLAN_FACTOR` 1.10: 82 groups halved, 15,558 segments, the same
 //! time as 1.05 within the noise).
