@@ -4,6 +4,7 @@
 use batten::{Bezier, CubicBez, DVec2};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::time::Duration;
 
 /// Deterministic pseudo-random numbers in [0, 1) (xorshift64).
 #[path = "inputs/flatten.rs"]
@@ -125,6 +126,13 @@ fn flatten(c: &mut Criterion) {
     for tol in [0.1, 0.001] {
         let mut g = c.benchmark_group(format!("flatten 1000 cubics tol {tol}"));
         g.throughput(Throughput::Elements(segs.len() as u64));
+        // Each function timed for 15 s after 1 s of warm-up (criterion's defaults: 5 s after
+        // 3): on this shared machine the load comes and goes in stretches of one to twenty
+        // seconds, and the report sets batten's median beside lyon's, measured in the next
+        // window. A median over 5 s can fall in a loaded stretch while the next one falls
+        // in a quiet one; over 15 s each is more likely to be the machine's usual state.
+        g.warm_up_time(Duration::from_secs(1));
+        g.measurement_time(Duration::from_secs(15));
         let mut out: Vec<DVec2> = Vec::with_capacity(1 << 20);
         // The batched call, as a drawing's cubics are flattened (the call per cubic below).
         g.bench_function("batten", |x| {
