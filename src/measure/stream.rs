@@ -22,6 +22,16 @@
 //! a step ahead of its branch; the halving out of line; plain stores for groups all proven;
 //! more planned pieces (`PLAN_FACTOR` 1.10: 82 groups halved, 15,558 segments, the same
 //! time as 1.05 within the noise).
+//!
+//! Of the 52 us that the flatten bench's cubics take at tolerance 0.1 (in one process,
+//! alternated; session 32), `Block::new` takes 12-14, the cuts 13-14 (their binary search 5),
+//! the proof of the groups 15-17 and the groups not proven about 9. Not faster either: the
+//! bin of a cut found by counting the sums below it (15 compares) in place of the search;
+//! the gap of each cubic divided ahead, or a product by reciprocal widths in place of the
+//! division; the stream's length in a local; the groups not proven handled by a cold
+//! function outside the loop, with the output reserved ahead so that the loop holds no call
+//! (8 % slower). On a machine whose other tenant loads this core, the proof is what slows
+//! most (16 to 40 us, where lyon slows by about 1.2x).
 
 use super::plane::Block;
 use super::{BATCH, Node, Power, halve};
