@@ -127,10 +127,11 @@ fn flatten(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("flatten 1000 cubics tol {tol}"));
         g.throughput(Throughput::Elements(segs.len() as u64));
         // Each function timed for 15 s after 1 s of warm-up (criterion's defaults: 5 s after
-        // 3): on this shared machine the load comes and goes in stretches of one to twenty
-        // seconds, and the report sets batten's median beside lyon's, measured in the next
-        // window. A median over 5 s can fall in a loaded stretch while the next one falls
-        // in a quiet one; over 15 s each is more likely to be the machine's usual state.
+        // 3): on this shared machine the load comes and goes in stretches of a fraction of a
+        // second to about twenty (`examples/flatten_series`), and the report sets batten's
+        // median beside lyon's, measured in the next window. A median over 5 s can fall in a
+        // loaded stretch while the next one falls in a quiet one; over 15 s each is more
+        // likely to be the machine's usual state.
         g.warm_up_time(Duration::from_secs(1));
         g.measurement_time(Duration::from_secs(15));
         let mut out: Vec<DVec2> = Vec::with_capacity(1 << 20);

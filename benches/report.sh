@@ -169,7 +169,7 @@ if paired.strip():
     out.append("`flatten_cubics` and lyon_geom's `for_each_flattened` timed in alternation, round by round")
     out.append("(a pass of each untimed, then the mean of four timed passes of each, the order alternating),")
     out.append("so that a change of load on a shared machine falls on both alike. The criterion tables above")
-    out.append("time each in its own stretch of seconds (15 s each in the flatten groups), and their ratio")
+    out.append("time each in its own stretch of seconds (15 s each in the 1000-cubic groups), and their ratio")
     out.append("moves with the load between the stretches. The best round of each is its time with the least")
     out.append("interference.\n")
     out.append("| tolerance | rounds | batten median (µs) | lyon median (µs) | batten / lyon, median of the rounds | quartiles | batten best (µs) | lyon best (µs) | best / best |")

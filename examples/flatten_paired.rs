@@ -6,7 +6,7 @@
 //! time of a pass of each, the median and quartiles of the per-round ratio batten / lyon,
 //! and the best round of each and their ratio. `benches/report.sh`
 //! prints these into BENCHMARKS.md beside criterion's rows, which time each flattener in
-//! its own stretch of seconds (15 s each in the flatten groups).
+//! its own stretch of seconds (15 s each in the 1000-cubic groups).
 
 use batten::DVec2;
 use std::hint::black_box;
