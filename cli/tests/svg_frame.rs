@@ -12,8 +12,11 @@ fn sample() -> PathBuf {
     FsPath::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("formats/svg/drawing-mm.svg")
 }
 
+/// A fresh scratch directory for one test, under Cargo's per-target temporary directory
+/// (`target/tmp`), emptied first: the system's temporary directory kept one per test run.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("batten-frame-{name}-{}", std::process::id()));
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("svg-frame-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
