@@ -32,6 +32,22 @@
 //! function outside the loop, with the output reserved ahead so that the loop holds no call
 //! (8 % slower). On a machine whose other tenant loads this core, the proof is what slows
 //! most (16 to 40 us, where lyon slows by about 1.2x).
+//!
+//! Session 33, in one process (a temporary probe, best of 20 passes per variant per round,
+//! alternated for 60 and 90 s): every group emitted as proven with no branch 62.1 and
+//! 45.3 us in the two runs, the branch taken on the groups not proven but those emitted as
+//! proven 61.4 and 50.6, with [`Halves::new`] computed too 65.8 and 53.7, all 68.3 and
+//! 55.3. So the branch's mispredictions cost from nothing to 5.3 us with the machine's
+//! state, the halves 3.1-4.4, their emission and the chords halved one by one 1.6-2.5.
+//! Not faster: the stream stored sixteen lanes at a time at aligned positions, each 64
+//! bytes written whole by one store (the nodes gathered in registers first), so that
+//! every load of the proof is forwarded from one store: 53.4 against 51.4 us; two vectors
+//! of cuts for every cubic of at most 32 pieces, so that the loop over them always runs
+//! twice (the flatten bench's cubics flatten to 8-15 segments or to 16-23 about equally
+//! often: 535 and 438 of them): 64.8 against 58.8; the coarse plan from its bins' edges
+//! (17 samples, each bin the larger of its two, as the fine plan does) with 1.05, 1.02,
+//! 1.00 and 0.98 times the integral: 15,894, 15,512, 15,366 and 16,084 segments against
+//! 15,042, and no less time.
 
 use super::plane::Block;
 use super::{BATCH, Node, Power, halve};
