@@ -6,10 +6,10 @@
 //! the length of the criterion windows in `benches/curves.rs` is chosen against.
 //!
 //! The load is not this machine's own: with this example pinned to one of its two CPUs
-//! (`taskset -c 0`, 5 s per run) and a throwaway loop on the other (AVX-512 multiply-adds,
-//! scalar integer work, a 1 MB or a 64 MB buffer streamed, stores, `pause`), three rounds
-//! of each read 0-78 % of their rows loaded (batten / lyon above 0.95), and three with
-//! nothing on the other CPU 4-87 % (session 33).
+//! (`taskset -c 0`, 5-8 s per run) and a throwaway loop on the other (AVX-512
+//! multiply-adds, scalar integer work, a 1 MB or a 64 MB buffer streamed, stores,
+//! `pause`), the runs read 0-100 % of their rows loaded (batten / lyon above 0.95), and the
+//! runs between them with nothing on the other CPU 4-87 % (session 33).
 //!
 //! `cargo run --release --example flatten_series [SECONDS]` (default 60).
 
