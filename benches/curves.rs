@@ -131,7 +131,9 @@ fn flatten(c: &mut Criterion) {
         // second to about twenty (`examples/flatten_series`), and the report sets batten's
         // median beside lyon's, measured in the next window. A median over 5 s can fall in a
         // loaded stretch while the next one falls in a quiet one; over 15 s each is more
-        // likely to be the machine's usual state.
+        // likely to be the machine's usual state, though not sure to be: in session 33's
+        // report batten's window at tol 0.001 read 574 us where the alternated rounds of the
+        // same run (`examples/flatten_paired`) read 391.5.
         g.warm_up_time(Duration::from_secs(1));
         g.measurement_time(Duration::from_secs(15));
         let mut out: Vec<DVec2> = Vec::with_capacity(1 << 20);

@@ -30,8 +30,11 @@
 //! the gap of each cubic divided ahead, or a product by reciprocal widths in place of the
 //! division; the stream's length in a local; the groups not proven handled by a cold
 //! function outside the loop, with the output reserved ahead so that the loop holds no call
-//! (8 % slower). On a machine whose other tenant loads this core, the proof is what slows
-//! most (16 to 40 us, where lyon slows by about 1.2x).
+//! (8 % slower). On a machine whose other tenant loads this core, the proof slowed most
+//! in session 32's probe (16 to 40 us, where lyon slows by about 1.2x); in session 33's
+//! (150 s, rounds split by batten / lyon at 0.95) every phase stretched alike: the block
+//! path up to the proof 29.7 to 40.2 us, the proof with every group emitted as proven 20.1
+//! to 27.8, the groups not proven 10.9 to 15.8, lyon 67.3 to 79.5.
 //!
 //! Session 33, in one process (a temporary probe, best of 20 passes per variant per round,
 //! alternated for 60 and 90 s): every group emitted as proven with no branch 62.1 and
