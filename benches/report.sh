@@ -98,14 +98,23 @@ def thrpt(ns, t):
         return f"{t['Elements'] / ns * 1e9 / 1e6:.1f} M/s"
     return ""
 
-cpu = "unknown"
+# The processor: its name, family and model (the name alone, "AMD EPYC", is the same on
+# machines of different generations), and the vector extensions that choose the flattener's
+# build (the AVX2 one, or the AVX-512 one where the processor has AVX-512F).
+cpu, fields, flags = "unknown", {}, set()
 try:
     for line in open("/proc/cpuinfo"):
-        if line.startswith("model name"):
-            cpu = line.split(":", 1)[1].strip()
-            break
+        key, _, value = line.partition(":")
+        key = key.strip()
+        if key in ("model name", "cpu family", "model", "flags") and key not in fields:
+            fields[key] = value.strip()
 except OSError:
     pass
+if "model name" in fields:
+    flags = set(fields.get("flags", "").split())
+    vectors = "AVX-512" if "avx512f" in flags else ("AVX2, no AVX-512" if "avx2" in flags else "no AVX2")
+    cpu = f"{fields['model name']} (family {fields.get('cpu family', '?')}, model {fields.get('model', '?')}; {vectors})"
+avx512 = "avx512f" in flags
 rustc = subprocess.run(["rustc", "--version"], capture_output=True, text=True).stdout.strip()
 out = []
 out.append("# Benchmarks\n")
@@ -215,10 +224,6 @@ if profile.strip():
     out.append("instructions per emitted segment, in all and in each of the costliest functions (with")
     out.append("what is inlined into them). Instructions, not time: they do not show how many of them")
     out.append("run at once. valgrind's virtual processor has no AVX-512, so these count the AVX2 build;")
-    try:
-        avx512 = " avx512f " in open("/proc/cpuinfo").read().replace("\n", " ")
-    except OSError:
-        avx512 = False
     here = "this machine has it" if avx512 else "this machine does not have it"
     out.append(f"the bench rows above run the AVX-512 one where the processor has it ({here}).\n")
     out.append("| tolerance | function | instructions per segment |")

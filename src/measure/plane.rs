@@ -17,6 +17,24 @@
 //!
 //! The tests below compare each part with the portable one. Its instructions per cubic,
 //! beside lyon's, are in BENCHMARKS.md ("Flattening: where the instructions go").
+//!
+//! This is the build that a processor without AVX-512 runs, and it is slower than lyon
+//! there. Session 34's machine was a 2-core AMD EPYC of family 25 (model 1: AVX2, no
+//! AVX-512; a dependent chain of adds ran at 3.0 GHz), where `flatten_paired 300` read
+//! batten / lyon 1.540x at tolerance 0.1 (120.7 against 79.0 us) and 1.332x at 0.001 (581.4
+//! against 436.6, the batches of [`super::flatten_cubic_planned`]). Its split at 0.1, from
+//! a temporary probe (medians of alternated variants in one process, 30 s): the whole
+//! 127.1 us; the blocks' checks and plans ([`Block::new`]) with the cuts 50.9; with the
+//! nodes evaluated and emitted but no proof 86.4; with the proof, every group emitted as
+//! proven, 121.4 (and in a run before, [`Block::new`] alone 25.2 of 116.5). So at about 3 GHz some 75 cycles per cubic plan, 80 place the cuts,
+//! 105 evaluate and emit the nodes and 105 prove them, where lyon takes some 240 per cubic
+//! in all. Not faster there: the cuts and the proof in one loop over each vector of eight
+//! cuts (1.235x the time); the next group's nodes evaluated a group ahead (1.022x); the
+//! cuts stored in double precision for the kernel (0.994x); the bins counted (fifteen
+//! independent compares) in place of the binary search, with `t` not filled first: 0.969x
+//! in the probe, but as the real build, beside the one before it (`flatten_paired 1000`,
+//! three runs each, alternated), 1.564x, 1.561x and 1.493x against 1.461x, 1.621x and
+//! 1.518x: nothing measurable, so not kept.
 
 use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
 use crate::bezier::CubicBez;
