@@ -35,6 +35,19 @@
 //! in the probe, but as the real build, beside the one before it (`flatten_paired 1000`,
 //! three runs each, alternated), 1.564x, 1.561x and 1.493x against 1.461x, 1.621x and
 //! 1.518x: nothing measurable, so not kept.
+//!
+//! Where the instructions go at tolerance 0.1 (callgrind, `profile_kernels flatten 0.1`,
+//! built with line tables and counted per instruction address, then the address ranges
+//! read off the disassembly; session 34): 940 per cubic in [`flatten_block`], of them 175
+//! in [`Block::new`] (1398 per block of eight), 87 setting up each cubic (its power form
+//! again, its plan, `t` filled), 133 placing the cuts (58 per vector of eight, 2.29
+//! vectors per cubic), 52 setting up the kernel, 252 proving the groups of four before the
+//! last (82 per group, 3.08 groups per cubic) and 55 emitting them (19 per group), 115 for
+//! the last group with its emission, 28 for the groups not proven. At the 350 or so cycles
+//! per cubic that the time above gives, that is 2.7 instructions per cycle, where lyon
+//! runs its 803 per cubic (BENCHMARKS.md) at about 3.4. Matching lyon's time at this rate
+//! would need about 640 instructions per cubic: the setup per cubic (about 170, 18 %) is
+//! where the fewest of them do the least.
 
 use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
 use crate::bezier::CubicBez;
