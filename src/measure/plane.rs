@@ -47,7 +47,17 @@
 //! per cubic that the time above gives, that is 2.7 instructions per cycle, where lyon
 //! runs its 803 per cubic (BENCHMARKS.md) at about 3.4. Matching lyon's time at this rate
 //! would need about 640 instructions per cubic: the setup per cubic (about 170, 18 %) is
-//! where the fewest of them do the least.
+//! where the fewest of them do the least. More or fewer planned pieces do not close it
+//! (`PLAN_FACTOR` in the same kind of probe, 40 s: 1.00 15,985 segments and 1.277x the
+//! time of 1.05, 1.02 14,981 and 1.051x, 1.08 15,348 and 0.988x, 1.12 15,806 and 0.993x).
+//!
+//! At tolerance 0.001 (the batches of [`super::flatten_cubic_planned`], not this file) the
+//! gap there is the rate, not the count: 5,074 instructions per cubic (callgrind,
+//! `profile_kernels flatten 0.001`), 0.74x lyon's 6,855, but some 1,740 cycles per cubic
+//! against lyon's 1,310 (the times above at 3.0 GHz), so about 2.9 instructions per cycle
+//! against lyon's 5.2. Of batten's, about 1,004 per cubic are vector products or
+//! multiply-adds (two pipes for them on this processor: at least 500 cycles), 12 square
+//! roots and 19 divisions.
 
 use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
 use crate::bezier::CubicBez;
