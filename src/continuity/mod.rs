@@ -343,7 +343,7 @@ pub fn analyze_knots(b: &crate::bspline::BSpline<DVec3>, tol: &Tolerances) -> Ve
 }
 
 /// Whether a joint is an intentional corner at `corner_angle_deg`: its tangents turn by
-/// more than that many degrees. [`enforce`] keeps such joints as they are and `batten
+/// more than that many degrees. [`enforce()`] keeps such joints as they are and `batten
 /// inspect --require` does not count them; both use this rule. A joint without a tangent
 /// direction on one side (`angle_deg` NaN: a segment that is a single point) is not a corner.
 pub fn is_corner(joint: &JointReport, corner_angle_deg: f64) -> bool {

@@ -57,7 +57,13 @@
 //! against lyon's 1,310 (the times above at 3.0 GHz), so about 2.9 instructions per cycle
 //! against lyon's 5.2. Of batten's, about 1,004 per cubic are vector products or
 //! multiply-adds (two pipes for them on this processor: at least 500 cycles), 12 square
-//! roots and 19 divisions.
+//! roots and 19 divisions. Its split in the same kind of probe (40 s each): of 689.6 us,
+//! the plans 105.5, the batches' arrays cleared ([`super::Batch`]'s 1.6 KB per cubic) 21.5
+//! more, `Cuts::new` 47 more; in another run, of 600.8, the cuts placed 67 more than the
+//! plans and `Cuts::new` (159.9 to 226.6), so the batches' nodes and proofs take about 62 %.
+//! Not faster there: the batches' nodes proven by [`Kernel::group`] in place of
+//! `Batch::flush`'s passes (the same vertices, bit for bit: 1.177x the time); and the other
+//! way, the cubics of tolerance 0.1 through the batches in place of this file (2.086x).
 
 use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
 use crate::bezier::CubicBez;

@@ -83,7 +83,7 @@ pub struct Output {
 /// arcs, rational and higher-degree segments are split into cubics within
 /// [`WriteOptions::tolerance`]. Key times are the subpath's knots, or one second per
 /// segment. The original curve type, the segment degrees, names and metadata are kept in
-/// `extras.batten` so that [`super::read`] gives back what was written.
+/// `extras.batten` so that [`super::read()`] gives back what was written.
 ///
 /// glTF is in metres (glTF 2.0 section 3.4): the paths are mapped from `frame` to the model
 /// frame in metres (a unitless document is taken as metres), and the tolerance is in
