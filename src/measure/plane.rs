@@ -34,7 +34,13 @@
 //! independent compares) in place of the binary search, with `t` not filled first: 0.969x
 //! in the probe, but as the real build, beside the one before it (`flatten_paired 1000`,
 //! three runs each, alternated), 1.564x, 1.561x and 1.493x against 1.461x, 1.621x and
-//! 1.518x: nothing measurable, so not kept.
+//! 1.518x: nothing measurable, so not kept. Nor the AVX-512 build's design in AVX2 (a
+//! prototype: each cubic's nodes evaluated as its cuts are placed and stored with their
+//! parameters, its start an entry of its own, the block's chords proven four at a time over
+//! the whole stream, the vertices bit for bit these): 1.175x the time with `S` stored per
+//! node, 1.17-1.19x with `S` from a table per cubic and the coefficients broadcast from
+//! [`Block::power`], 1.266x with each chord's start rotated in from the group before in
+//! place of an unaligned load (30 s each, alternated with this build in one process).
 //!
 //! Where the instructions go at tolerance 0.1 (callgrind, `profile_kernels flatten 0.1`,
 //! built with line tables and counted per instruction address, then the address ranges
