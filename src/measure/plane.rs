@@ -23,53 +23,56 @@
 //! AVX-512; a dependent chain of adds ran at 3.0 GHz), where `flatten_paired 300` read
 //! batten / lyon 1.540x at tolerance 0.1 (120.7 against 79.0 us) and 1.332x at 0.001 (581.4
 //! against 436.6, the batches of [`super::flatten_cubic_planned`]). Its split at 0.1, from
-//! a temporary probe (medians of alternated variants in one process, 30 s): the whole
-//! 127.1 us; the blocks' checks and plans ([`Block::new`]) with the cuts 50.9; with the
-//! nodes evaluated and emitted but no proof 86.4; with the proof, every group emitted as
-//! proven, 121.4 (and in a run before, [`Block::new`] alone 25.2 of 116.5). So at about 3 GHz some 75 cycles per cubic plan, 80 place the cuts,
-//! 105 evaluate and emit the nodes and 105 prove them, where lyon takes some 240 per cubic
-//! in all. Not faster there: the cuts and the proof in one loop over each vector of eight
-//! cuts (1.235x the time); the next group's nodes evaluated a group ahead (1.022x); the
-//! cuts stored in double precision for the kernel (0.994x); the bins counted (fifteen
-//! independent compares) in place of the binary search, with `t` not filled first: 0.969x
-//! in the probe, but as the real build, beside the one before it (`flatten_paired 1000`,
-//! three runs each, alternated), 1.564x, 1.561x and 1.493x against 1.461x, 1.621x and
-//! 1.518x: nothing measurable, so not kept. Nor the AVX-512 build's design in AVX2 (a
-//! prototype: each cubic's nodes evaluated as its cuts are placed and stored with their
-//! parameters, its start an entry of its own, the block's chords proven four at a time over
-//! the whole stream, the vertices bit for bit these): 1.175x the time with `S` stored per
-//! node, 1.17-1.19x with `S` from a table per cubic and the coefficients broadcast from
-//! [`Block::power`], 1.266x with each chord's start rotated in from the group before in
-//! place of an unaligned load (30 s each, alternated with this build in one process).
+//! a temporary probe (medians of alternated variants in one process, 30 s): the whole 127.1
+//! us; the blocks' checks and plans ([`Block::new`]) with the cuts 50.9; with the nodes
+//! evaluated and emitted but no proof 86.4; with the proof, every group emitted as proven,
+//! 121.4 (and in a run before, [`Block::new`] alone 25.2 of 116.5). So at about 3 GHz some
+//! 75 cycles per cubic plan, 80 place the cuts, 105 evaluate and emit the nodes and 105
+//! prove them, where lyon takes some 240 per cubic in all. Not faster there: the cuts and
+//! the proof in one loop over each vector of eight cuts (1.235x the time); the next group's
+//! nodes evaluated a group ahead (1.022x); the cuts stored in double precision for the
+//! kernel (0.994x); the bins counted (fifteen independent compares) in place of the binary
+//! search, with `t` not filled first: 0.969x in the probe, but as the real build, beside
+//! the one before it (`flatten_paired 1000`, three runs each, alternated), 1.564x, 1.561x
+//! and 1.493x against 1.461x, 1.621x and 1.518x: nothing measurable, so not kept. Nor the
+//! AVX-512 build's design in AVX2 (a prototype: each cubic's nodes evaluated as its cuts
+//! are placed and stored with their parameters, its start an entry of its own, the block's
+//! chords proven four at a time over the whole stream, the vertices bit for bit these):
+//! 1.175x the time with `S` stored per node, 1.17-1.19x with `S` from a table per cubic and
+//! the coefficients broadcast from [`Block::power`], 1.266x with each chord's start rotated
+//! in from the group before in place of an unaligned load (30 s each, alternated with this
+//! build in one process).
 //!
 //! Where the instructions go at tolerance 0.1 (callgrind, `profile_kernels flatten 0.1`,
-//! built with line tables and counted per instruction address, then the address ranges
-//! read off the disassembly; session 34): 940 per cubic in [`flatten_block`], of them 175
-//! in [`Block::new`] (1398 per block of eight), 87 setting up each cubic (its power form
-//! again, its plan, `t` filled), 133 placing the cuts (58 per vector of eight, 2.29
-//! vectors per cubic), 52 setting up the kernel, 252 proving the groups of four before the
-//! last (82 per group, 3.08 groups per cubic) and 55 emitting them (19 per group), 115 for
-//! the last group with its emission, 28 for the groups not proven. At the 350 or so cycles
-//! per cubic that the time above gives, that is 2.7 instructions per cycle, where lyon
-//! runs its 803 per cubic (BENCHMARKS.md) at about 3.4. Matching lyon's time at this rate
-//! would need about 640 instructions per cubic: the setup per cubic (about 170, 18 %) is
-//! where the fewest of them do the least. More or fewer planned pieces do not close it
-//! (`PLAN_FACTOR` in the same kind of probe, 40 s: 1.00 15,985 segments and 1.277x the
-//! time of 1.05, 1.02 14,981 and 1.051x, 1.08 15,348 and 0.988x, 1.12 15,806 and 0.993x).
+//! built with line tables and counted per instruction address, then the address ranges read
+//! off the disassembly; session 34): 940 per cubic in [`flatten_block`], of them 175 in
+//! [`Block::new`] (1398 per block of eight), 87 setting up each cubic (its power form
+//! again, its plan, `t` filled), 133 placing the cuts (58 per vector of eight, 2.29 vectors
+//! per cubic), 52 setting up the kernel, 252 proving the groups of four before the last (82
+//! per group, 3.08 groups per cubic) and 55 emitting them (19 per group), 115 for the last
+//! group with its emission, 28 for the groups not proven. At the 350 or so cycles per cubic
+//! that the time above gives, that is 2.7 instructions per cycle, where lyon runs its 803
+//! per cubic (16,056,340 for the 20,000 cubics of `profile_kernels flatten-lyon 0.1`) at
+//! about 3.4. Matching lyon's time at this rate would need about 640 instructions per
+//! cubic: the setup per cubic (about 170, 18 %) is where the fewest of them do the least.
+//! More or fewer planned pieces do not close it (`PLAN_FACTOR` in the same kind of probe,
+//! 40 s: 1.00 15,985 segments and 1.277x the time of 1.05, 1.02 14,981 and 1.051x, 1.08
+//! 15,348 and 0.988x, 1.12 15,806 and 0.993x).
 //!
 //! At tolerance 0.001 (the batches of [`super::flatten_cubic_planned`], not this file) the
 //! gap there is the rate, not the count: 5,074 instructions per cubic (callgrind,
 //! `profile_kernels flatten 0.001`), 0.74x lyon's 6,855, but some 1,740 cycles per cubic
 //! against lyon's 1,310 (the times above at 3.0 GHz), so about 2.9 instructions per cycle
-//! against lyon's 5.2. Of batten's, about 1,004 per cubic are vector products or
-//! multiply-adds (two pipes for them on this processor: at least 500 cycles), 12 square
-//! roots and 19 divisions. Its split in the same kind of probe (40 s each): of 689.6 us,
-//! the plans 105.5, the batches' arrays cleared ([`super::Batch`]'s 1.6 KB per cubic) 21.5
-//! more, `Cuts::new` 47 more; in another run, of 600.8, the cuts placed 67 more than the
-//! plans and `Cuts::new` (159.9 to 226.6), so the batches' nodes and proofs take about 62 %.
-//! Not faster there: the batches' nodes proven by [`Kernel::group`] in place of
-//! `Batch::flush`'s passes (the same vertices, bit for bit: 1.177x the time); and the other
-//! way, the cubics of tolerance 0.1 through the batches in place of this file (2.086x).
+//! against lyon's 5.2. Of batten's, about 1,004 per cubic are products or multiply-adds
+//! (`vmul*`, `vfm*`, scalar ones among them; two pipes for them on this processor: at least
+//! 500 cycles), 12 square roots and 19 divisions. Its split in the same kind of probe (40 s
+//! each): of 689.6 us, the plans 105.5, the batches' arrays cleared ([`super::Batch`]'s 1.6
+//! KB per cubic) 21.5 more, `Cuts::new` 47 more; in another run, of 600.8, the cuts placed
+//! 67 more than the plans and `Cuts::new` (159.9 to 226.6), so the batches' nodes and
+//! proofs take about 62 %. Not faster there: the batches' nodes proven by [`Kernel::group`]
+//! in place of `Batch::flush`'s passes (the same vertices, bit for bit: 1.177x the time);
+//! and the other way, the cubics of tolerance 0.1 through the batches in place of this file
+//! (2.086x).
 
 use super::{BATCH, END_WEIGHT_SPREAD, Node, PLAN_FACTOR, PLAN_SAMPLES, Power, halve, piece_count};
 use crate::bezier::CubicBez;
