@@ -101,7 +101,7 @@ def thrpt(ns, t):
 # The processor: its name, family and model (the name alone, "AMD EPYC", is the same on
 # machines of different generations), and the vector extensions that choose the flattener's
 # build (the AVX2 one, or the AVX-512 one where the processor has AVX-512F).
-cpu, fields, flags = "unknown", {}, set()
+cpu, fields = "unknown", {}
 try:
     for line in open("/proc/cpuinfo"):
         key, _, value = line.partition(":")
@@ -110,8 +110,8 @@ try:
             fields[key] = value.strip()
 except OSError:
     pass
+flags = set(fields.get("flags", "").split())
 if "model name" in fields:
-    flags = set(fields.get("flags", "").split())
     vectors = "AVX-512" if "avx512f" in flags else ("AVX2, no AVX-512" if "avx2" in flags else "no AVX2")
     cpu = f"{fields['model name']} (family {fields.get('cpu family', '?')}, model {fields.get('model', '?')}; {vectors})"
 avx512 = "avx512f" in flags

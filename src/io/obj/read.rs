@@ -19,9 +19,9 @@ use crate::io::{Document, Error, Warning};
 use crate::path::{CurveKind, CurveSource, Path, Segment, Subpath};
 use crate::vector::{DVec3, DVec4, Homogeneous, Vector};
 
-/// The frame from the comment [`super::to_string`] writes, looked for in the comments that open the
-/// file. The coordinates are the model frame's; a comment that does not parse is warned
-/// about and ignored.
+/// The frame from the comment [`super::to_string`] writes, looked for in the comments that
+/// open the file. The coordinates are the model frame's; a comment that does not parse is
+/// warned about and ignored.
 fn read_frame(text: &str, doc: &mut Document) {
     for (i, line) in text.lines().enumerate() {
         if !line.starts_with('#') {
